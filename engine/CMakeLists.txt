@@ -18,3 +18,11 @@ target_link_libraries(capstan_engine
   PRIVATE capstan::warnings)
 target_compile_definitions(capstan_engine PUBLIC
   CAPSTAN_RESOURCE_DIR="${CAPSTAN_RESOURCE_DIR}")
+
+# capstan::hardware — the real cell: ABB EGM and ATI Net F/T over POSIX UDP
+# sockets, with our own wire codecs (no Qt, no generated code).
+find_package(Threads REQUIRED)
+file(GLOB CAPSTAN_HARDWARE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hardware/*.cpp)
+add_library(capstan_hardware STATIC ${CAPSTAN_HARDWARE_SOURCES})
+add_library(capstan::hardware ALIAS capstan_hardware)
+target_link_libraries(capstan_hardware PUBLIC capstan::engine Threads::Threads PRIVATE capstan::warnings)

@@ -11,7 +11,12 @@ function(capstan_add_tests folder label)
     add_executable(${name} ${src})
     target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main capstan::warnings)
     set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
-    gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 30)
+    # Loopback tests keep real-time bounds (a 12 ms watchdog): nothing runs beside them.
+    if(label STREQUAL "hardware")
+      gtest_discover_tests(${name} PROPERTIES LABELS ${label} RUN_SERIAL TRUE DISCOVERY_TIMEOUT 30)
+    else()
+      gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 30)
+    endif()
   endforeach()
 endfunction()
 
@@ -29,3 +34,12 @@ if(CAPSTAN_BUILD_GUI)
   add_test(NAME console_gui COMMAND ${XVFB_RUN} -a -s "-screen 0 1600x1000x24" $<TARGET_FILE:console_test>)
   set_tests_properties(console_gui PROPERTIES LABELS gui ENVIRONMENT "QT_QPA_PLATFORM=xcb" TIMEOUT 300)
 endif()
+
+# Hardware tests: the EGM and Net F/T codecs against libprotobuf and hand
+# packing, the backend against loopback fakes of the controller and boxes.
+find_package(Protobuf REQUIRED)
+protobuf_generate_cpp(EGM_FAKE_SRCS EGM_FAKE_HDRS hardware/egm_fake.proto)
+add_library(capstan_egm_fake STATIC ${EGM_FAKE_SRCS})
+target_include_directories(capstan_egm_fake PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(capstan_egm_fake PUBLIC protobuf::libprotobuf)
+capstan_add_tests(hardware hardware capstan::hardware capstan_egm_fake Threads::Threads)
