@@ -1,7 +1,7 @@
 # capstan-run: the headless runner (demo, scripts, eval). No Qt.
-add_executable(capstan-run capstan_run.cpp)
+add_executable(capstan-run capstan_run.cpp hw_check.cpp)
 find_package(Threads REQUIRED)
-target_link_libraries(capstan-run PRIVATE capstan::engine capstan::sim Threads::Threads capstan::warnings)
+target_link_libraries(capstan-run PRIVATE capstan::engine capstan::hardware capstan::sim Threads::Threads capstan::warnings)
 if(CAPSTAN_BUILD_GUI)
   # With the GUI built, capstan-run also draws each run's error plot (PNG)
   # with the console's plotting code, offscreen.

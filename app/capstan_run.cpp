@@ -18,6 +18,10 @@
 #endif
 #include "sim/sim_backend.h"
 #include "sim/taut_script.h"
+#include "app/hw_check.h"
+#include "engine/backend/replay_backend.h"
+#include "engine/hardware/hardware_backend.h"
+#include "sim/engine_setup.h"
 
 #include <numbers>
 #include <cmath>
@@ -62,12 +66,20 @@ struct Options {
   std::string positional;  // script FILE
   std::optional<unsigned> seed;  // overrides the scenario seed
   std::string out = "out/demo";
+  bool scenario_given = false;
+  std::string backend = "sim";   // sim | hardware | replay
+  std::string hw_config;         // --hw-config FILE
+  std::string log;               // --log FILE (replay)
+  double duration_s = 5.0;       // hw-check
 };
 
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "capstan-run: " << why << "\n"
             << "usage: capstan-run demo [--scenario FILE] [--params FILE] [--seed N] [--out DIR]\n"
             << "       capstan-run pipeline [--scenario FILE] [--params FILE] [--seed N] [--out DIR]\n"
+            << "       capstan-run pipeline --backend hardware --hw-config FILE [--params FILE] [--out DIR]\n"
+            << "       capstan-run pipeline --backend replay --log FILE.csv [--params FILE] [--scenario FILE] [--out DIR]\n"
+            << "       capstan-run hw-check --hw-config FILE [--duration-s T]\n"
             << "       capstan-run script FILE [--out DIR] [--params FILE]\n"
             << "       capstan-run eval --scenario FILE [--scenario FILE ...] [--experiments N] [--seed S]\n"
             << "                        [--out DIR] [--estimator two-sensor|one-sensor] [--jobs J] [--params FILE]\n";
@@ -85,7 +97,22 @@ Options parse(int argc, char** argv) {
       return argv[++i];
     };
     if (a == "--params") o.params = value();
-    else if (a == "--scenario") {
+    else if (a == "--backend") {
+      o.backend = value();
+      if (o.backend != "sim" && o.backend != "hardware" && o.backend != "replay") {
+        usage("--backend: '" + o.backend + "' is not sim, hardware or replay");
+      }
+    } else if (a == "--hw-config") o.hw_config = value();
+    else if (a == "--log") o.log = value();
+    else if (a == "--duration-s") {
+      const std::string v = value();
+      char* end = nullptr;
+      o.duration_s = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !(o.duration_s > 0 && o.duration_s <= 3600)) {
+        usage("--duration-s: '" + v + "' is not a number of seconds in (0, 3600]");
+      }
+    } else if (a == "--scenario") {
+      o.scenario_given = true;
       o.scenario = value();
       o.scenarios.push_back(o.scenario);
     } else if (a == "--experiments" || a == "--jobs") {
@@ -329,11 +356,70 @@ int eval(const Options& o) {
   return all_ok ? 0 : 1;
 }
 
+// The pipeline on a recorded run: the engine re-run on its measurements,
+// with the recording's scenario (or --scenario) and --params.
+sim::RunResult replayRun(const Options& o, const engine::Params& params) {
+  if (o.log.empty()) usage("--backend replay needs --log FILE.csv");
+  engine::RecordedRun rec = engine::loadRunLog(o.log);
+  std::fprintf(stderr, "replay: %zu ticks (%.1f s) of a %s run of '%s'\n", rec.ticks.size(),
+               rec.ticks.back().t_s - rec.ticks.front().t_s, rec.meta.backend.c_str(), rec.meta.scenario.c_str());
+  engine::EngineConfig config;
+  if (o.scenario_given || !rec.meta.scenario_file.empty()) {
+    const sim::Scenario sc = sim::loadScenario(o.scenario_given ? o.scenario : rec.meta.scenario_file);
+    config = sim::engineConfig(sc, params);
+  } else if (!rec.meta.hw_config_file.empty()) {
+    config = hardware::hardwareEngineConfig(hardware::loadHardwareConfig(rec.meta.hw_config_file), params);
+  } else {
+    usage("the recording names no scenario or hardware file: give --scenario FILE");
+  }
+  sim::RunSetup setup;
+  setup.meta = rec.meta;
+  setup.meta.backend = "replay";
+  setup.params = params;
+  setup.out_dir = o.out;
+  setup.suffix = "_replay";
+  setup.max_s = 1e9;
+  engine::ReplayBackend backend(std::move(rec));
+  return sim::runPipelineOn(backend, config, setup);
+}
+
+// The pipeline on the real cell.
+sim::RunResult hardwareRun(const Options& o, const engine::Params& params) {
+  if (o.hw_config.empty()) usage("--backend hardware needs --hw-config FILE");
+  const hardware::HardwareConfig hw = hardware::loadHardwareConfig(o.hw_config);
+  static const auto robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
+  hardware::HardwareBackend backend(hw, robot);
+  std::string error;
+  if (!backend.connect(error)) {
+    sim::RunResult r;
+    r.failure = error;
+    return r;
+  }
+  sim::RunSetup setup;
+  setup.meta.backend = "hardware";
+  setup.meta.control_rate_hz = hw.control_rate_hz;
+  setup.meta.scenario = "hardware";
+  setup.meta.hw_config_file = o.hw_config;
+  setup.params = params;
+  setup.out_dir = o.out;
+  setup.max_s = 600.0;
+  sim::RunResult r = sim::runPipelineOn(backend, hardware::hardwareEngineConfig(hw, params), setup);
+  backend.stop();
+  return r;
+}
+
 // One pipeline run, events printed as they come (capstan-run pipeline).
 int pipeline(const Options& o) {
   const engine::Params params = engine::loadParams(o.params);
-  sim::Scenario sc = sim::loadScenario(o.scenario);
-  const sim::RunResult r = sim::runPipeline(sc, params, o.seed.value_or(sc.seed), engine::EstimatorKind::kTwoSensor, o.out);
+  sim::RunResult r;
+  if (o.backend == "replay") {
+    r = replayRun(o, params);
+  } else if (o.backend == "hardware") {
+    r = hardwareRun(o, params);
+  } else {
+    sim::Scenario sc = sim::loadScenario(o.scenario);
+    r = sim::runPipeline(sc, params, o.seed.value_or(sc.seed), engine::EstimatorKind::kTwoSensor, o.out);
+  }
   plotRun(r);
   for (const auto& e : r.events) std::printf("t=%7.3f s  %-16s %s\n", e.t_s, std::string(engine::toString(e.kind)).c_str(), e.text.c_str());
   bool ok = r.pipeline_ok;
@@ -357,6 +443,10 @@ int main(int argc, char** argv) {
     if (o.command == "demo") return demo(o);
     if (o.command == "pipeline") return pipeline(o);
     if (o.command == "eval") return eval(o);
+    if (o.command == "hw-check") {
+      if (o.hw_config.empty()) usage("hw-check needs --hw-config FILE");
+      return app::hwCheck(o.hw_config, o.duration_s);
+    }
     if (o.command == "script") {
       if (o.positional.empty()) usage("script needs a FILE");
       const engine::SessionScript script = engine::loadSessionScript(o.positional);

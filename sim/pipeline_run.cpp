@@ -3,6 +3,7 @@
 #include "engine/control/robot_model.h"
 #include "engine/engine.h"
 #include "engine/io/json.h"
+#include "engine/io/run_log.h"
 #include "sim/engine_setup.h"
 #include "sim/sim_backend.h"
 
@@ -18,39 +19,47 @@ const engine::RobotModel& robot() {
   return r;
 }
 
-void csvHeader(std::ostream& o) {
-  o << "t_s";
-  for (const char* arm : {"R", "L"}) {
-    for (const char* c : {"fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm"}) o << ",wrench_" << arm << "_" << c;
-    for (const char* c : {"x_m", "y_m", "z_m", "qw", "qx", "qy", "qz"}) o << ",tcp_" << arm << "_" << c;
-  }
-  o << ",tension_R_N,tension_L_N,p_hat_x_m,p_hat_y_m,p_hat_z_m,lambda1_m2,lambda2_m2,lambda3_m2,"
-       "err_x_mm,err_y_mm,err_z_mm,primitive,pipeline_state,events\n";
-}
-
 }  // namespace
 
 RunResult runPipeline(const Scenario& scenario_in, const engine::Params& params, unsigned seed,
                       engine::EstimatorKind estimator, const std::string& out_dir, double max_sim_s) {
-  const auto wall0 = std::chrono::steady_clock::now();
   Scenario sc = scenario_in;
   sc.seed = seed;
-  RunResult res;
-  res.scenario = sc.name;
-  res.seed = seed;
   SimBackend backend(sc, robot());
-  engine::Engine eng(robot(), engineConfig(sc, params));
+  RunSetup setup;
+  setup.meta.backend = "sim";
+  setup.meta.control_rate_hz = backend.capabilities().control_rate_hz;
+  setup.meta.scenario = sc.name;
+  setup.meta.scenario_file = sc.file;
+  setup.meta.seed = seed;
+  for (const auto& ex : sc.expected) setup.meta.expected_obstacles.push_back(ex.obstacle);
+  setup.meta.truth = backend.read().truth.contacts;
+  setup.params = params;
+  setup.estimator = estimator;
+  setup.out_dir = out_dir;
+  setup.max_s = max_sim_s;
+  return runPipelineOn(backend, engineConfig(sc, params), setup);
+}
+
+RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& config, const RunSetup& setup) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const engine::Params& params = setup.params;
+  const engine::EstimatorKind estimator = setup.estimator;
+  const double max_sim_s = setup.max_s;
+  RunResult res;
+  res.scenario = setup.meta.scenario.empty() ? setup.meta.backend : setup.meta.scenario;
+  res.seed = setup.meta.seed;
+  engine::Engine eng(robot(), config);
   eng.startPipeline(estimator);
 
-  std::ofstream csv;
+  engine::RunLogWriter log;
   std::string base;
-  if (!out_dir.empty()) {
-    std::filesystem::create_directories(out_dir);
-    base = out_dir + "/" + sc.name + "_seed" + std::to_string(seed) +
-           (estimator == engine::EstimatorKind::kOneSensor ? "_one-sensor" : "");
-    csv.open(base + ".csv");
-    csv.precision(9);
-    csvHeader(csv);
+  if (!setup.out_dir.empty()) {
+    std::filesystem::create_directories(setup.out_dir);
+    base = setup.out_dir + "/" + res.scenario + "_seed" + std::to_string(res.seed) +
+           (estimator == engine::EstimatorKind::kOneSensor ? "_one-sensor" : "") + setup.suffix;
+    std::string error;
+    if (!log.open(base, setup.meta, error)) res.failure = error;
   }
   while (backend.read().t_s < max_sim_s) {
     const engine::Snapshot& s = eng.tick(backend);
@@ -69,48 +78,26 @@ RunResult runPipeline(const Scenario& scenario_in, const engine::Params& params,
     const bool scored = act && act->converged;
     res.error_mm.push_back({s.t_s, scored ? err.x() : std::nan(""), scored ? err.y() : std::nan(""),
                             scored ? err.z() : std::nan("")});
-    if (csv.is_open()) {
-      const auto& m = s.measurement;
-      csv << s.t_s;
-      for (const engine::ArmMeasurement* a : {&m.right, &m.left}) {
-        const Eigen::Quaterniond q(a->X_BT.rotation());
-        csv << ',' << a->wrench_S.force_N.x() << ',' << a->wrench_S.force_N.y() << ',' << a->wrench_S.force_N.z()
-            << ',' << a->wrench_S.torque_Nm.x() << ',' << a->wrench_S.torque_Nm.y() << ',' << a->wrench_S.torque_Nm.z()
-            << ',' << a->X_BT.translation().x() << ',' << a->X_BT.translation().y() << ','
-            << a->X_BT.translation().z() << ',' << q.w() << ',' << q.x() << ',' << q.y() << ',' << q.z();
-      }
-      const auto& edges = eng.graph().edges();
-      csv << ',' << (edges.empty() ? 0.0 : edges.front().tension_N) << ','
-          << (edges.empty() ? 0.0 : edges.back().tension_N);
-      const Eigen::Vector3d p = act ? act->estimate_B : Eigen::Vector3d::Zero();
-      const Eigen::Vector3d lam = act ? pl->estimator().eigenvalues() : Eigen::Vector3d::Zero();
-      csv << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << lam.x() << ',' << lam.y() << ',' << lam.z() << ','
-          << err.x() << ',' << err.y() << ',' << err.z() << ',' << s.primitive << ',' << '"' << s.pipeline_state << '"'
-          << ',';
-    }
+    std::string evs;
     if (pl) {
-      const auto fresh = const_cast<engine::Pipeline*>(pl)->takeNewEvents();
-      std::string evs;
-      for (const auto& e : fresh) evs += (evs.empty() ? "" : "; ") + std::string(engine::toString(e.kind));
-      if (csv.is_open()) csv << '"' << evs << '"' << '\n';
-      if (pl->done()) break;
-    } else if (csv.is_open()) {
-      csv << "\"\"\n";
+      for (const auto& e : eng.pipeline()->takeNewEvents()) evs += (evs.empty() ? "" : "; ") + std::string(engine::toString(e.kind));
     }
+    log.write(eng, err, evs);
+    if (pl && pl->done()) break;
   }
   const engine::Pipeline* pl = eng.pipeline();
-  res.sim_s = backend.read().t_s;
+  res.sim_s = eng.snapshot().t_s;
   res.events = pl->events();
   res.pipeline_ok = pl->done() && !pl->failed() && res.failure.empty();
   if (!pl->done() && res.failure.empty()) res.failure = "pipeline did not finish within " + std::to_string(max_sim_s) + " s";
   if (pl->failed()) res.failure = pl->events().back().text;
 
   // Score per expected truth element.
-  const engine::GroundTruth truth = backend.read().truth;
-  for (const auto& ex : sc.expected) {
+  const engine::GroundTruth truth = eng.snapshot().measurement.truth;
+  for (const auto& ex : setup.meta.expected_obstacles) {
     for (size_t i = 0; i < truth.contacts.size(); ++i) {
       const auto& tc = truth.contacts[i];
-      if (tc.obstacle != ex.obstacle) continue;
+      if (tc.obstacle != ex) continue;
       ScoredContact sc_out;
       sc_out.obstacle = tc.obstacle;
       sc_out.element = tc.element;
@@ -133,8 +120,9 @@ RunResult runPipeline(const Scenario& scenario_in, const engine::Params& params,
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (!base.empty()) {
     YAML::Node n;
-    n["scenario"] = sc.name;
-    n["seed"] = seed;
+    n["scenario"] = res.scenario;
+    n["backend"] = setup.meta.backend;
+    n["seed"] = res.seed;
     n["estimator"] = estimator == engine::EstimatorKind::kOneSensor ? "one-sensor" : "two-sensor";
     n["pipeline_ok"] = res.pipeline_ok;
     n["failure"] = res.failure;

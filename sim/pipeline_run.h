@@ -1,6 +1,9 @@
 #pragma once
 
+#include "engine/backend/backend.h"
+#include "engine/engine.h"
 #include "engine/io/params.h"
+#include "engine/io/run_log.h"
 #include "engine/pipeline/pipeline.h"
 #include "sim/scenario.h"
 
@@ -37,6 +40,23 @@ struct RunResult {
   std::vector<std::array<double, 4>> error_mm;
   std::string log_base;                   ///< the per-run files' path without extension ("" none).
 };
+
+/// How to run and log a pipeline run on any backend.
+struct RunSetup {
+  engine::RunLogMeta meta;               ///< what the log says of itself (backend, scenario, truth, expected).
+  engine::Params params;                 ///< as used (written to the summary).
+  engine::EstimatorKind estimator = engine::EstimatorKind::kTwoSensor;
+  std::string out_dir;                   ///< "" writes nothing.
+  std::string suffix;                    ///< appended to the files' base name ("_replay").
+  double max_s = 150.0;                  ///< backend time bound [s].
+};
+
+/// Runs the whole pipeline once on a backend (the simulated cell, the real
+/// robot, a replay) with the one engine tick: writes the run log
+/// (`<out_dir>/<scenario>_seed<seed><suffix>.csv` + `.meta.json`) and
+/// `..._summary.json`, and scores the contacts against the ground truth
+/// when the backend has one.
+RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& config, const RunSetup& setup);
 
 /// Runs the whole pipeline once on a scenario (its noise seeded with `seed`),
 /// writing `<out_dir>/<scenario>_seed<seed>.csv` (one row per tick, time
