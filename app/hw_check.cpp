@@ -57,15 +57,19 @@ int hwCheck(const std::string& file, double duration_s) {
     } else if (s.status_errors > 0) {
       why = std::to_string(s.status_errors) + " records with a status error";
     }
-    std::printf("%-10s %9.1f %8.3f %7llu %10llu %8llu %12llu %9.1f  %s\n", s.name.c_str(), s.rate_hz,
+    char age[32] = "-";
+    if (s.age_s >= 0) std::snprintf(age, sizeof(age), "%.1f", s.age_s * 1e3);
+    std::printf("%-10s %9.1f %8.3f %7llu %10llu %8llu %12llu %9s  %s\n", s.name.c_str(), s.rate_hz,
                 100.0 * s.lossRatio(), static_cast<unsigned long long>(s.gaps),
                 static_cast<unsigned long long>(s.malformed), static_cast<unsigned long long>(s.foreign),
-                static_cast<unsigned long long>(s.out_of_order), s.age_s * 1e3, why.empty() ? "ok" : why.c_str());
+                static_cast<unsigned long long>(s.out_of_order), age, why.empty() ? "ok" : why.c_str());
     if (!why.empty()) failing.push_back(s.name + ": " + why);
   }
   constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
-  for (const auto* arm : {&last_good.right, &last_good.left}) {
-    const char* name = arm == &last_good.right ? "right" : "left";
+  // The last healthy reading, or the last one at all when there was none.
+  const engine::Measurement& shown = last_good.right.q_rad.size() > 0 ? last_good : m;
+  for (const auto* arm : {&shown.right, &shown.left}) {
+    const char* name = arm == &shown.right ? "right" : "left";
     std::printf("\n%-5s joints [deg] (URDF order 1 2 7 3 4 5 6):", name);
     for (int i = 0; i < arm->q_rad.size(); ++i) std::printf(" %8.3f", arm->q_rad[i] * kRadToDeg);
     if (arm->q_rad.size() == 0) std::printf(" (none)");
