@@ -1,7 +1,12 @@
-// capstan-console: the operator console on the simulated cell.
-//   capstan-console [--scenario FILE] [--params FILE] [--run-pipeline]
+// capstan-console: the operator console, on the simulated cell (default),
+// the real cell or a recording.
+//   capstan-console [--scenario FILE] [--params FILE] [--run-pipeline] [--record DIR]
+//                   [--backend sim | hardware --hw-config FILE | replay --log FILE.csv]
 //                   [--screenshot FILE --quit-after SECONDS]
 #include "app/engine_runner.h"
+#include "engine/backend/replay_backend.h"
+#include "engine/hardware/hardware_backend.h"
+#include "engine/io/run_log.h"
 #include "engine/control/robot_model.h"
 #include "engine/io/config_error.h"
 #include "engine/io/params.h"
@@ -15,6 +20,8 @@
 #include "widgets/scene_view.h"
 
 #include <QApplication>
+#include <filesystem>
+#include <memory>
 #include <QElapsedTimer>
 #include <QTimer>
 
@@ -134,7 +141,9 @@ int main(int argc, char** argv) {
   std::string screenshot;
   double quit_after = -1.0;
   bool run_pipeline = false;
+  bool scenario_given = false;
   std::string script_file, out_dir = "out/session";
+  std::string backend_name = "sim", hw_config, log_file, record_dir;
   const QStringList args = app.arguments();
   for (int i = 1; i < args.size(); ++i) {
     const std::string a = args[i].toStdString();
@@ -145,7 +154,10 @@ int main(int argc, char** argv) {
       }
       return args[++i].toStdString();
     };
-    if (a == "--scenario") scenario_file = value();
+    if (a == "--scenario") {
+      scenario_file = value();
+      scenario_given = true;
+    }
     else if (a == "--params") params_file = value();
     else if (a == "--screenshot") screenshot = value();
     else if (a == "--quit-after") quit_after = std::atof(value().c_str());
@@ -153,14 +165,18 @@ int main(int argc, char** argv) {
     else if (a == "--script") script_file = value();
     else if (a == "--out") out_dir = value();
     else if (a == "--backend") {
-      const std::string b = value();
-      if (b != "sim") {
-        std::cerr << "capstan-console: --backend " << b << " is not available yet (only sim)\n";
+      backend_name = value();
+      if (backend_name != "sim" && backend_name != "hardware" && backend_name != "replay") {
+        std::cerr << "capstan-console: --backend '" << backend_name << "' is not sim, hardware or replay\n";
         return 2;
       }
-    } else {
+    } else if (a == "--hw-config") hw_config = value();
+    else if (a == "--log") log_file = value();
+    else if (a == "--record") record_dir = value();
+    else {
       std::cerr << "capstan-console: unknown option '" << a << "'\n"
-                << "usage: capstan-console [--scenario FILE] [--params FILE] [--backend sim] [--run-pipeline]\n"
+                << "usage: capstan-console [--scenario FILE] [--params FILE] [--run-pipeline] [--record DIR]\n"
+                << "                       [--backend sim | --backend hardware --hw-config FILE | --backend replay --log FILE.csv]\n"
                 << "                       [--script FILE [--out DIR]]\n"
                 << "                       [--screenshot FILE --quit-after SECONDS]\n";
       return 2;
@@ -168,13 +184,72 @@ int main(int argc, char** argv) {
   }
   try {
     if (!script_file.empty()) return runScript(app, script_file, params_file, out_dir);
-    const sim::Scenario sc = sim::loadScenario(scenario_file);
     const engine::Params params = engine::loadParams(params_file);
     const auto robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
-    sim::SimBackend backend(sc, robot);
-    engine::Engine eng(robot, sim::engineConfig(sc, params));
-    app::EngineRunner runner(eng, backend);
-    ui::MainWindow window(runner, robot, ui::cellScene(sc), sc.max_tension_N);
+    // The backend: the simulated cell, the real one, or a recording.
+    std::unique_ptr<engine::Backend> backend;
+    engine::EngineConfig config;
+    widgets::SceneData cell;
+    double max_tension_N = 6.0;
+    engine::RunLogMeta meta;
+    meta.backend = backend_name;
+    if (backend_name == "hardware") {
+      if (hw_config.empty()) throw engine::ConfigError("(command line)", "--hw-config", "--backend hardware needs it");
+      const hardware::HardwareConfig hw = hardware::loadHardwareConfig(hw_config);
+      auto b = std::make_unique<hardware::HardwareBackend>(hw, robot);
+      std::string error;
+      if (!b->connect(error)) {
+        std::cerr << "capstan-console: " << error << "\n";
+        return 2;
+      }
+      config = hardware::hardwareEngineConfig(hw, params);
+      max_tension_N = hw.safety.max_tension_N;
+      meta.control_rate_hz = hw.control_rate_hz;
+      meta.scenario = "hardware";
+      meta.hw_config_file = hw_config;
+      backend = std::move(b);
+    } else if (backend_name == "replay") {
+      if (log_file.empty()) throw engine::ConfigError("(command line)", "--log", "--backend replay needs a run log");
+      engine::RecordedRun rec = engine::loadRunLog(log_file);
+      meta = rec.meta;
+      meta.backend = "replay";
+      if (!rec.meta.scenario_file.empty() || scenario_given) {
+        const sim::Scenario sc = sim::loadScenario(scenario_given ? scenario_file : rec.meta.scenario_file);
+        config = sim::engineConfig(sc, params);
+        cell = ui::cellScene(sc);
+        max_tension_N = sc.max_tension_N;
+      } else {
+        config = hardware::hardwareEngineConfig(hardware::loadHardwareConfig(rec.meta.hw_config_file), params);
+      }
+      backend = std::make_unique<engine::ReplayBackend>(std::move(rec));
+    } else {
+      const sim::Scenario sc = sim::loadScenario(scenario_file);
+      backend = std::make_unique<sim::SimBackend>(sc, robot);
+      config = sim::engineConfig(sc, params);
+      cell = ui::cellScene(sc);
+      max_tension_N = sc.max_tension_N;
+      meta.control_rate_hz = backend->capabilities().control_rate_hz;
+      meta.scenario = sc.name;
+      meta.scenario_file = sc.file;
+      meta.seed = sc.seed;
+      for (const auto& ex : sc.expected) meta.expected_obstacles.push_back(ex.obstacle);
+      meta.truth = backend->read().truth.contacts;
+    }
+    engine::Engine eng(robot, config);
+    app::EngineRunner runner(eng, *backend);
+    runner.setReplayPipeline(backend_name == "replay");
+    if (!record_dir.empty()) {
+      std::filesystem::create_directories(record_dir);
+      const std::string base = record_dir + "/" + (meta.scenario.empty() ? backend_name : meta.scenario) + "_console";
+      std::string error;
+      if (!runner.record(base, meta, error)) {
+        std::cerr << "capstan-console: " << error << "\n";
+        return 2;
+      }
+      std::printf("recording every tick to %s.csv (replay it: capstan-console --backend replay --log %s.csv)\n",
+                  base.c_str(), base.c_str());
+    }
+    ui::MainWindow window(runner, robot, cell, max_tension_N);
     window.resize(1400, 900);
     window.show();
     runner.start();
@@ -197,6 +272,7 @@ int main(int argc, char** argv) {
     }
     const int rc = app.exec();
     runner.stop();
+    backend->stop();
     return rc;
   } catch (const engine::ConfigError& e) {
     std::cerr << "capstan-console: " << e.what() << "\n";

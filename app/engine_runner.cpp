@@ -1,14 +1,62 @@
 #include "app/engine_runner.h"
 
+#include "engine/hardware/hardware_backend.h"
+#include "engine/pipeline/pipeline.h"
+
 #include <chrono>
+#include <cmath>
 
 namespace capstan::app {
 
-EngineRunner::EngineRunner(engine::Engine& engine, engine::Backend& backend) : engine_(engine), backend_(backend) {}
+EngineRunner::EngineRunner(engine::Engine& engine, engine::Backend& backend)
+    : engine_(engine), backend_(backend), replay_(dynamic_cast<engine::ReplayBackend*>(&backend)) {}
+
+bool EngineRunner::record(const std::string& base, const engine::RunLogMeta& meta, std::string& error) {
+  const std::lock_guard<std::mutex> lock(mutex_);  // the engine thread writes under it too
+  if (!log_.open(base, meta, error)) return false;
+  log_base_ = base;
+  return true;
+}
+
+void EngineRunner::seek(double t_s) {
+  post([this, t_s](engine::Engine& e) {
+    if (!replay_) return;
+    const auto& ticks = replay_->recording().ticks;
+    const double t0 = ticks.front().t_s;
+    std::size_t target = 0;
+    while (target < ticks.size() && ticks[target].t_s - t0 < t_s) ++target;
+    if (target < replay_->position()) {
+      // Backwards: the engine starts over and re-runs up to the target.
+      replay_->seek(0);
+      e.reset();
+      if (replay_pipeline_) e.startPipeline(engine::EstimatorKind::kTwoSensor);
+    }
+    while (replay_->position() < target) e.tick(backend_);
+    if (engine::Pipeline* p = e.pipeline()) p->takeNewEvents();  // the skipped ones are not news
+    const std::lock_guard<std::mutex> lock(mutex_);
+    ++epoch_;
+    pending_events_.clear();
+  });
+}
+
+void EngineRunner::resetFault() {
+  post([this](engine::Engine&) {
+    if (auto* hw = dynamic_cast<hardware::HardwareBackend*>(&backend_)) hw->clearFault();
+  });
+}
+
+void EngineRunner::biasSensors() {
+  post([this](engine::Engine&) {
+    if (auto* hw = dynamic_cast<hardware::HardwareBackend*>(&backend_)) hw->biasSensors();
+  });
+}
 
 EngineRunner::~EngineRunner() { stop(); }
 
 void EngineRunner::start() {
+  if (replay_ && replay_pipeline_ && replay_->position() == 0 && !engine_.pipeline()) {
+    engine_.startPipeline(engine::EstimatorKind::kTwoSensor);
+  }
   running_ = true;
   thread_ = std::thread([this] { loop(); });
 }
@@ -35,7 +83,8 @@ bool EngineRunner::take(ui::ConsoleState* out) {
 
 void EngineRunner::loop() {
   using clock = std::chrono::steady_clock;
-  const double period = 1.0 / backend_.capabilities().control_rate_hz;
+  const engine::BackendCapabilities caps = backend_.capabilities();
+  const double period = 1.0 / caps.control_rate_hz;
   auto next = clock::now();
   auto rate_t0 = clock::now();
   long rate_ticks = 0, misses = 0;
@@ -54,7 +103,8 @@ void EngineRunner::loop() {
     for (auto& f : todo) f(engine_);
     const auto t_begin = clock::now();
     const engine::Snapshot& snap = engine_.tick(backend_);
-    const double wall_period = period / std::max(0.05, speed_.load());
+    // A real-time backend (hardware) paces itself in read(); its speed is 1.
+    const double wall_period = caps.realtime ? period : period / std::max(0.05, speed_.load());
     if (std::chrono::duration<double>(clock::now() - t_begin).count() > wall_period) ++misses;
     ++rate_ticks;
     const double since = std::chrono::duration<double>(clock::now() - rate_t0).count();
@@ -68,8 +118,25 @@ void EngineRunner::loop() {
     {
       const std::lock_guard<std::mutex> lock(mutex_);
       ui::fillConsoleState(engine_, tick_rate, rtf, misses, &state_);
+      std::string fresh_kinds;
       if (engine::Pipeline* p = engine_.pipeline()) {
-        for (auto& e : p->takeNewEvents()) pending_events_.push_back(std::move(e));
+        for (auto& e : p->takeNewEvents()) {
+          fresh_kinds += (fresh_kinds.empty() ? "" : "; ") + std::string(engine::toString(e.kind));
+          pending_events_.push_back(std::move(e));
+        }
+      }
+      state_.backend = caps.name;
+      state_.recording = log_base_.empty() ? "" : log_base_ + ".csv";
+      if (replay_) {
+        const auto& ticks = replay_->recording().ticks;
+        state_.has_timeline = true;
+        state_.timeline_duration_s = replay_->duration_s();
+        const std::size_t i = std::min(replay_->position(), ticks.size() - 1);
+        state_.timeline_s = ticks[i].t_s - ticks.front().t_s;
+        state_.timeline_epoch = epoch_;
+      }
+      if (log_.isOpen()) {
+        log_.write(engine_, engine::activeEstimateErrorMm(engine_), fresh_kinds);
       }
       fresh_ = true;
     }

@@ -1,6 +1,8 @@
 #pragma once
 
 #include "engine/backend/backend.h"
+#include "engine/backend/replay_backend.h"
+#include "engine/io/run_log.h"
 #include "engine/engine.h"
 #include "ui/console_bridge.h"
 
@@ -30,6 +32,15 @@ class EngineRunner : public ui::ConsoleBridge {
   void setEstop(bool on) override { engine_.setEstop(on); }
   void setSpeed(double factor) override { speed_.store(factor); }
   void setPaused(bool paused) override { paused_.store(paused); }
+  void seek(double t_s) override;
+  void resetFault() override;
+  void biasSensors() override;
+
+  /// Records every tick to `<base>.csv` (+ .meta.json) from the next tick
+  /// on: the run log that `--backend replay` plays. False with error set.
+  bool record(const std::string& base, const engine::RunLogMeta& meta, std::string& error);
+  /// Replay: start the pipeline at tick 0 and after every seek.
+  void setReplayPipeline(bool on) { replay_pipeline_ = on; }
 
  private:
   void loop();
@@ -44,6 +55,11 @@ class EngineRunner : public ui::ConsoleBridge {
   ui::ConsoleState state_;
   std::vector<engine::PipelineEvent> pending_events_;
   bool fresh_ = false;
+  engine::ReplayBackend* replay_ = nullptr;  // the backend, when it is a replay
+  bool replay_pipeline_ = false;
+  long epoch_ = 0;
+  engine::RunLogWriter log_;
+  std::string log_base_;
 };
 
 }  // namespace capstan::app

@@ -11,6 +11,12 @@ Engine::Engine(const RobotModel& robot, EngineConfig config)
       graph_(DloGraph::betweenGrippers(config_.params.model, Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity(),
                                        Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity())),
       ik_(config_.params.ik) {
+  setHangingMasses();
+  config_.safety.max_tcp_speed_m_s = config_.params.max_tcp_speed_m_s;
+  config_.safety.max_tcp_rate_rad_s = config_.params.max_tcp_rate_rad_s;
+}
+
+void Engine::setHangingMasses() {
   // The untensioned DLO hanging beyond each gripper (eq. 1's weight term).
   for (const auto& p : graph_.points()) {
     if (FeaturePoint* g = graph_.find(p.id); g && g->cls == FeatureClass::kGripper) {
@@ -18,8 +24,19 @@ Engine::Engine(const RobotModel& robot, EngineConfig config)
                            (g->arm == Arm::kRight ? config_.hanging_right_m : config_.hanging_left_m);
     }
   }
-  config_.safety.max_tcp_speed_m_s = config_.params.max_tcp_speed_m_s;
-  config_.safety.max_tcp_rate_rad_s = config_.params.max_tcp_rate_rad_s;
+}
+
+void Engine::reset() {
+  graph_ = DloGraph::betweenGrippers(config_.params.model, Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity(),
+                                     Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity());
+  setHangingMasses();
+  ik_ = DifferentialIk(config_.params.ik);
+  primitive_.reset();
+  pipeline_.reset();
+  primitive_pending_ = false;
+  ctx_ = TickContext{};
+  snapshot_ = Snapshot{};
+  dt_s_ = 0.004;
 }
 
 void Engine::run(std::unique_ptr<Primitive> primitive) {

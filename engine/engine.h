@@ -71,6 +71,9 @@ class Engine {
   void setEstop(bool on) { estop_.store(on); }
   bool estop() const { return estop_.load(); }
 
+  /// Back to the state of a new engine (graph, primitive, pipeline, snapshot;
+  /// the e-stop is kept): a replay seeking backwards starts over with it.
+  void reset();
   /// Starts the Section VI pipeline at the next tick.
   void startPipeline(EstimatorKind estimator = EstimatorKind::kTwoSensor);
   void stopPipeline(const std::string& reason);
@@ -88,6 +91,7 @@ class Engine {
 
  private:
   void tickUnsafe(Backend& backend);
+  void setHangingMasses();
   void writeZero(Backend& backend, EngineStatus status, const std::string& why);
 
   const RobotModel& robot_;

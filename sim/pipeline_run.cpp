@@ -70,11 +70,7 @@ RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& co
     const engine::Pipeline* pl = eng.pipeline();
     // The active estimate's error against its truth element, once per tick.
     const engine::ContactRecord* act = pl ? pl->active() : nullptr;
-    const auto& contacts = s.measurement.truth.contacts;
-    Eigen::Vector3d err = Eigen::Vector3d::Constant(std::nan(""));
-    if (act && act->truth_index >= 0 && act->truth_index < static_cast<int>(contacts.size())) {
-      err = (act->estimate_B - contacts[act->truth_index].contact_mean_B) * 1e3;
-    }
+    const Eigen::Vector3d err = engine::activeEstimateErrorMm(eng);
     const bool scored = act && act->converged;
     res.error_mm.push_back({s.t_s, scored ? err.x() : std::nan(""), scored ? err.y() : std::nan(""),
                             scored ? err.z() : std::nan("")});

@@ -22,6 +22,12 @@ struct ConsoleState {
   double tick_rate_hz = 0.0;                      ///< engine ticks per wall second.
   double real_time_factor = 0.0;                  ///< simulated seconds per wall second.
   long deadline_misses = 0;                       ///< ticks that took longer than their period.
+  std::string backend;                            ///< "sim", "hardware", "replay".
+  bool has_timeline = false;                      ///< replay: the timeline below is valid.
+  double timeline_s = 0.0;                        ///< replay: where the playback is [s from the start].
+  double timeline_duration_s = 0.0;               ///< replay: the recording's length [s].
+  long timeline_epoch = 0;                        ///< bumped at every seek: the plots start over.
+  std::string recording;                          ///< the run log being written ("" none).
 };
 
 /// Copies what the console shows of the engine's last tick into `out`
@@ -41,6 +47,12 @@ class ConsoleBridge {
   virtual void setEstop(bool on) = 0;
   virtual void setSpeed(double factor) = 0;
   virtual void setPaused(bool paused) = 0;
+  /// Replay: jump to a time of the recording (the engine re-runs up to it).
+  virtual void seek(double /*t_s*/) {}
+  /// Hardware: release a latched backend fault (watchdog, force limit).
+  virtual void resetFault() {}
+  /// Hardware: ask both Net F/T boxes to zero their reading.
+  virtual void biasSensors() {}
 };
 
 }  // namespace capstan::ui

@@ -20,6 +20,7 @@
 #include <QTabWidget>
 #include <QTableWidget>
 #include <QTimer>
+#include <QSlider>
 #include <QToolBar>
 #include <QVBoxLayout>
 
@@ -104,6 +105,52 @@ void MainWindow::buildUi() {
     auto* sc = new QShortcut(key, this);
     connect(sc, &QShortcut::activated, this, &MainWindow::emergencyStop);
   }
+
+  // Replay: the recording's timeline (shown when the backend is a replay).
+  timeline_bar_ = new QToolBar("Timeline");
+  timeline_bar_->setObjectName("timeline");
+  addToolBarBreak();
+  addToolBar(Qt::TopToolBarArea, timeline_bar_);
+  play_ = new QPushButton("Pause");
+  play_->setCheckable(true);
+  connect(play_, &QPushButton::toggled, this, [this](bool paused) {
+    bridge_.setPaused(paused);
+    play_->setText(paused ? "Play" : "Pause");
+  });
+  timeline_bar_->addWidget(play_);
+  timeline_ = new QSlider(Qt::Horizontal);
+  timeline_->setObjectName("timeline_slider");
+  timeline_->setRange(0, 1000);
+  timeline_->setMinimumWidth(500);
+  connect(timeline_, &QSlider::sliderReleased, this, [this] {
+    bridge_.seek(timeline_->value() / 1000.0 * state_.timeline_duration_s);
+  });
+  timeline_bar_->addWidget(timeline_);
+  timeline_label_ = new QLabel(" 0.0 / 0.0 s ");
+  timeline_bar_->addWidget(timeline_label_);
+  timeline_bar_->addWidget(new QLabel(" playback speed "));
+  auto* replay_speed = new QComboBox;
+  replay_speed->addItems({"0.25x", "0.5x", "1x", "2x", "4x", "8x"});
+  replay_speed->setCurrentIndex(2);
+  connect(replay_speed, &QComboBox::currentIndexChanged, this, [this](int i) {
+    const double f[] = {0.25, 0.5, 1.0, 2.0, 4.0, 8.0};
+    bridge_.setSpeed(f[std::clamp(i, 0, 5)]);
+  });
+  timeline_bar_->addWidget(replay_speed);
+  timeline_bar_->setVisible(false);
+  // Hardware: what the operator does at the real cell.
+  hardware_bar_ = new QToolBar("Hardware");
+  hardware_bar_->setObjectName("hardware");
+  addToolBar(Qt::TopToolBarArea, hardware_bar_);
+  hardware_bar_->addAction("Bias sensors", this, [this] {
+    bridge_.biasSensors();
+    message("asked both Net F/T boxes for a software bias (nothing may be held)");
+  });
+  hardware_bar_->addAction("Reset fault", this, [this] {
+    bridge_.resetFault();
+    message("backend fault released");
+  });
+  hardware_bar_->setVisible(false);
 
   scene_ = new widgets::SceneView;
   // View menu: presets and a toggle per layer.
@@ -244,6 +291,20 @@ void MainWindow::refresh() {
   ConsoleState s;
   if (!bridge_.take(&s)) return;
   ++refreshes_;
+  if (s.has_timeline) {
+    timeline_bar_->setVisible(true);
+    if (!timeline_->isSliderDown() && s.timeline_duration_s > 0) {
+      timeline_->setValue(static_cast<int>(1000.0 * s.timeline_s / s.timeline_duration_s));
+    }
+    timeline_label_->setText(QString(" %1 / %2 s ").arg(s.timeline_s, 0, 'f', 1).arg(s.timeline_duration_s, 0, 'f', 1));
+    if (s.timeline_epoch != timeline_epoch_) {
+      timeline_epoch_ = s.timeline_epoch;
+      for (auto* p : {plot_f_R_, plot_f_L_, plot_tension_, plot_err_, plot_eig_}) p->clear();
+      events_->clear();
+      message(QString("replay: jumped to %1 s").arg(s.timeline_s, 0, 'f', 1));
+    }
+  }
+  hardware_bar_->setVisible(s.backend == "hardware");
   state_ = s;
   have_state_ = true;
   const auto& snap = s.snapshot;
@@ -288,7 +349,7 @@ void MainWindow::refresh() {
                  (t_table - t_scene) / 1e6);
   }
   const char* st = snap.status == engine::EngineStatus::kOk ? "ok" : snap.status == engine::EngineStatus::kEstop ? "E-STOP" : "FAULT";
-  status_->setText(QString("backend %1 | engine %2%3 | t %4 s | %5 ticks/s, rtf %6, %7 deadline misses | %8 | %9")
+  status_->setText(QString("%10 %1 | engine %2%3 | t %4 s | %5 ticks/s, rtf %6, %7 deadline misses | %8 | %9")
                        .arg(QString::fromStdString(snap.measurement.status == engine::BackendStatus::kOk ? "ok" : snap.measurement.status_text))
                        .arg(st)
                        .arg(snap.status_text.empty() ? "" : QString(" (%1)").arg(QString::fromStdString(snap.status_text)))
@@ -297,7 +358,9 @@ void MainWindow::refresh() {
                        .arg(s.real_time_factor, 0, 'f', 2)
                        .arg(s.deadline_misses)
                        .arg(QString::fromStdString(s.pipeline_state.empty() ? "no pipeline" : s.pipeline_state))
-                       .arg(QString::fromStdString(snap.primitive.empty() ? "no primitive" : "primitive " + snap.primitive)));
+                       .arg(QString::fromStdString(snap.primitive.empty() ? "no primitive" : "primitive " + snap.primitive))
+                       .arg(QString::fromStdString((s.backend.empty() ? std::string("backend") : s.backend) +
+                                                   (s.recording.empty() ? "" : " (recording " + s.recording + ")"))));
 }
 
 void MainWindow::updateScene(const ConsoleState& s) {

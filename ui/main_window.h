@@ -14,6 +14,9 @@ class QTableWidget;
 class QTimer;
 class QComboBox;
 class QTabWidget;
+class QSlider;
+class QToolBar;
+class QPushButton;
 QT_END_NAMESPACE
 
 namespace capstan::widgets {
@@ -82,6 +85,12 @@ class MainWindow : public QMainWindow {
   QLabel* status_ = nullptr;
   QComboBox* window_ = nullptr;
   QTimer* timer_ = nullptr;
+  QToolBar* timeline_bar_ = nullptr;   // replay: play / pause, seek, speed
+  QSlider* timeline_ = nullptr;
+  QLabel* timeline_label_ = nullptr;
+  QPushButton* play_ = nullptr;
+  QToolBar* hardware_bar_ = nullptr;   // hardware: bias, reset fault
+  long timeline_epoch_ = 0;
   bool estopped_ = false;
   long refreshes_ = 0;
   long plot_refreshes_ = 0;

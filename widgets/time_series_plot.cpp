@@ -163,3 +163,14 @@ void TimeSeriesPlot::contextMenuEvent(QContextMenuEvent* e) {
 }
 
 }  // namespace capstan::widgets
+
+namespace capstan::widgets {
+
+void TimeSeriesPlot::clear() {
+  t_.clear();
+  for (auto& y : y_) y.clear();
+  marker_t_.clear();
+  refresh(true);
+}
+
+}  // namespace capstan::widgets

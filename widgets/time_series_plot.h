@@ -27,6 +27,8 @@ class TimeSeriesPlot : public QWidget {
   /// One sample of every series at time t [s] (values.size() == names).
   void add(double t_s, const std::vector<double>& values);
   void addMarker(double t_s);
+  /// Drops every sample and marker (a replay that seeks starts the plot over).
+  void clear();
   /// Draws the series with OpenGL (faster in a window; never offscreen,
   /// where Qt 6.4 has no OpenGL and the lines would be missing).
   void setUseOpenGL(bool on);

@@ -80,7 +80,6 @@ class HardwareBackend : public engine::Backend {
   std::string fault_text_;
   SteadyClock::time_point t0_{};
   double last_t_ = 0.0;
-  long wrench_seq_ = 0;
   long velocity_clamps_ = 0;
 };
 

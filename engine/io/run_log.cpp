@@ -143,6 +143,16 @@ void RunLogWriter::write(const Engine& engine, const Eigen::Vector3d& err, const
   csv_ << '\n';
 }
 
+Eigen::Vector3d activeEstimateErrorMm(const Engine& engine) {
+  const Pipeline* p = engine.pipeline();
+  const ContactRecord* act = p ? p->active() : nullptr;
+  const auto& truth = engine.snapshot().measurement.truth.contacts;
+  if (act && act->truth_index >= 0 && act->truth_index < static_cast<int>(truth.size())) {
+    return (act->estimate_B - truth[act->truth_index].contact_mean_B) * 1e3;
+  }
+  return Eigen::Vector3d::Constant(std::nan(""));
+}
+
 RecordedRun loadRunLog(const std::string& file) {
   RecordedRun run;
   run.file = file;

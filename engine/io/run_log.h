@@ -47,6 +47,10 @@ class RunLogWriter {
   std::size_t truth_count_ = 0;
 };
 
+/// The active estimate's error against its ground-truth element [mm] after
+/// a tick (NaN when nothing is estimated or there is no truth).
+Eigen::Vector3d activeEstimateErrorMm(const Engine& engine);
+
 /// A recording read back: its meta data and the measurement of every tick.
 struct RecordedRun {
   std::string file;
