@@ -4,7 +4,10 @@
 #include "app/engine_runner.h"
 #include "engine/control/robot_model.h"
 #include "engine/io/params.h"
+#include "engine/backend/replay_backend.h"
+#include "engine/io/run_log.h"
 #include "sim/engine_setup.h"
+#include "sim/pipeline_run.h"
 #include "sim/scenario.h"
 #include "sim/sim_backend.h"
 #include "ui/cell_scene.h"
@@ -12,6 +15,7 @@
 #include "widgets/scene_view.h"
 
 #include <cmath>
+#include <filesystem>
 
 #include <QApplication>
 #include <QImage>
@@ -19,6 +23,7 @@
 #include <QSettings>
 #include <QStandardPaths>
 #include <QTest>
+#include <QToolBar>
 
 #include <gtest/gtest.h>
 
@@ -123,6 +128,48 @@ class FixedBridge : public ui::ConsoleBridge {
 // The 3D view of configuration 1 after the scripted pull, from the front,
 // against tests/gui/reference/config1_front.png (mean squared error per
 // channel under 30, on 0..255). CAPSTAN_REGENERATE_REFERENCE=1 rewrites it.
+// A recorded run in the console: the timeline appears; seeking forwards
+// re-runs the engine up to the target (the contact found by then is in the
+// graph), seeking backwards starts it over (only the grippers again).
+TEST(Console, AReplayHasATimelineThatSeeksBothWays) {
+  const sim::Scenario sc = sim::loadScenario(sim::scenarioPath("config1"));
+  const engine::Params params = engine::loadParams(engine::defaultParamsPath());
+  const auto dir = std::filesystem::temp_directory_path() / "capstan_gui_replay";
+  std::filesystem::remove_all(dir);
+  const sim::RunResult rec = sim::runPipeline(sc, params, 5, engine::EstimatorKind::kTwoSensor, dir.string(), 60.0);
+  const auto robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
+  engine::ReplayBackend backend(engine::loadRunLog(rec.log_base + ".csv"));
+  engine::Engine eng(robot, sim::engineConfig(sc, params));
+  app::EngineRunner runner(eng, backend);
+  runner.setReplayPipeline(true);
+  ui::MainWindow window(runner, robot, ui::cellScene(sc), sc.max_tension_N);
+  window.resize(1280, 800);
+  window.show();
+  runner.setSpeed(4.0);
+  runner.start();
+  auto waitFor = [](const std::function<bool()>& pred, double timeout_s) {
+    QElapsedTimer t;
+    t.start();
+    while (t.elapsed() < timeout_s * 1000 && !pred()) {
+      QApplication::processEvents(QEventLoop::AllEvents, 50);
+      QTest::qWait(20);
+    }
+    return pred();
+  };
+  auto* bar = window.findChild<QToolBar*>("timeline");
+  ASSERT_NE(bar, nullptr);
+  ASSERT_TRUE(waitFor([&] { return bar->isVisible(); }, 10.0));
+  EXPECT_NEAR(window.state().timeline_duration_s, 60.0, 0.1);
+  runner.seek(55.0);
+  ASSERT_TRUE(waitFor([&] { return window.state().timeline_s > 54.9 && window.state().timeline_s < 58.0; }, 20.0))
+      << window.state().timeline_s;
+  EXPECT_GE(window.state().graph.points().size(), 3u) << "the first peg, found at about 47 s";
+  runner.seek(2.0);
+  ASSERT_TRUE(waitFor([&] { return window.state().timeline_s < 3.0; }, 20.0)) << window.state().timeline_s;
+  EXPECT_EQ(window.state().graph.points().size(), 2u) << "started over: the grippers only";
+  runner.stop();
+}
+
 TEST(Console, TheSceneMatchesItsReferenceImage) {
   const sim::Scenario sc = sim::loadScenario(sim::scenarioPath("config1"));
   const auto robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
