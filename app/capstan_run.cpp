@@ -18,6 +18,7 @@
 #endif
 #include "sim/sim_backend.h"
 #include "sim/taut_script.h"
+#include "app/hw_calibrate.h"
 #include "app/hw_check.h"
 #include "engine/backend/replay_backend.h"
 #include "engine/hardware/hardware_backend.h"
@@ -70,7 +71,8 @@ struct Options {
   std::string backend = "sim";   // sim | hardware | replay
   std::string hw_config;         // --hw-config FILE
   std::string log;               // --log FILE (replay)
-  double duration_s = 5.0;       // hw-check
+  double duration_s = 5.0;       // hw-check; hw-calibrate: its timeout
+  int poses = 6;                 // hw-calibrate
 };
 
 [[noreturn]] void usage(const std::string& why) {
@@ -80,6 +82,7 @@ struct Options {
             << "       capstan-run pipeline --backend hardware --hw-config FILE [--params FILE] [--out DIR]\n"
             << "       capstan-run pipeline --backend replay --log FILE.csv [--params FILE] [--scenario FILE] [--out DIR]\n"
             << "       capstan-run hw-check --hw-config FILE [--duration-s T]\n"
+            << "       capstan-run hw-calibrate --hw-config FILE [--poses N] [--duration-s TIMEOUT] [--out FILE.yaml]\n"
             << "       capstan-run script FILE [--out DIR] [--params FILE]\n"
             << "       capstan-run eval --scenario FILE [--scenario FILE ...] [--experiments N] [--seed S]\n"
             << "                        [--out DIR] [--estimator two-sensor|one-sensor] [--jobs J] [--params FILE]\n";
@@ -115,6 +118,12 @@ Options parse(int argc, char** argv) {
       o.scenario_given = true;
       o.scenario = value();
       o.scenarios.push_back(o.scenario);
+    } else if (a == "--poses") {
+      const std::string v = value();
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (v.empty() || *end != '\0' || n < 3 || n > 50) usage("--poses: '" + v + "' is not a whole number from 3 to 50");
+      o.poses = static_cast<int>(n);
     } else if (a == "--experiments" || a == "--jobs") {
       const std::string v = value();
       char* end = nullptr;
@@ -443,6 +452,11 @@ int main(int argc, char** argv) {
     if (o.command == "demo") return demo(o);
     if (o.command == "pipeline") return pipeline(o);
     if (o.command == "eval") return eval(o);
+    if (o.command == "hw-calibrate") {
+      if (o.hw_config.empty()) usage("hw-calibrate needs --hw-config FILE");
+      return app::hwCalibrate(o.hw_config, o.poses, o.duration_s > 5.0 ? o.duration_s : 300.0,
+                              o.out == "out/demo" ? "out/calibration.yaml" : o.out);
+    }
     if (o.command == "hw-check") {
       if (o.hw_config.empty()) usage("hw-check needs --hw-config FILE");
       return app::hwCheck(o.hw_config, o.duration_s);

@@ -15,7 +15,8 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
 
 }  // namespace
 
-ToolCalibrationResult estimateToolCalibration(const std::vector<StaticPose>& poses, double gravity) {
+ToolCalibrationResult estimateToolCalibration(const std::vector<StaticPose>& poses, const Eigen::Matrix3d& R_TS_initial,
+                                              double gravity) {
   ToolCalibrationResult res;
   const int n = static_cast<int>(poses.size());
   if (n < 3) {
@@ -23,30 +24,51 @@ ToolCalibrationResult estimateToolCalibration(const std::vector<StaticPose>& pos
     return res;
   }
   const Eigen::Vector3d g_B(0, 0, -gravity);
-  // Gravity directions in {S}: they must not all lie in one plane.
+  // Gravity directions in {T}: they must not all lie in one plane.
   Eigen::MatrixXd dirs(3, n);
-  for (int k = 0; k < n; ++k) dirs.col(k) = poses[k].R_BS.transpose() * g_B.normalized();
+  for (int k = 0; k < n; ++k) dirs.col(k) = poses[k].R_BT.transpose() * g_B.normalized();
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd_dirs(dirs);
   const double smallest = svd_dirs.singularValues()(2) / std::sqrt(static_cast<double>(n));
   if (smallest < 0.05) {
-    res.error = "the poses' gravity directions in the sensor frame nearly lie in one plane (spread " +
-                std::to_string(smallest) + " < 0.05): tilt the wrist about another axis";
+    res.error = "the poses' gravity directions nearly lie in one plane (spread " + std::to_string(smallest) +
+                " < 0.05): tilt the wrist about another axis";
     return res;
   }
-  // Forces: [I3, R_SB g] [b_f; m] = f_S.
+  Eigen::Matrix3d R_TS = R_TS_initial;
   Eigen::MatrixXd A(3 * n, 4);
   Eigen::VectorXd b(3 * n);
-  for (int k = 0; k < n; ++k) {
-    A.block<3, 3>(3 * k, 0).setIdentity();
-    A.block<3, 1>(3 * k, 3) = poses[k].R_BS.transpose() * g_B;
-    b.segment<3>(3 * k) = poses[k].wrench_S.force_N;
+  Eigen::VectorXd xf;
+  for (res.iterations = 1; res.iterations <= 50; ++res.iterations) {
+    // Forces for this R_TS: [I3, R_SB g] [b_f; m] = f_S.
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Matrix3d R_BS = poses[k].R_BT * R_TS;
+      A.block<3, 3>(3 * k, 0).setIdentity();
+      A.block<3, 1>(3 * k, 3) = R_BS.transpose() * g_B;
+      b.segment<3>(3 * k) = poses[k].wrench_S.force_N;
+    }
+    xf = A.colPivHouseholderQr().solve(b);
+    // The rotation aligning the measured gravity load (in {S}) with the
+    // predicted one (in {T}): R_TS v_k ~ u_k.
+    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+    for (int k = 0; k < n; ++k) {
+      const Eigen::Vector3d v = poses[k].wrench_S.force_N - xf.head<3>();
+      const Eigen::Vector3d u = xf(3) * (poses[k].R_BT.transpose() * g_B);
+      H += v * u.transpose();
+    }
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+    D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+    const Eigen::Matrix3d R_new = svd.matrixV() * D * svd.matrixU().transpose();
+    const double change = Eigen::AngleAxisd(R_new.transpose() * R_TS).angle();
+    R_TS = R_new;
+    if (change < 1e-9) break;
   }
-  const Eigen::VectorXd xf = A.colPivHouseholderQr().solve(b);
+  res.R_TS = R_TS;
   res.tool.force_bias_N = xf.head<3>();
   res.tool.mass_kg = xf(3);
   res.force_rms_N = std::sqrt((A * xf - b).squaredNorm() / (3.0 * n));
-  if (!(res.tool.mass_kg >= 0.0)) {
-    res.error = "the fitted tool mass is negative (" + std::to_string(res.tool.mass_kg) +
+  if (!(res.tool.mass_kg > 0.0)) {
+    res.error = "the fitted tool mass is not positive (" + std::to_string(res.tool.mass_kg) +
                 " kg): check the sensor's axes against the URDF";
     return res;
   }
@@ -54,7 +76,7 @@ ToolCalibrationResult estimateToolCalibration(const std::vector<StaticPose>& pos
   Eigen::MatrixXd At(3 * n, 6);
   Eigen::VectorXd bt(3 * n);
   for (int k = 0; k < n; ++k) {
-    const Eigen::Vector3d w_S = res.tool.mass_kg * (poses[k].R_BS.transpose() * g_B);
+    const Eigen::Vector3d w_S = res.tool.mass_kg * ((poses[k].R_BT * R_TS).transpose() * g_B);
     At.block<3, 3>(3 * k, 0).setIdentity();
     At.block<3, 3>(3 * k, 3) = -skew(w_S);
     bt.segment<3>(3 * k) = poses[k].wrench_S.torque_Nm;

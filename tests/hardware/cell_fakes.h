@@ -104,6 +104,9 @@ class FakeEgmController {
   /// Sends the previous sequence number again once (out of order).
   void repeatSequence() { repeat_ = true; }
   void setMotorsOff(bool off) { motors_off_ = off; }
+  /// false: EGM position streaming (the joints move only when set here; the
+  /// references are received and counted, not followed).
+  void setFollowReferences(bool on) { follow_ = on; }
   /// Sends raw bytes from this controller's address (garbage tests).
   void sendRaw(const std::vector<std::uint8_t>& bytes) { socket_.sendTo("127.0.0.1", client_port_, bytes.data(), bytes.size()); }
   /// An encoded EgmRobot with these joints, for foreign senders.
@@ -193,6 +196,7 @@ class FakeEgmController {
         }
         ++replies_;
         std::lock_guard<std::mutex> lock(m_);
+        if (!follow_) continue;
         for (int i = 0; i < 6; ++i) {
           robot_deg_[i] = in.planned().joints().joints(i);
           last_ref_[i] = robot_deg_[i];
@@ -213,6 +217,7 @@ class FakeEgmController {
   std::atomic<std::uint32_t> skip_{0};
   std::atomic<bool> repeat_{false};
   std::atomic<bool> motors_off_{false};
+  std::atomic<bool> follow_{true};
   std::atomic<std::uint64_t> sent_{0}, replies_{0}, bad_replies_{0};
   mutable std::mutex m_;
   std::uint32_t seq_ = 0;

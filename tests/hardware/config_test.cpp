@@ -97,15 +97,18 @@ TEST(ToolCalibration, RecoversMassCentreAndBiasesFromStaticPoses) {
   truth.force_bias_N = Eigen::Vector3d(0.3, -0.1, 0.6);
   truth.torque_bias_Nm = Eigen::Vector3d(0.01, 0.002, -0.004);
   const Eigen::Vector3d g(0, 0, -9.81);
+  // The sensor sits 4 deg off the URDF's orientation on the TCP.
+  const Eigen::Matrix3d R_TS = Eigen::AngleAxisd(4.0 * 3.14159265358979323846 / 180.0,
+                                                 Eigen::Vector3d(0.3, -0.5, 1.0).normalized()).toRotationMatrix();
   std::vector<StaticPose> poses;
   std::srand(7);
   for (const Eigen::Vector3d& axis_angle :
        {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1.2, 0, 0), Eigen::Vector3d(0, 1.2, 0), Eigen::Vector3d(0.8, 0.8, 0.3),
         Eigen::Vector3d(-1.0, 0.4, 1.0), Eigen::Vector3d(0, -1.5, 0.5)}) {
     StaticPose p;
-    p.R_BS = axis_angle.norm() > 0 ? Eigen::AngleAxisd(axis_angle.norm(), axis_angle.normalized()).toRotationMatrix()
+    p.R_BT = axis_angle.norm() > 0 ? Eigen::AngleAxisd(axis_angle.norm(), axis_angle.normalized()).toRotationMatrix()
                                    : Eigen::Matrix3d::Identity();
-    const Eigen::Vector3d w = truth.mass_kg * (p.R_BS.transpose() * g);
+    const Eigen::Vector3d w = truth.mass_kg * ((p.R_BT * R_TS).transpose() * g);
     p.wrench_S.force_N = truth.force_bias_N + w + Eigen::Vector3d::Random() * 0.005;
     p.wrench_S.torque_Nm = truth.torque_bias_Nm + truth.com_S_m.cross(w) + Eigen::Vector3d::Random() * 0.0002;
     poses.push_back(p);
@@ -117,9 +120,11 @@ TEST(ToolCalibration, RecoversMassCentreAndBiasesFromStaticPoses) {
   EXPECT_LT((r.tool.force_bias_N - truth.force_bias_N).norm(), 0.01);
   EXPECT_LT((r.tool.torque_bias_Nm - truth.torque_bias_Nm).norm(), 0.0005);
   EXPECT_LT(r.force_rms_N, 0.01);
+  const double angle_deg = Eigen::AngleAxisd(r.R_TS.transpose() * R_TS).angle() * 180.0 / 3.14159265358979323846;
+  EXPECT_LT(angle_deg, 0.2) << "the sensor's orientation on the TCP, from 4 deg off";
   // The result compensates a raw reading to zero, as the engine applies it.
   Eigen::Isometry3d X_BS = Eigen::Isometry3d::Identity();
-  X_BS.linear() = poses[3].R_BS;
+  X_BS.linear() = poses[3].R_BT * r.R_TS;
   const auto c = engine::compensateTool(poses[3].wrench_S, X_BS, Eigen::Vector3d::Zero(), r.tool);
   EXPECT_LT(c.force_B_N.norm(), 0.02);
 
@@ -127,8 +132,8 @@ TEST(ToolCalibration, RecoversMassCentreAndBiasesFromStaticPoses) {
   std::vector<StaticPose> flat;
   for (double a : {0.0, 1.0, 2.0, 3.0}) {
     StaticPose p;
-    p.R_BS = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    p.wrench_S.force_N = truth.mass_kg * (p.R_BS.transpose() * g);
+    p.R_BT = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    p.wrench_S.force_N = truth.mass_kg * (p.R_BT.transpose() * g);
     flat.push_back(p);
   }
   const auto bad = estimateToolCalibration(flat);

@@ -2,6 +2,10 @@
 // cell, exit 1 naming the stream that is silent.
 #include "cell_fakes.h"
 
+#include "engine/control/robot_model.h"
+#include "engine/hardware/egm_messages.h"
+#include "engine/hardware/hardware_config.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -9,6 +13,7 @@
 #include <filesystem>
 #include <sstream>
 #include <sys/wait.h>
+#include <thread>
 
 namespace capstan::hardware {
 namespace {
@@ -36,9 +41,8 @@ struct CommandRun {
   std::string output;
 };
 
-CommandRun hwCheck(const std::string& config, double seconds) {
-  const std::string cmd = std::string(CAPSTAN_RUN) + " hw-check --hw-config " + config + " --duration-s " +
-                          std::to_string(seconds) + " 2>&1";
+CommandRun capstanRun(const std::string& args) {
+  const std::string cmd = std::string(CAPSTAN_RUN) + " " + args + " 2>&1";
   CommandRun r;
   FILE* p = popen(cmd.c_str(), "r");
   char buf[512];
@@ -46,6 +50,10 @@ CommandRun hwCheck(const std::string& config, double seconds) {
   const int status = p ? pclose(p) : -1;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+CommandRun hwCheck(const std::string& config, double seconds) {
+  return capstanRun("hw-check --hw-config " + config + " --duration-s " + std::to_string(seconds));
 }
 
 class HwCheck : public ::testing::Test {
@@ -114,6 +122,68 @@ TEST_F(HwCheck, ABadConfigurationIsOneClearError) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("surprise_field"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("cell.yaml"), std::string::npos) << r.output;
+}
+
+// The wrist calibration at the cell: the controller streams five still
+// poses (its own program moves the wrists), the boxes read what gravity
+// puts on a known tool; hw-calibrate recovers that tool and the sensors'
+// orientation on the TCP.
+TEST_F(HwCheck, HwCalibrateRecoversTheToolsFromStillPoses) {
+  const auto robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
+  FakeEgmController right("127.0.0.1", egm_right_port), left("127.0.0.1", egm_left_port);
+  right.setFollowReferences(false);
+  left.setFollowReferences(false);
+  engine::ToolParams tool;
+  tool.mass_kg = 0.262;
+  tool.com_S_m = Eigen::Vector3d(0.002, -0.001, 0.047);
+  tool.force_bias_N = Eigen::Vector3d(0.2, -0.3, 0.1);
+  tool.torque_bias_Nm = Eigen::Vector3d(0.004, -0.002, 0.001);
+  const Eigen::Matrix3d R_TS = Eigen::AngleAxisd(3.0 * 3.14159265358979323846 / 180.0, Eigen::Vector3d(1, 1, 0).normalized())
+                                   .toRotationMatrix();
+  auto setPose = [&](FakeEgmController& egm, FakeNetFtBox& box, engine::Arm arm, const Eigen::VectorXd& q) {
+    std::vector<double> robot_deg, ext_deg;
+    YumiJointMap::fromUrdf(q, robot_deg, ext_deg);
+    std::array<double, 6> j{};
+    for (int i = 0; i < 6; ++i) j[i] = robot_deg[i];
+    const Eigen::Matrix3d R_BS = robot.arm(arm).tcpPose(q).rotation() * R_TS;
+    const Eigen::Vector3d w = tool.mass_kg * (R_BS.transpose() * Eigen::Vector3d(0, 0, -9.81));
+    const Eigen::Vector3d f = tool.force_bias_N + w, t = tool.torque_bias_Nm + tool.com_S_m.cross(w);
+    box.setWrench({f.x(), f.y(), f.z(), t.x(), t.y(), t.z()});
+    egm.setJointsDeg(j, ext_deg[0]);
+  };
+  const double d = 3.14159265358979323846 / 180.0;
+  const std::vector<std::array<double, 3>> wrist = {{0, 0, 0}, {0, 50, 0}, {40, -40, 90}, {-60, 30, -90}, {20, 70, 180}};
+  std::atomic<bool> done{false};
+  right.start();
+  left.start();
+  std::thread mover([&] {
+    for (const auto& wj : wrist) {
+      for (engine::Arm arm : {engine::Arm::kRight, engine::Arm::kLeft}) {
+        Eigen::Matrix<double, 7, 1> offset = Eigen::Matrix<double, 7, 1>::Zero();
+        offset.tail<3>() = Eigen::Vector3d(wj[0], wj[1], wj[2]) * d;  // joints 4, 5, 6
+        const Eigen::VectorXd q = robot.arm(arm).clampToLimits(robot.home(arm) + offset);
+        setPose(arm == engine::Arm::kRight ? right : left, arm == engine::Arm::kRight ? ft_right : ft_left, arm, q);
+      }
+      for (int i = 0; i < 140 && !done; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  const std::string out = (std::filesystem::path(config).parent_path() / "fitted.yaml").string();
+  std::filesystem::remove(out);
+  const CommandRun r = capstanRun("hw-calibrate --hw-config " + config + " --poses 5 --duration-s 20 --out " + out);
+  done = true;
+  mover.join();
+  std::printf("%s", r.output.c_str());
+  ASSERT_EQ(r.exit_code, 0);
+  WristCalibration cr, cl;
+  loadCalibration(out, cr, cl);
+  for (const WristCalibration* c : {&cr, &cl}) {
+    EXPECT_NEAR(c->tool.mass_kg, tool.mass_kg, 0.002);
+    EXPECT_LT((c->tool.com_S_m - tool.com_S_m).norm(), 0.002);
+    EXPECT_LT((c->tool.force_bias_N - tool.force_bias_N).norm(), 0.01);
+    EXPECT_LT((c->tool.torque_bias_Nm - tool.torque_bias_Nm).norm(), 0.0005);
+    EXPECT_LT(Eigen::AngleAxisd(c->X_TS.linear().transpose() * R_TS).angle() / d, 0.3);
+    EXPECT_NEAR(c->X_TS.translation().z(), -0.129, 1e-9) << "the translation stays as measured";
+  }
 }
 
 }  // namespace

@@ -12,6 +12,13 @@ namespace {
 
 std::vector<std::uint8_t> bytesOf(const std::string& s) { return {s.begin(), s.end()}; }
 
+// Appends a double's 8 bytes as the wire has them (little-endian, as x86).
+void appendDouble(std::vector<std::uint8_t>& v, double d) {
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &d, 8);
+  for (int i = 0; i < 8; ++i) v.push_back(static_cast<std::uint8_t>(bits >> (8 * i)));
+}
+
 TEST(EgmCodec, DecodesWhatLibprotobufEncodes) {
   const auto bytes = bytesOf(capstan::testing::FakeEgmController::encodeRobot(42, {1, 2, 3, 4, 5, 6}, 7.5));
   EgmRobotMessage m;
@@ -42,16 +49,9 @@ TEST(EgmCodec, AcceptsPackedRepeatedDoublesAndSkipsUnknownFields) {
   abb::egm::EgmJoints j;
   for (double d : {1.0, 2.0, 3.0, 4.0, 5.0, 6.0}) j.add_joints(d);
   std::vector<std::uint8_t> joints_packed = {0x0A, 48};
-  for (double d : {1.0, 2.0, 3.0, 4.0, 5.0, 6.0}) {
-    std::uint8_t b[8];
-    std::memcpy(b, &d, 8);
-    joints_packed.insert(joints_packed.end(), b, b + 8);
-  }
+  for (double d : {1.0, 2.0, 3.0, 4.0, 5.0, 6.0}) appendDouble(joints_packed, d);
   std::vector<std::uint8_t> ext = {0x0A, 8};
-  const double e = -3.0;
-  std::uint8_t eb[8];
-  std::memcpy(eb, &e, 8);
-  ext.insert(ext.end(), eb, eb + 8);
+  appendDouble(ext, -3.0);
   std::vector<std::uint8_t> fb;
   fb.push_back(0x0A);
   fb.push_back(static_cast<std::uint8_t>(joints_packed.size()));
