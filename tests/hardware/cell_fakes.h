@@ -252,6 +252,8 @@ class FakeNetFtBox {
   /// Stops streaming on its own (a cable pulled out).
   void pause(bool p) { paused_ = p; }
   void skipSequence(std::uint32_t n) { skip_ += n; }
+  /// Fx = 0.001 N x rdt_sequence on every record (time-alignment tests).
+  void setRamp(bool on) { ramp_ = on; }
   void setStatus(std::uint32_t s) { status_ = s; }
   /// Sends raw bytes to the client from the box's own address and port.
   void sendRaw(const std::vector<std::uint8_t>& bytes, std::uint16_t client_port) {
@@ -315,6 +317,7 @@ class FakeNetFtBox {
           }
         }
         rdt_seq_ += 1 + skip_.exchange(0);
+        if (ramp_) counts[0] = static_cast<std::int32_t>(rdt_seq_ * 0.001 * cpf_);
         const auto rec = record(rdt_seq_, rdt_seq_ * 7, status_, counts);
         char addr[INET_ADDRSTRLEN];
         inet_ntop(AF_INET, &client.sin_addr, addr, sizeof(addr));
@@ -330,7 +333,7 @@ class FakeNetFtBox {
   RawUdp socket_;
   double cpf_, cpt_, rate_hz_;
   std::thread thread_;
-  std::atomic<bool> running_{false}, streaming_{false}, paused_{false};
+  std::atomic<bool> running_{false}, streaming_{false}, paused_{false}, ramp_{false};
   std::atomic<std::uint32_t> skip_{0}, status_{0};
   std::atomic<std::uint64_t> requests_{0}, bias_requests_{0};
   std::uint32_t rdt_seq_ = 0;

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <thread>
 
 namespace capstan::hardware {
 namespace {
@@ -282,6 +283,44 @@ TEST(HardwareLoopback, ForeignShortAndOutOfOrderFtRecordsAreDropped) {
   EXPECT_GE(stats[2].foreign, 50u);
   EXPECT_EQ(stats[2].malformed, 5u);
   EXPECT_EQ(stats[2].out_of_order, 5u);
+}
+
+// Time alignment of a 1 kHz sensor with a 250 Hz tick: the latest record,
+// or the mean of every record since the previous tick.
+TEST(NetFtClientAlignment, LatestOrMeanSinceTheLastTick) {
+  for (FtAlignment mode : {FtAlignment::kLatest, FtAlignment::kMeanSinceLastTick}) {
+    FakeNetFtBox box("127.0.0.1", kCpf, kCpt);
+    box.setRamp(true);
+    box.start();
+    NetFtConfig c;
+    c.name = "ft test";
+    Endpoint::parse("127.0.0.1", box.port(), c.sensor);
+    Endpoint::parse("127.0.0.1", 0, c.local);
+    c.counts_per_force = kCpf;
+    c.counts_per_torque = kCpt;
+    c.alignment = mode;
+    NetFtClient client(c);
+    std::string error;
+    ASSERT_TRUE(client.start(error)) << error;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    FtSample prev = client.take();
+    ASSERT_TRUE(prev.valid);
+    int checked = 0;
+    for (int k = 0; k < 25; ++k) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(4));
+      const FtSample s = client.take();
+      if (s.records == 0) continue;
+      const double latest = 0.001 * s.rdt_sequence;
+      const double mean = 0.001 * (prev.rdt_sequence + 1 + s.rdt_sequence) / 2.0;  // consecutive records
+      EXPECT_EQ(static_cast<std::uint32_t>(s.records), s.rdt_sequence - prev.rdt_sequence);
+      EXPECT_NEAR(s.wrench.force_N.x(), mode == FtAlignment::kLatest ? latest : mean, 1e-6);
+      prev = s;
+      ++checked;
+    }
+    EXPECT_GT(checked, 15);
+    client.stop();
+    box.shutdown();
+  }
 }
 
 }  // namespace
