@@ -6,7 +6,7 @@ if(CAPSTAN_BUILD_GUI)
   # With the GUI built, capstan-run also draws each run's error plot (PNG)
   # with the console's plotting code, offscreen.
   target_sources(capstan-run PRIVATE run_plots.cpp)
-  target_link_libraries(capstan-run PRIVATE capstan::widgets)
+  target_link_libraries(capstan-run PRIVATE capstan::widgets capstan::ui)
   target_compile_definitions(capstan-run PRIVATE CAPSTAN_WITH_PLOTS=1)
 endif()
 

@@ -228,12 +228,7 @@ int main(int argc, char** argv) {
       config = sim::engineConfig(sc, params);
       cell = ui::cellScene(sc);
       max_tension_N = sc.max_tension_N;
-      meta.control_rate_hz = backend->capabilities().control_rate_hz;
-      meta.scenario = sc.name;
-      meta.scenario_file = sc.file;
-      meta.seed = sc.seed;
-      for (const auto& ex : sc.expected) meta.expected_obstacles.push_back(ex.obstacle);
-      meta.truth = backend->read().truth.contacts;
+      meta = sim::runLogMeta(sc, *backend);
     }
     engine::Engine eng(robot, config);
     app::EngineRunner runner(eng, *backend);

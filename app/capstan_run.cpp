@@ -15,6 +15,9 @@
 #include "sim/session_runner.h"
 #ifdef CAPSTAN_WITH_PLOTS
 #include "app/run_plots.h"
+#include "ui/cell_scene.h"
+#include "ui/console_bridge.h"
+#include "widgets/offscreen_renderer.h"
 #endif
 #include "sim/sim_backend.h"
 #include "sim/taut_script.h"
@@ -464,7 +467,42 @@ int main(int argc, char** argv) {
     if (o.command == "script") {
       if (o.positional.empty()) usage("script needs a FILE");
       const engine::SessionScript script = engine::loadSessionScript(o.positional);
-      const sim::SessionResult r = sim::runSession(script, o.params, o.out);
+      sim::SessionHooks hooks;
+#ifdef CAPSTAN_WITH_PLOTS
+      // Screenshots of the 3D view without a display: Mesa EGL surfaceless.
+      widgets::OffscreenRenderer renderer;
+      std::string render_error;
+      const auto robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
+      widgets::SceneData cell;
+      engine::Engine* current = nullptr;
+      if (renderer.init(1280, 800, render_error)) {
+        for (const auto& st : script.steps) {
+          if (st.kind == engine::ScriptStep::Kind::kLoadScenario) {
+            cell = ui::cellScene(sim::loadScenario(sim::resolveScenario(st.text)));
+            break;
+          }
+        }
+        hooks.on_tick = [&](engine::Engine& e, const std::vector<engine::PipelineEvent>&) { current = &e; };
+        hooks.camera = [&](const std::string& preset) {
+          renderer.setPreset(preset == "top" ? widgets::SceneGraph::kTop
+                             : preset == "side" ? widgets::SceneGraph::kSide
+                                                : widgets::SceneGraph::kFront);
+          return true;
+        };
+        hooks.screenshot = [&](const std::string& path) {
+          if (!current) return false;
+          ui::ConsoleState state;
+          ui::fillConsoleState(*current, 0.0, 0.0, 0, &state);
+          std::string error;
+          if (renderer.render(ui::sceneOf(state, robot, cell), path, error)) return true;
+          std::fprintf(stderr, "capstan-run: %s\n", error.c_str());
+          return false;
+        };
+      } else {
+        std::fprintf(stderr, "capstan-run: no offscreen rendering (%s): screenshots are skipped\n", render_error.c_str());
+      }
+#endif
+      const sim::SessionResult r = sim::runSession(script, o.params, o.out, hooks);
       std::printf("%s", r.log.c_str());
       std::printf("%s; log, graph in %s\n", r.ok ? "session passed" : ("session FAILED: " + r.failure).c_str(), o.out.c_str());
       return r.ok ? 0 : 1;

@@ -29,4 +29,16 @@ engine::EngineConfig engineConfig(const Scenario& sc, const engine::Params& para
   return c;
 }
 
+engine::RunLogMeta runLogMeta(const Scenario& sc, engine::Backend& backend) {
+  engine::RunLogMeta meta;
+  meta.backend = "sim";
+  meta.control_rate_hz = backend.capabilities().control_rate_hz;
+  meta.scenario = sc.name;
+  meta.scenario_file = sc.file;
+  meta.seed = sc.seed;
+  for (const auto& ex : sc.expected) meta.expected_obstacles.push_back(ex.obstacle);
+  meta.truth = backend.read().truth.contacts;
+  return meta;
+}
+
 }  // namespace capstan::sim

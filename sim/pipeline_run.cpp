@@ -27,13 +27,7 @@ RunResult runPipeline(const Scenario& scenario_in, const engine::Params& params,
   sc.seed = seed;
   SimBackend backend(sc, robot());
   RunSetup setup;
-  setup.meta.backend = "sim";
-  setup.meta.control_rate_hz = backend.capabilities().control_rate_hz;
-  setup.meta.scenario = sc.name;
-  setup.meta.scenario_file = sc.file;
-  setup.meta.seed = seed;
-  for (const auto& ex : sc.expected) setup.meta.expected_obstacles.push_back(ex.obstacle);
-  setup.meta.truth = backend.read().truth.contacts;
+  setup.meta = runLogMeta(sc, backend);
   setup.params = params;
   setup.estimator = estimator;
   setup.out_dir = out_dir;

@@ -4,6 +4,7 @@
 #include "engine/engine.h"
 #include "engine/io/config_error.h"
 #include "engine/io/params.h"
+#include "engine/io/run_log.h"
 #include "engine/primitives/primitive_factory.h"
 #include "sim/engine_setup.h"
 #include "sim/sim_backend.h"
@@ -22,6 +23,7 @@ struct Session {
   std::unique_ptr<SimBackend> backend;
   std::unique_ptr<engine::Engine> engine;
   std::vector<engine::PipelineEvent> seen;
+  engine::RunLogWriter run_log;  // <out>/<scenario>_session.csv: what replay plays
 };
 
 }  // namespace
@@ -48,6 +50,9 @@ SessionResult runSession(const engine::SessionScript& script, const std::string&
       s.seen.push_back(e);
     }
     if (hooks.on_tick) hooks.on_tick(*s.engine, fresh);
+    std::string kinds;
+    for (const auto& e : fresh) kinds += (kinds.empty() ? "" : "; ") + std::string(engine::toString(e.kind));
+    s.run_log.write(*s.engine, engine::activeEstimateErrorMm(*s.engine), kinds);
   };
   for (const auto& st : script.steps) {
     if (!res.ok) break;
@@ -66,6 +71,13 @@ SessionResult runSession(const engine::SessionScript& script, const std::string&
           s.engine = std::make_unique<engine::Engine>(robot, engineConfig(*s.scenario, params));
           s.seen.clear();
           log << "load_scenario " << s.scenario->name << "\n";
+          std::string error;
+          const std::string base = out_dir + "/" + s.scenario->name + "_session";
+          if (s.run_log.open(base, runLogMeta(*s.scenario, *s.backend), error)) {
+            log << "run log " << base << ".csv\n";
+          } else {
+            log << "no run log: " << error << "\n";
+          }
         } catch (const engine::ConfigError& e) {
           failAt(st, e.what());
         }

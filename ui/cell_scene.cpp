@@ -16,4 +16,45 @@ widgets::SceneData cellScene(const sim::Scenario& sc) {
   return d;
 }
 
+widgets::SceneData sceneOf(const ConsoleState& s, const engine::RobotModel& robot, const widgets::SceneData& cell) {
+  using engine::Arm;
+  widgets::SceneData d = cell;
+  const auto& m = s.snapshot.measurement;
+  d.cable = m.truth.cable_B;
+  for (const auto& c : m.truth.contacts) {
+    if (c.contact_ticks > 0 || c.cls == engine::FeatureClass::kFullyConstrained) d.truth.push_back(c.contact_mean_B);
+  }
+  d.tcp_R = m.right.X_BT.translation();
+  d.tcp_L = m.left.X_BT.translation();
+  d.force_R = s.snapshot.f_R_B;
+  d.force_L = s.snapshot.f_L_B;
+  if (m.right.q_rad.size() == robot.arm(Arm::kRight).dof()) {
+    for (const auto& X : robot.arm(Arm::kRight).linkPoses(m.right.q_rad)) d.robot_links.push_back(X.translation());
+    d.robot_links.push_back(d.tcp_R);
+    d.right_links = static_cast<int>(d.robot_links.size());
+  }
+  if (m.left.q_rad.size() == robot.arm(Arm::kLeft).dof()) {
+    for (const auto& X : robot.arm(Arm::kLeft).linkPoses(m.left.q_rad)) d.robot_links.push_back(X.translation());
+    d.robot_links.push_back(d.tcp_L);
+  }
+  for (const auto& p : s.graph.points()) {
+    widgets::SceneData::Point q;
+    q.p = p.p_B;
+    q.cls = std::string(engine::toString(p.cls))[0];
+    q.R = p.Q_B.toRotationMatrix();
+    q.converged = p.converged;
+    q.fixed = p.fixed;
+    d.points.push_back(q);
+  }
+  for (const auto& e : s.graph.edges()) {
+    const auto* a = s.graph.find(e.from_id);
+    const auto* b = s.graph.find(e.to_id);
+    if (a && b) d.edges.push_back({a->p_B, b->p_B, e.tension_N});
+  }
+  d.has_estimate = s.has_estimate;
+  d.estimate = s.estimate;
+  d.covariance = s.covariance;
+  return d;
+}
+
 }  // namespace capstan::ui

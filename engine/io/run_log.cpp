@@ -54,6 +54,8 @@ std::vector<std::string> splitCsv(const std::string& line) {
 }  // namespace
 
 bool RunLogWriter::open(const std::string& base, const RunLogMeta& meta, std::string& error) {
+  if (csv_.is_open()) csv_.close();
+  csv_.clear();
   csv_.open(base + ".csv");
   if (!csv_) {
     error = "cannot write " + base + ".csv";

@@ -12,6 +12,7 @@
 #include "sim/sim_backend.h"
 #include "ui/cell_scene.h"
 #include "ui/main_window.h"
+#include "widgets/offscreen_renderer.h"
 #include "widgets/scene_view.h"
 
 #include <cmath>
@@ -168,6 +169,43 @@ TEST(Console, AReplayHasATimelineThatSeeksBothWays) {
   ASSERT_TRUE(waitFor([&] { return window.state().timeline_s < 3.0; }, 20.0)) << window.state().timeline_s;
   EXPECT_EQ(window.state().graph.points().size(), 2u) << "started over: the grippers only";
   runner.stop();
+}
+
+// The headless path of scripted sessions: Mesa EGL surfaceless, no window
+// system at all. The picture is not blank and shows a U point's blue.
+TEST(Offscreen, RendersTheSceneWithoutADisplay) {
+  const sim::Scenario sc = sim::loadScenario(sim::scenarioPath("config1"));
+  widgets::SceneData d = ui::cellScene(sc);
+  widgets::SceneData::Point u;
+  u.p = Eigen::Vector3d(0.44, -0.05, 0.03);
+  u.cls = 'U';
+  d.points.push_back(u);
+  d.tcp_R = Eigen::Vector3d(0.40, -0.15, 0.03);
+  d.tcp_L = Eigen::Vector3d(0.40, 0.15, 0.03);
+  d.edges.push_back({d.tcp_R, u.p, 2.0});
+  widgets::OffscreenRenderer r;
+  std::string error;
+  ASSERT_TRUE(r.init(640, 400, error)) << error;
+  const auto path = (std::filesystem::temp_directory_path() / "capstan_offscreen.png").string();
+  ASSERT_TRUE(r.render(d, path, error)) << error;
+  const QImage img(QString::fromStdString(path));
+  ASSERT_EQ(img.width(), 640);
+  long blue = 0, not_background = 0;
+  const QColor bg = QColor::fromRgbF(0.93f, 0.94f, 0.96f);
+  for (int y = 0; y < img.height(); ++y) {
+    for (int x = 0; x < img.width(); ++x) {
+      const QColor c = img.pixelColor(x, y);
+      if (std::abs(c.red() - bg.red()) + std::abs(c.green() - bg.green()) + std::abs(c.blue() - bg.blue()) > 30) ++not_background;
+      if (c.blue() > 120 && c.blue() > c.red() + 60 && c.blue() > c.green() + 40) ++blue;
+    }
+  }
+  EXPECT_GT(not_background, 640 * 400 / 10) << "the table fills a good part of the view";
+  EXPECT_GT(blue, 20) << "the U point";
+  // Another preset gives another picture.
+  r.setPreset(widgets::SceneGraph::kTop);
+  const auto top = (std::filesystem::temp_directory_path() / "capstan_offscreen_top.png").string();
+  ASSERT_TRUE(r.render(d, top, error)) << error;
+  EXPECT_NE(QImage(QString::fromStdString(top)), img);
 }
 
 TEST(Console, TheSceneMatchesItsReferenceImage) {

@@ -1,0 +1,157 @@
+#include "widgets/scene_graph.h"
+
+#include <osg/Geode>
+#include <osg/Geometry>
+#include <osg/LineWidth>
+#include <osg/MatrixTransform>
+#include <osg/ShapeDrawable>
+
+#include <Eigen/Eigenvalues>
+
+namespace capstan::widgets {
+namespace {
+
+osg::Vec3 v(const Eigen::Vector3d& p) { return osg::Vec3(p.x(), p.y(), p.z()); }
+
+osg::Vec4 classColour(char c) {
+  switch (c) {
+    case 'U': return {0.15f, 0.45f, 1.0f, 1.0f};
+    case 'B': return {1.0f, 0.55f, 0.0f, 1.0f};
+    case 'F': return {0.9f, 0.1f, 0.1f, 1.0f};
+    default: return {0.6f, 0.6f, 0.6f, 1.0f};
+  }
+}
+
+// Blue (slack) to red (2x f_d at 4 N) by tension.
+osg::Vec4 tensionColour(double t) {
+  const float a = static_cast<float>(std::clamp(t / 4.0, 0.0, 1.0));
+  return {a, 0.2f, 1.0f - a, 1.0f};
+}
+
+osg::ref_ptr<osg::ShapeDrawable> shape(osg::Shape* s, const osg::Vec4& colour) {
+  osg::ref_ptr<osg::ShapeDrawable> d = new osg::ShapeDrawable(s);
+  d->setColor(colour);
+  return d;
+}
+
+// Line segments with per-vertex colours, unlit.
+class Lines {
+ public:
+  void add(const osg::Vec3& a, const osg::Vec3& b, const osg::Vec4& c) {
+    v_->push_back(a);
+    v_->push_back(b);
+    c_->push_back(c);
+    c_->push_back(c);
+  }
+  osg::ref_ptr<osg::Geometry> geometry(float width) {
+    osg::ref_ptr<osg::Geometry> g = new osg::Geometry;
+    g->setVertexArray(v_);
+    g->setColorArray(c_, osg::Array::BIND_PER_VERTEX);
+    g->addPrimitiveSet(new osg::DrawArrays(GL_LINES, 0, static_cast<int>(v_->size())));
+    osg::StateSet* ss = g->getOrCreateStateSet();
+    ss->setMode(GL_LIGHTING, osg::StateAttribute::OFF);
+    ss->setAttribute(new osg::LineWidth(width));
+    return g;
+  }
+
+ private:
+  osg::ref_ptr<osg::Vec3Array> v_ = new osg::Vec3Array;
+  osg::ref_ptr<osg::Vec4Array> c_ = new osg::Vec4Array;
+};
+
+}  // namespace
+
+SceneGraph::SceneGraph() : root_(new osg::Group), dynamic_(new osg::Group) {
+  // The table: a thin slab under z = 0.
+  osg::ref_ptr<osg::Geode> table = new osg::Geode;
+  table->addDrawable(shape(new osg::Box(osg::Vec3(0.45f, 0.0f, -0.005f), 0.6f, 1.0f, 0.01f), {0.78f, 0.72f, 0.62f, 1.0f}));
+  root_->addChild(table);
+  // Base frame axes.
+  Lines axes;
+  axes.add({0, 0, 0}, {0.1f, 0, 0}, {1, 0, 0, 1});
+  axes.add({0, 0, 0}, {0, 0.1f, 0}, {0, 0.7f, 0, 1});
+  axes.add({0, 0, 0}, {0, 0, 0.1f}, {0, 0, 1, 1});
+  osg::ref_ptr<osg::Geode> ag = new osg::Geode;
+  ag->addDrawable(axes.geometry(2.0f));
+  root_->addChild(ag);
+  root_->addChild(dynamic_);
+}
+
+void SceneGraph::preset(Preset p, osg::Vec3d& eye, osg::Vec3d& centre, osg::Vec3d& up) {
+  centre = osg::Vec3d(0.45, 0.0, 0.08);
+  eye = osg::Vec3d(1.25, -0.35, 0.55);
+  up = osg::Vec3d(0, 0, 1);
+  if (p == kTop) {
+    eye = osg::Vec3d(0.45, 0.0, 1.4);
+    up = osg::Vec3d(1, 0, 0);
+  } else if (p == kSide) {
+    eye = osg::Vec3d(0.45, -1.1, 0.35);
+  }
+}
+
+void SceneGraph::update(const SceneData& d, const std::array<bool, kLayers>& visible) {
+  auto layer = [&](int l) { return visible[static_cast<std::size_t>(l)]; };
+  using L = Layer;
+  dynamic_->removeChildren(0, dynamic_->getNumChildren());
+  osg::ref_ptr<osg::Geode> g = new osg::Geode;
+  for (const auto& post : d.posts) {
+    g->addDrawable(shape(new osg::Cylinder(v(post.base) + osg::Vec3(0, 0, post.height / 2), post.radius, post.height),
+                         {0.55f, 0.55f, 0.6f, 1.0f}));
+  }
+  for (const auto& b : d.fixtures) {
+    g->addDrawable(shape(new osg::Box(v(b.center), b.size.x(), b.size.y(), b.size.z()), {0.35f, 0.3f, 0.3f, 1.0f}));
+  }
+  for (const auto& p : d.points) {
+    if (!layer(L::kGraph)) break;
+    const float r = p.cls == 'G' ? 0.008f : 0.006f;
+    g->addDrawable(shape(new osg::Sphere(v(p.p), r), classColour(p.cls)));
+  }
+  for (const auto& t : d.truth)
+    if (layer(L::kTruth)) g->addDrawable(shape(new osg::Sphere(v(t), 0.0025f), {0.1f, 0.7f, 0.2f, 1.0f}));
+  g->addDrawable(shape(new osg::Sphere(v(d.tcp_R), 0.01f), {0.3f, 0.3f, 0.35f, 1.0f}));
+  g->addDrawable(shape(new osg::Sphere(v(d.tcp_L), 0.01f), {0.3f, 0.3f, 0.35f, 1.0f}));
+  if (d.has_estimate && layer(L::kEstimate)) {
+    // The 3-sigma covariance ellipsoid: a unit sphere scaled by 3 sqrt(lambda) along P's eigenvectors.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(d.covariance);
+    const Eigen::Vector3d s = 3.0 * es.eigenvalues().cwiseMax(1e-12).cwiseSqrt().cwiseMax(0.002);
+    osg::Matrixd M;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) M(c, r) = es.eigenvectors()(r, c) * s[c];  // OSG is row-vector: M(row=c, col=r)
+    M.setTrans(v(d.estimate));
+    osg::ref_ptr<osg::MatrixTransform> xf = new osg::MatrixTransform(M);
+    osg::ref_ptr<osg::Geode> eg = new osg::Geode;
+    auto sd = shape(new osg::Sphere(osg::Vec3(), 1.0f), {1.0f, 0.85f, 0.1f, 0.35f});
+    sd->getOrCreateStateSet()->setMode(GL_BLEND, osg::StateAttribute::ON);
+    sd->getOrCreateStateSet()->setRenderingHint(osg::StateSet::TRANSPARENT_BIN);
+    sd->getOrCreateStateSet()->setMode(GL_NORMALIZE, osg::StateAttribute::ON);
+    eg->addDrawable(sd);
+    xf->addChild(eg);
+    dynamic_->addChild(xf);
+  }
+  Lines lines;
+  for (size_t k = 1; k < d.cable.size() && layer(L::kCable); ++k) lines.add(v(d.cable[k - 1]), v(d.cable[k]), {0.1f, 0.1f, 0.1f, 1.0f});
+  for (int k = 1; k < static_cast<int>(d.robot_links.size()) && layer(L::kRobot); ++k) {
+    if (k == d.right_links) continue;  // no link between the two arms
+    lines.add(v(d.robot_links[k - 1]), v(d.robot_links[k]), {0.45f, 0.5f, 0.6f, 1.0f});
+  }
+  Lines thin;
+  for (const auto& e : d.edges)
+    if (layer(L::kGraph)) thin.add(v(e.a), v(e.b), tensionColour(e.tension_N));
+  for (const auto& p : d.points) {
+    if (p.cls == 'G' || !layer(L::kFrames)) continue;
+    for (int a = 0; a < 3; ++a) {
+      const osg::Vec4 c = a == 0 ? osg::Vec4(1, 0, 0, 1) : a == 1 ? osg::Vec4(0, 0.7f, 0, 1) : osg::Vec4(0, 0, 1, 1);
+      thin.add(v(p.p), v(p.p + 0.025 * p.R.col(a)), c);
+    }
+  }
+  // Wrist forces, 2 cm per newton, magenta.
+  if (layer(L::kForces)) {
+    thin.add(v(d.tcp_R), v(d.tcp_R + 0.02 * d.force_R), {0.85f, 0.0f, 0.85f, 1.0f});
+    thin.add(v(d.tcp_L), v(d.tcp_L + 0.02 * d.force_L), {0.85f, 0.0f, 0.85f, 1.0f});
+  }
+  g->addDrawable(lines.geometry(2.5f));
+  g->addDrawable(thin.geometry(3.5f));
+  dynamic_->addChild(g);
+}
+
+}  // namespace capstan::widgets

@@ -1,0 +1,36 @@
+#pragma once
+
+#include "widgets/scene_data.h"
+
+#include <osg/Group>
+#include <osg/Vec3d>
+#include <osg/ref_ptr>
+
+#include <array>
+
+namespace capstan::widgets {
+
+/// The 3D scene as an OpenSceneGraph graph, shared by the console's view
+/// (SceneView) and the headless renderer (OffscreenRenderer): a static part
+/// (table, base axes) and a dynamic part rebuilt from SceneData.
+class SceneGraph {
+ public:
+  /// Layers that can be switched off, in SceneView::Layer's order.
+  enum Layer { kRobot, kCable, kGraph, kFrames, kEstimate, kTruth, kForces, kLayers };
+  /// Camera presets, in SceneView::Preset's order.
+  enum Preset { kFront, kTop, kSide };
+
+  SceneGraph();
+  osg::Group* root() const { return root_.get(); }
+  /// Rebuilds the dynamic part.
+  void update(const SceneData& d, const std::array<bool, kLayers>& visible);
+  /// Eye, centre and up of a preset view.
+  static void preset(Preset p, osg::Vec3d& eye, osg::Vec3d& centre, osg::Vec3d& up);
+  /// The background colour.
+  static constexpr float kClear[4] = {0.93f, 0.94f, 0.96f, 1.0f};
+
+ private:
+  osg::ref_ptr<osg::Group> root_, dynamic_;
+};
+
+}  // namespace capstan::widgets
