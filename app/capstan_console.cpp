@@ -255,9 +255,10 @@ int main(int argc, char** argv) {
     if (quit_after > 0.0) {
       QTimer::singleShot(static_cast<int>(quit_after * 1000), &window, [&] {
         const double s = clock.elapsed() / 1000.0;
-        std::printf("over %.1f s: 3D view %.1f frames/s, plots %.1f refreshes/s, engine %.0f ticks/s, %ld deadline misses\n", s,
-                    window.sceneView()->frames() / s, window.plotRefreshes() / s, window.state().tick_rate_hz,
-                    window.state().deadline_misses);
+        std::printf("over %.1f s: 3D view %.1f frames/s, plots %.1f refreshes/s, engine %.0f ticks/s, %ld deadline misses"
+                    " (engine thread %s)\n",
+                    s, window.sceneView()->frames() / s, window.plotRefreshes() / s, window.state().tick_rate_hz,
+                    window.state().deadline_misses, runner.realtime() ? "SCHED_FIFO" : "normal priority");
         if (!screenshot.empty()) {
           const bool ok = window.grab().save(QString::fromStdString(screenshot), "PNG");
           std::printf("screenshot %s: %s (refreshes %ld)\n", screenshot.c_str(), ok ? "written" : "FAILED", window.refreshes());

@@ -4,6 +4,8 @@
 #include "engine/pipeline/pipeline.h"
 
 #include <chrono>
+#include <pthread.h>
+#include <sched.h>
 #include <cmath>
 
 namespace capstan::app {
@@ -59,6 +61,13 @@ void EngineRunner::start() {
   }
   running_ = true;
   thread_ = std::thread([this] { loop(); });
+  // The control loop before the GUI and the renderer: real-time priority
+  // when the process may have it (root, or CAP_SYS_NICE; RLIMIT_RTPRIO);
+  // otherwise it runs at normal priority and the status bar counts the
+  // deadlines it misses.
+  sched_param sp{};
+  sp.sched_priority = 20;
+  realtime_ = pthread_setschedparam(thread_.native_handle(), SCHED_FIFO, &sp) == 0;
 }
 
 void EngineRunner::stop() {

@@ -39,6 +39,8 @@ class EngineRunner : public ui::ConsoleBridge {
   /// Records every tick to `<base>.csv` (+ .meta.json) from the next tick
   /// on: the run log that `--backend replay` plays. False with error set.
   bool record(const std::string& base, const engine::RunLogMeta& meta, std::string& error);
+  /// The engine thread runs at real-time priority (SCHED_FIFO).
+  bool realtime() const { return realtime_; }
   /// Replay: start the pipeline at tick 0 and after every seek.
   void setReplayPipeline(bool on) { replay_pipeline_ = on; }
 
@@ -58,6 +60,7 @@ class EngineRunner : public ui::ConsoleBridge {
   engine::ReplayBackend* replay_ = nullptr;  // the backend, when it is a replay
   bool replay_pipeline_ = false;
   long epoch_ = 0;
+  bool realtime_ = false;
   engine::RunLogWriter log_;
   std::string log_base_;
 };

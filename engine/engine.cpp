@@ -92,9 +92,11 @@ void Engine::tickUnsafe(Backend& backend) {
   s.status = EngineStatus::kOk;
   s.status_text.clear();
   if (m.status != BackendStatus::kOk) {
+    const char* what = m.status == BackendStatus::kStopped    ? "stopped"
+                       : m.status == BackendStatus::kStarting ? "starting"
+                                                              : "fault";
     writeZero(backend, EngineStatus::kFault,
-              "backend " + std::string(m.status == BackendStatus::kStopped ? "stopped" : "fault") +
-                  (m.status_text.empty() ? "" : ": " + m.status_text));
+              "backend " + std::string(what) + (m.status_text.empty() ? "" : ": " + m.status_text));
     return;
   }
   // Wrenches -> the DLO's pull on each gripper, in {B}.

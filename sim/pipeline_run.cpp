@@ -57,6 +57,11 @@ RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& co
   }
   while (backend.read().t_s < max_sim_s) {
     const engine::Snapshot& s = eng.tick(backend);
+    // A backend that is still connecting (hardware) gets setup.startup_s.
+    if (s.measurement.status == engine::BackendStatus::kStarting &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() < setup.startup_s) {
+      continue;
+    }
     if (s.status == engine::EngineStatus::kFault) {
       res.failure = "engine fault: " + s.status_text;
       break;

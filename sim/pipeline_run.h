@@ -49,6 +49,7 @@ struct RunSetup {
   std::string out_dir;                   ///< "" writes nothing.
   std::string suffix;                    ///< appended to the files' base name ("_replay").
   double max_s = 150.0;                  ///< backend time bound [s].
+  double startup_s = 10.0;               ///< wall time a starting backend may take to deliver [s].
 };
 
 /// Runs the whole pipeline once on a backend (the simulated cell, the real
