@@ -20,7 +20,7 @@ namespace capstan::widgets {
 
 TimeSeriesPlot::TimeSeriesPlot(const QString& title, const std::vector<std::string>& names, const QString& unit,
                                QWidget* parent)
-    : QWidget(parent), y_(names.size()), names_(names) {
+    : QWidget(parent), gap_runs_(names.size()), y_(names.size()), names_(names) {
   chart_ = new QChart;
   chart_->setTitle(title);
   chart_->legend()->setAlignment(Qt::AlignRight);
@@ -60,7 +60,10 @@ void TimeSeriesPlot::add(double t, const std::vector<double>& values) {
 void TimeSeriesPlot::addMarker(double t) { marker_t_.push_back(t); }
 
 void TimeSeriesPlot::setUseOpenGL(bool on) {
+  use_gl_ = on;
   for (auto* s : series_) s->setUseOpenGL(on);
+  for (auto& runs : gap_runs_)
+    for (auto* s : runs) s->setUseOpenGL(on);
 }
 
 void TimeSeriesPlot::refresh(bool even_hidden) {
@@ -72,16 +75,30 @@ void TimeSeriesPlot::refresh(bool even_hidden) {
   const long stride = std::max(1L, n / pixels);  // decimate to the pixel width
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (size_t k = 0; k < series_.size(); ++k) {
-    QList<QPointF> pts;
-    pts.reserve(static_cast<int>(n / stride + 1));
+    // Split at non-finite samples: each run is drawn on its own.
+    std::vector<QList<QPointF>> runs(1);
+    runs[0].reserve(static_cast<int>(n / stride + 1));
     for (long i = first; i < static_cast<long>(t_.size()); i += stride) {
       const double y = y_[k][i];
-      if (!std::isfinite(y)) continue;
-      pts.append(QPointF(t_[i], y));
+      if (!std::isfinite(y)) {
+        if (!runs.back().isEmpty()) runs.emplace_back();
+        continue;
+      }
+      runs.back().append(QPointF(t_[i], y));
       lo = std::min(lo, y);
       hi = std::max(hi, y);
     }
-    series_[k]->replace(pts);
+    if (runs.size() > 1 && runs.back().isEmpty()) runs.pop_back();
+    series_[k]->replace(runs[0]);
+    auto& extra = gap_runs_[k];
+    while (extra.size() + 1 < runs.size()) {
+      QLineSeries* run = addLine(series_[k]->pen().color(), Qt::SolidLine);
+      run->setPen(series_[k]->pen());
+      run->setUseOpenGL(use_gl_);
+      chart_->legend()->markers(run).front()->setVisible(false);
+      extra.push_back(run);
+    }
+    for (size_t r = 0; r < extra.size(); ++r) extra[r]->replace(r + 1 < runs.size() ? runs[r + 1] : QList<QPointF>());
   }
   if (reference_) {
     lo = std::min(lo, reference_value_);
@@ -168,6 +185,8 @@ namespace capstan::widgets {
 
 void TimeSeriesPlot::clear() {
   t_.clear();
+  for (auto& runs : gap_runs_)
+    for (auto* r : runs) r->clear();
   for (auto& y : y_) y.clear();
   marker_t_.clear();
   refresh(true);

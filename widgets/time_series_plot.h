@@ -56,7 +56,11 @@ class TimeSeriesPlot : public QWidget {
   QChart* chart_ = nullptr;
   QChartView* view_ = nullptr;
   std::vector<QLineSeries*> series_;
+  /// Per curve, the runs after the first when the data has gaps (NaN: nothing
+  /// estimated): drawn apart, with the curve's pen, not joined across the gap.
+  std::vector<std::vector<QLineSeries*>> gap_runs_;
   std::vector<QLineSeries*> markers_;
+  bool use_gl_ = false;
   QValueAxis* ax_ = nullptr;
   QValueAxis* ay_ = nullptr;
   std::deque<double> t_;
