@@ -2,6 +2,7 @@
 
 #include "engine/engine.h"
 #include "engine/model/frames.h"
+#include "engine/primitives/circle_around.h"
 #include "engine/primitives/circle_fixture.h"
 #include "engine/primitives/coordinated_move.h"
 #include "engine/primitives/single_arm_move.h"
@@ -26,6 +27,14 @@ constexpr double kNewContactAngle_rad = 0.026;  // 1.5 deg
 // Along the left line the length constraint magnifies a length error by
 // 1 / (1 - cos angle): 17x at 20 deg.
 constexpr double kMinCrossingAngle_rad = 0.35;  // 20 deg
+
+// A search leg turns back when a wrist's force reaches this fraction of the
+// tension limit (ours; configuration 1 peaks at 0.72 of it).
+constexpr double kTurnBackFraction = 0.85;
+
+// How long the peg left by the two-peg manoeuvre is refined after it is
+// accepted before the arms move on [s] (ours).
+constexpr double kTwoPegRefine_s = 1.0;
 
 std::string mm(const Eigen::Vector3d& p) {
   char buf[80];
@@ -65,6 +74,13 @@ std::string Pipeline::stateName() const {
     case State::kFixtureCheckRight: return "fixture check, right arm (B)";
     case State::kLower: return "lower to peg height (A)";
     case State::kSweep: return "search back and forth (A)";
+    case State::kTwoPegs: {
+      if (two_peg_step_ >= two_peg_steps_.size()) return "two pegs";
+      const TwoPegStep& st = two_peg_steps_[two_peg_step_];
+      if (!st.arm) return "two pegs: estimate the peg left (eq. 5)";
+      return std::string("two pegs: ") + (*st.arm == Arm::kRight ? "right" : "left") + " arm " +
+             (st.turns > 0 ? "forwards" : "backwards") + " (C)";
+    }
     case State::kCircleCcw: return "circle the fixture counterclockwise (D)";
     case State::kCircleCw: return "circle the fixture clockwise (D)";
     case State::kDone: return "done";
@@ -134,17 +150,13 @@ void Pipeline::enter(State s, const TickContext& ctx, Engine& engine) {
       engine.run(std::make_unique<CoordinatedMove>(a));
       break;
     }
-    case State::kSweep: {
-      CoordinatedMoveParams a;
-      a.direction_B = Eigen::Vector3d::UnitX();
-      a.distance_m = pp.sweep_distance_m;
-      a.speed_m_s = pp.sweep_speed_m_s;
-      a.back_and_forth = 1;
-      a.symmetric = true;  // forward, back past the start, and return: both sides of a slot
-      a.tension_N = pp.tension_N;
-      engine.run(std::make_unique<CoordinatedMove>(a));
+    case State::kSweep:
+      startSweepLeg(ctx, engine);
       break;
-    }
+    case State::kTwoPegs:
+      two_peg_step_ = 0;
+      startTwoPegStep(ctx, engine);
+      break;
     case State::kCircleCcw:
     case State::kCircleCw: {
       CircleFixtureParams d;
@@ -212,10 +224,17 @@ void Pipeline::step(const TickContext& ctx, const GroundTruth* truth, Engine& en
       break;
     }
     case State::kLower:
-      if (primitiveEnded(engine)) enter(State::kSweep, ctx, engine);
+      if (primitiveEnded(engine)) {
+        sweep_index_ = 0;
+        sweep_origin_x_m_ = 0.5 * (ctx.X_R.translation().x() + ctx.X_L.translation().x());
+        enter(State::kSweep, ctx, engine);
+      }
       break;
     case State::kSweep:
       stepSweep(ctx, truth, engine);
+      break;
+    case State::kTwoPegs:
+      stepTwoPegs(ctx, truth, engine);
       break;
     case State::kCircleCcw:
     case State::kCircleCw:
@@ -280,18 +299,150 @@ void Pipeline::trackError(const TickContext& ctx, const GroundTruth* truth) {
   }
 }
 
+void Pipeline::startSweepLeg(const TickContext& ctx, Engine& engine) {
+  // Leg k of the search goes from where the DLO is to x0 + d, x0 - d, x0:
+  // forward, back past the start, and return (both sides of a slot).
+  const PipelineParams& pp = params_.pipeline;
+  const double targets[3] = {pp.sweep_distance_m, -pp.sweep_distance_m, 0.0};
+  const double x = 0.5 * (ctx.X_R.translation().x() + ctx.X_L.translation().x());
+  const double togo = sweep_origin_x_m_ + targets[std::clamp(sweep_index_, 0, 2)] - x;
+  leg_ = sweep_index_ == 1 ? -1 : +1;
+  CoordinatedMoveParams a;
+  a.direction_B = Eigen::Vector3d::UnitX() * (togo >= 0.0 ? 1.0 : -1.0);
+  a.distance_m = std::max(std::abs(togo), 1e-4);
+  a.speed_m_s = pp.sweep_speed_m_s;
+  a.tension_N = pp.tension_N;
+  engine.run(std::make_unique<CoordinatedMove>(a));
+}
+
 void Pipeline::stepSweep(const TickContext& ctx, const GroundTruth* truth, Engine& engine) {
-  auto* a = dynamic_cast<CoordinatedMove*>(engine.active());
-  const int previous_leg = leg_;
-  if (a) leg_ = a->leg();
-  if (leg_ != previous_leg && in_contact_) {
-    // The sweep reversed: what this leg found is done (its contacts now
-    // unwrap and their lines lose the angle that located them).
-    fixActive(ctx, engine, "sweep reversed");
+  stepContact(ctx, truth, engine);
+  if (two_pegs_pending_) {
+    startTwoPegs(ctx, engine);
+    return;
+  }
+  // Ours: a leg turns back before the tension limit would stop A. With the
+  // DLO wrapped on two posts of a two-peg hook the spans shorten faster than
+  // the relative force loop follows and the tension climbs.
+  const double limit_N = ctx.safety ? ctx.safety->max_tension_N : 0.0;
+  if (limit_N > 0.0 && engine.active() && engine.active()->running() &&
+      std::max(ctx.f_R_B.norm(), ctx.f_L_B.norm()) > kTurnBackFraction * limit_N) {
+    engine.abortPrimitive("tension near the limit");
+    event(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, "tension near the limit: the search leg turns back");
+  }
+  if (!primitiveEnded(engine)) return;
+  if (sweep_index_ < 2) {
+    ++sweep_index_;
+    const int previous_leg = leg_;
+    startSweepLeg(ctx, engine);
+    if (leg_ != previous_leg && in_contact_) {
+      // The sweep reversed: what this leg found is done (its contacts now
+      // unwrap and their lines lose the angle that located them).
+      fixActive(ctx, engine, "sweep reversed");
+      last_fixed_.reset();
+      in_contact_ = false;
+      await_release_ = true;  // no new contact before the DLO has left these
+    }
+    return;
+  }
+  fixActive(ctx, engine, "search done");
+  classify(ctx, engine);
+  enter(State::kDone, ctx, engine);
+}
+
+void Pipeline::startTwoPegs(const TickContext& ctx, Engine& engine) {
+  two_pegs_pending_ = false;
+  two_pegs_done_leg_ = sweep_index_ + 1;
+  // p_i as the monitor accepted it (the peg met first): the arms circle it.
+  pivot_B_ = mon_.accepted().value_or(active_ >= 0 ? contacts_[active_].estimate_B : Eigen::Vector3d(
+                                                         0.5 * (ctx.X_R.translation() + ctx.X_L.translation())));
+  // What was estimated leans on both pegs: not a feature point.
+  if (active_ >= 0) {
+    if (contacts_[active_].point_id >= 0) engine.graph().remove(contacts_[active_].point_id);
+    contacts_.erase(contacts_.begin() + active_);
+    active_ = -1;
+  }
+  in_contact_ = false;
+  // Algorithm 3, lines 8-11: R forwards and L backwards by theta_d about p_i
+  // turns the DLO off one peg; estimate the other. Ours, to estimate each
+  // peg with both wrists' forces rather than one through the propagated
+  // force: then the mirror (R backwards, L forwards by theta_d from where
+  // the pegs were met) for the other peg, and back to that recovery pose.
+  using S = TwoPegStep;
+  two_peg_steps_ = {S{Arm::kRight, +1.0}, S{Arm::kLeft, -1.0}, S{std::nullopt, 0.0},
+                    S{Arm::kRight, -2.0}, S{Arm::kLeft, +2.0}, S{std::nullopt, 0.0},
+                    S{Arm::kRight, +1.0}, S{Arm::kLeft, -1.0}};
+  event(PipelineEvent::Kind::kRecovery, ctx.t_s, -1,
+        "two pegs: R forwards and L backwards by theta_d about " + mm(pivot_B_) + ", estimate, then the mirror");
+  engine.abortPrimitive("two pegs at once");
+  enter(State::kTwoPegs, ctx, engine);
+}
+
+void Pipeline::startTwoPegStep(const TickContext& ctx, Engine& engine) {
+  state_t0_ = ctx.t_s;
+  if (two_peg_step_ >= two_peg_steps_.size()) {
+    // Algorithm 3, line 11: the search goes on from the recovery pose; the
+    // DLO still lies on the two pegs just estimated.
+    in_contact_ = false;
+    await_release_ = true;
+    quiet_ticks_ = 0;
+    state_ = State::kSweep;
+    startSweepLeg(ctx, engine);
+    return;
+  }
+  const TwoPegStep& st = two_peg_steps_[two_peg_step_];
+  if (!st.arm) {
+    // Estimate again from here, holding still (Algorithm 3, line 11).
+    est_.reset();
+    mon_.reset();
+    in_contact_ = false;
+    await_release_ = false;
+    quiet_ticks_ = 0;
+    return;
+  }
+  // Primitive C about p_i, the other arm holding its pose, the mover its
+  // span's tension.
+  const PipelineParams& pp = params_.pipeline;
+  CircleAroundParams c;
+  c.mover = *st.arm;
+  c.center_B = pivot_B_;
+  const Eigen::Vector3d r = ctx.pose(c.mover).translation() - pivot_B_;
+  const double ccw_x = -r.y();  // x of z_B x r: where the counterclockwise tangent points
+  c.angle_rad = (ccw_x >= 0.0 ? 1.0 : -1.0) * st.turns * pp.theta_d_rad;
+  c.angular_speed_rad_s = pp.circle_speed_rad_s;
+  c.tension_N = pp.tension_N;
+  engine.run(std::make_unique<CircleAround>(c));
+}
+
+void Pipeline::stepTwoPegs(const TickContext& ctx, const GroundTruth* truth, Engine& engine) {
+  if (two_peg_step_ >= two_peg_steps_.size()) return;
+  const TwoPegStep& st = two_peg_steps_[two_peg_step_];
+  if (st.arm) {
+    if (primitiveEnded(engine)) {
+      ++two_peg_step_;
+      startTwoPegStep(ctx, engine);
+    }
+    return;
+  }
+  stepContact(ctx, truth, engine);
+  // The peg left, accepted and refined for a while (or given up after 2 W),
+  // is fixed before the arms move on.
+  const bool accepted = active_ >= 0 && contacts_[active_].converged;
+  const bool refined = accepted && ctx.t_s - contacts_[active_].converged_s > kTwoPegRefine_s;
+  if (refined || ctx.t_s - state_t0_ > 2.0 * params_.estimator.W_s) {
+    if (active_ >= 0 && !contacts_[active_].converged) {
+      contacts_.erase(contacts_.begin() + active_);
+      active_ = -1;
+    }
+    fixActive(ctx, engine, "two pegs: the next move");
     last_fixed_.reset();
     in_contact_ = false;
-    await_release_ = true;  // no new contact before the DLO has left these
+    ++two_peg_step_;
+    startTwoPegStep(ctx, engine);
   }
+}
+
+void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Engine& engine) {
   const Eigen::Vector3d p_R = ctx.X_R.translation(), p_L = ctx.X_L.translation();
   const Eigen::Vector3d u = (p_L - p_R).normalized();
   const double a_R = angleBetween(ctx.f_R_B, u), a_L = angleBetween(ctx.f_L_B, -u);
@@ -335,32 +486,37 @@ void Pipeline::stepSweep(const TickContext& ctx, const GroundTruth* truth, Engin
       ok = est_.updateOneForce(fL, p_L);
     } else if (last_fixed_) {
       // The force propagated along the DLO from the contact just fixed
-      // (Algorithm 2, line 14). The paper's [-f_x, -f_y, f_z] of the left
-      // wrist's force is parallel to the left span in the horizontal plane,
-      // so its line meets the left one only by chance; when the DLO length
-      // between the grippers is known we take the span's direction from it
-      // instead: the new contact p lies on the left wrist's line,
-      // p = p_L + s u, with |p_R - p_{i-1}| + |p_{i-1} - p| + s = length.
-      Eigen::Vector3d f_prop(-fL.x(), -fL.y(), fL.z());
-      if (dlo_length_m_ > 0.0 && fL.norm() > 1e-6) {
-        const Eigen::Vector3d u_dir = fL.normalized();
-        const Eigen::Vector3d d = *last_fixed_ - p_L;
+      // (Algorithm 2, line 14). The paper's [-f_x, -f_y, f_z] of the near
+      // wrist's force is parallel to its span in the horizontal plane, so its
+      // line meets the near one only by chance; when the DLO length between
+      // the grippers is known we take the span's direction from it instead:
+      // the new contact p lies on the near wrist's line, p = p_n + s u, with
+      // |p_far - p_{i-1}| + |p_{i-1} - p| + s = length. The near gripper is
+      // the one whose span the new contact bent (the left one in the paper).
+      const bool near_left = chain_side_ == Arm::kLeft;
+      const Eigen::Vector3d& p_n = near_left ? p_L : p_R;
+      const Eigen::Vector3d& p_far = near_left ? p_R : p_L;
+      const Eigen::Vector3d& f_n = near_left ? fL : fR;
+      Eigen::Vector3d f_prop(-f_n.x(), -f_n.y(), f_n.z());
+      if (dlo_length_m_ > 0.0 && f_n.norm() > 1e-6) {
+        const Eigen::Vector3d u_dir = f_n.normalized();
+        const Eigen::Vector3d d = *last_fixed_ - p_n;
         // The DLO stretches under tension: 0.25 % at 2 N for a rope of EA = 800 N,
         // which the crossing geometry would magnify many times along the line.
         const double tension = 0.5 * (ctx.f_R_B.norm() + ctx.f_L_B.norm());
         const double length = dlo_length_m_ * (1.0 + (dlo_axial_stiffness_N_ > 0.0 ? tension / dlo_axial_stiffness_N_ : 0.0));
-        const double c = length - (p_R - *last_fixed_).norm();
+        const double c = length - (p_far - *last_fixed_).norm();
         const double den = 2.0 * (c - d.dot(u_dir));
         const double sl = den > 1e-9 ? (c * c - d.squaredNorm()) / den : -1.0;
         if (sl > 0.0 && sl < c) {
-          const Eigen::Vector3d p_guess = p_L + sl * u_dir;
-          if ((p_guess - *last_fixed_).norm() > 1e-4) f_prop = (p_guess - *last_fixed_).normalized() * fL.norm();
+          const Eigen::Vector3d p_guess = p_n + sl * u_dir;
+          if ((p_guess - *last_fixed_).norm() > 1e-4) f_prop = (p_guess - *last_fixed_).normalized() * f_n.norm();
         }
       }
       // Only when the two lines cross at a useful angle: while the DLO barely
-      // bends at the new contact its position along the left line is unknown.
-      if (angleBetween(f_prop, -fL) > kMinCrossingAngle_rad && angleBetween(f_prop, fL) > kMinCrossingAngle_rad) {
-        ok = est_.updateTwoForces(fL, p_L, f_prop, *last_fixed_);
+      // bends at the new contact its position along the near line is unknown.
+      if (angleBetween(f_prop, -f_n) > kMinCrossingAngle_rad && angleBetween(f_prop, f_n) > kMinCrossingAngle_rad) {
+        ok = est_.updateTwoForces(f_n, p_n, f_prop, *last_fixed_);  // eq. (5)
       }
     } else {
       ok = est_.updateTwoForces(fL, p_L, fR, p_R);
@@ -387,32 +543,43 @@ void Pipeline::stepSweep(const TickContext& ctx, const GroundTruth* truth, Engin
       } else if (ev == EstimateEvent::kConverged) {
         rec.converged = true;
         rec.converged_s = ctx.t_s;
-        FeaturePoint fp;
-        fp.cls = FeatureClass::kUnilateral;
-        fp.p_B = rec.estimate_B;
-        fp.covariance_m2 = rec.covariance_m2;
-        fp.converged = true;
-        const auto chi = unilateralChiBetweenGrippers(ctx.V_R.head<3>(), ctx.V_L.head<3>());
-        if (chi) fp.Q_B = frameFromConstrainedDirection(*chi).value_or(Eigen::Quaterniond::Identity());
-        // Between the last point before the left gripper and the left gripper.
-        const auto path = engine.graph().pathIndices();
-        const int left_idx = path.back();
-        const int lower_id = engine.graph().points()[path[path.size() - 2]].id;
-        const auto id = engine.graph().insertBetween(lower_id, engine.graph().points()[left_idx].id, fp);
-        rec.point_id = id.value_or(-1);
+        insertContactPoint(ctx, engine, rec);
         event(PipelineEvent::Kind::kConverged, ctx.t_s, rec.point_id, "p_i converged at " + mm(rec.estimate_B));
       } else if (ev == EstimateEvent::kTwoPegs) {
         event(PipelineEvent::Kind::kTwoPegs, ctx.t_s, rec.point_id, "estimate jumped within W: two pegs at once");
-      } else if (ev == EstimateEvent::kNewContact || (!last_fixed_ && mon_.accepted() && rec.converged &&
-                  angleBetween(fL, *mon_.accepted() - p_L) > kNewContactAngle_rad)) {
+        // Algorithm 3, lines 6-7: only while the first point of a leg is
+        // estimated, once per leg; the manoeuvre follows this tick.
+        if (!last_fixed_ && state_ == State::kSweep && two_pegs_done_leg_ != sweep_index_ + 1) two_pegs_pending_ = true;
+      } else {
         // A new contact: the estimate jumped beyond T_c1 (Algorithm 2), or
-        // sooner (ours): the left wrist's force no longer points at the
-        // accepted contact, so the DLO now bends somewhere between them.
-        event(PipelineEvent::Kind::kNewContact, ctx.t_s, rec.point_id, "converged estimate jumped beyond T_c1");
-        const int leg = rec.sweep_leg;
-        fixActive(ctx, engine, "new contact");
-        startContact(ctx, engine, leg_);
-        contacts_[active_].sweep_leg = leg;
+        // sooner (ours): a wrist's force no longer points at the accepted
+        // contact, so the DLO now bends somewhere between them. Within W of
+        // the first estimate that is the paper's two-peg case (Algorithm 3,
+        // lines 6-7: the jump beyond T_c2 our test sees first).
+        const bool first = !last_fixed_ && mon_.accepted() && rec.converged;
+        const double off_L = first ? angleBetween(fL, *mon_.accepted() - p_L) : 0.0;
+        const double off_R = first ? angleBetween(fR, *mon_.accepted() - p_R) : 0.0;
+        // Only the left span's (ours, where the paper's chain goes on): the
+        // right span's line drifts by more while the DLO wraps on p_i, and a
+        // contact there is left to the paper's T_c1 jump.
+        const bool bent = off_L > kNewContactAngle_rad;
+        if (ev == EstimateEvent::kNewContact || bent) {
+          const bool in_window = first && ctx.t_s - rec.converged_s < params_.estimator.W_s;
+          if (in_window && state_ == State::kSweep && two_pegs_done_leg_ != sweep_index_ + 1) {
+            event(PipelineEvent::Kind::kTwoPegs, ctx.t_s, rec.point_id, "a second contact within W: two pegs at once");
+            two_pegs_pending_ = true;
+          } else {
+            event(PipelineEvent::Kind::kNewContact, ctx.t_s, rec.point_id,
+                  std::string("new contact on the ") + (off_R > off_L ? "right" : "left") + " span");
+            // The paper's chain goes on towards the left gripper; the right
+            // span bent means the new contact lies between p_i and R.
+            if (first) chain_side_ = off_R > off_L ? Arm::kRight : Arm::kLeft;
+            const int leg = rec.sweep_leg;
+            fixActive(ctx, engine, "new contact");
+            startContact(ctx, engine, leg_);
+            contacts_[active_].sweep_leg = leg;
+          }
+        }
       }
       if (active_ >= 0) {
         ContactRecord& r = contacts_[active_];
@@ -424,11 +591,36 @@ void Pipeline::stepSweep(const TickContext& ctx, const GroundTruth* truth, Engin
     }
     trackError(ctx, truth);
   }
-  if (primitiveEnded(engine)) {
-    fixActive(ctx, engine, "search done");
-    classify(ctx, engine);
-    enter(State::kDone, ctx, engine);
+}
+
+void Pipeline::insertContactPoint(const TickContext& ctx, Engine& engine, ContactRecord& rec) {
+  FeaturePoint fp;
+  fp.cls = FeatureClass::kUnilateral;
+  fp.p_B = rec.estimate_B;
+  fp.covariance_m2 = rec.covariance_m2;
+  fp.converged = true;
+  const auto chi = unilateralChiBetweenGrippers(ctx.V_R.head<3>(), ctx.V_L.head<3>());
+  if (chi) fp.Q_B = frameFromConstrainedDirection(*chi).value_or(Eigen::Quaterniond::Identity());
+  // In its place along the DLO: ordered by the projection on the
+  // gripper-gripper line among the points between the grippers (a chained
+  // contact lies between the point just fixed and its near gripper).
+  DloGraph& g = engine.graph();
+  const auto path = g.pathIndices();
+  const Eigen::Vector3d p_R = ctx.X_R.translation();
+  const Eigen::Vector3d u = (ctx.X_L.translation() - p_R).normalized();
+  const double s_new = (rec.estimate_B - p_R).dot(u);
+  size_t k = 1;  // insert before path[k]
+  if (last_fixed_) {
+    // Between the fixed point and the gripper whose span it bends.
+    for (size_t j = 1; j + 1 < path.size(); ++j) {
+      if ((g.points()[path[j]].p_B - *last_fixed_).norm() < 1e-9) k = chain_side_ == Arm::kRight ? j : j + 1;
+    }
+    if (k == 1 && chain_side_ == Arm::kLeft) k = path.size() - 1;
+  } else {
+    while (k + 1 < path.size() && (g.points()[path[k]].p_B - p_R).dot(u) < s_new) ++k;
   }
+  const auto id = g.insertBetween(g.points()[path[k - 1]].id, g.points()[path[k]].id, fp);
+  rec.point_id = id.value_or(-1);
 }
 
 void Pipeline::classify(const TickContext& ctx, Engine& engine) {

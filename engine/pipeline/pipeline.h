@@ -91,13 +91,26 @@ class Pipeline {
   std::vector<PipelineEvent> takeNewEvents();
 
  private:
-  enum class State { kIdle, kTension, kFixtureCheckLeft, kFixtureCheckRight, kLower, kSweep, kCircleCcw,
+  enum class State { kIdle, kTension, kFixtureCheckLeft, kFixtureCheckRight, kLower, kSweep, kTwoPegs, kCircleCcw,
                      kCircleCw, kDone, kFailed };
+  /// One step of the two-peg manoeuvre: an arm circling p_i (C) by a
+  /// multiple of theta_d, forwards (+x_B) when positive; or, with no arm,
+  /// estimating the one peg the DLO is left on.
+  struct TwoPegStep {
+    std::optional<Arm> arm;  // nullopt: estimate
+    double turns = 0.0;      // signed multiple of theta_d, + forwards
+  };
 
   void enter(State s, const TickContext& ctx, Engine& engine);
   void event(PipelineEvent::Kind k, double t, int id, std::string text);
   void fail(const TickContext& ctx, const std::string& why);
   void stepSweep(const TickContext& ctx, const GroundTruth* truth, Engine& engine);
+  void stepContact(const TickContext& ctx, const GroundTruth* truth, Engine& engine);
+  void stepTwoPegs(const TickContext& ctx, const GroundTruth* truth, Engine& engine);
+  void startTwoPegs(const TickContext& ctx, Engine& engine);
+  void startTwoPegStep(const TickContext& ctx, Engine& engine);
+  void insertContactPoint(const TickContext& ctx, Engine& engine, ContactRecord& rec);
+  void startSweepLeg(const TickContext& ctx, Engine& engine);
   void stepFixture(const TickContext& ctx, const GroundTruth* truth, Engine& engine);
   void startContact(const TickContext& ctx, Engine& engine, int leg);
   void fixActive(const TickContext& ctx, Engine& engine, const char* why);
@@ -123,6 +136,18 @@ class Pipeline {
   bool await_release_ = false;
   int quiet_ticks_ = 0;
   int leg_ = 1;
+  // The search of Algorithm 2 as three legs of A along x_B about its start:
+  // forward to +d, back to -d, forward to the start (so it can be resumed
+  // after the two-peg manoeuvre).
+  int sweep_index_ = 0;                   // 0, 1, 2
+  double sweep_origin_x_m_ = 0.0;         // x of the absolute TCP pose at the start [m]
+  bool two_pegs_pending_ = false;         // the monitor reported a jump > T_c2 within W
+  // The two-peg manoeuvre (Algorithm 3, lines 6-11).
+  Eigen::Vector3d pivot_B_ = Eigen::Vector3d::Zero();  // p_i the arms circle [m]
+  std::vector<TwoPegStep> two_peg_steps_;
+  size_t two_peg_step_ = 0;
+  int two_pegs_done_leg_ = 0;
+  Arm chain_side_ = Arm::kLeft;           // the span a new contact after p_i bent             // the leg the manoeuvre was last made on (one per leg)
   // Fixture branch.
   Arm leader_ = Arm::kLeft;
   Eigen::Vector3d center_ = Eigen::Vector3d::Zero();
