@@ -1,9 +1,13 @@
 // The Section VI pipeline end to end on the simulated cell, sized for CI:
-// configurations 1 (two pegs) and 4 (a fixture), two experiments each.
+// configurations 1 (two pegs), 3 (a two-peg hook) and 4 (a fixture), two
+// experiments each.
 #include "engine/io/params.h"
 #include "sim/pipeline_run.h"
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
 
 namespace capstan::sim {
 namespace {
@@ -43,11 +47,48 @@ TEST_P(PipelineEndToEnd, ClassifiesAndLocalisesEveryContact) {
 // is located along the left wrist's line by the DLO's length, which is
 // ill-conditioned while the DLO bends little there (README "The pipeline").
 // These bounds hold what we measure, so a regression still fails.
+// Configuration 3: four B points found by the two-peg manoeuvre on both legs.
+// x and z are near the paper's ([1.8 3.1 0.4], [0.9 2.9 0.4], [2.0 1.8 0.3],
+// [1.6 1.9 0.2]); y is 3.5 to 4 mm, 1.2 to 2.2 times it: the truth is the
+// mean over every tick the DLO touched the post, mostly before the
+// manoeuvre turned it, while the estimate is scored after (README). The
+// bounds hold what we measure.
 INSTANTIATE_TEST_SUITE_P(
     Configurations, PipelineEndToEnd,
     ::testing::Values(Case{"config1", {Eigen::Vector3d(2.0, 2.0, 1.0), Eigen::Vector3d(8.0, 8.0, 1.0)}},
+                      Case{"config3", {Eigen::Vector3d(2.5, 5.5, 1.0), Eigen::Vector3d(2.5, 5.5, 1.0),
+                                       Eigen::Vector3d(2.5, 5.5, 1.0), Eigen::Vector3d(2.5, 5.5, 1.0)}},
                       Case{"config4", {Eigen::Vector3d(1.5 * 5.1, 1.5 * 3.1, 1.5 * 2.0)}}),
     [](const auto& param_info) { return param_info.param.config; });
+
+// Configuration 3 meets the front (back) posts of both slots at once: the
+// two-peg check fires on each leg, the manoeuvre moves the arms, and the graph
+// ends with the hook's four B points, each with its thickness and width.
+TEST(PipelineEndToEnd, TwoPegHookGivesFourBilateralPointsWithThicknessAndWidth) {
+  const Scenario sc = loadScenario(scenarioPath("config3"));
+  const engine::Params params = engine::loadParams(engine::defaultParamsPath());
+  const RunResult r = runPipeline(sc, params, 3u, engine::EstimatorKind::kTwoSensor, "");
+  ASSERT_TRUE(r.pipeline_ok) << r.failure;
+  using K = engine::PipelineEvent::Kind;
+  const auto count = [&](K k) {
+    return std::count_if(r.events.begin(), r.events.end(), [k](const auto& e) { return e.kind == k; });
+  };
+  EXPECT_EQ(count(K::kTwoPegs), 2);  // forward and backward leg
+  const YAML::Node graph = YAML::Load(r.graph_json);
+  int bilateral = 0;
+  std::vector<int> js;
+  for (const auto& p : graph["points"]) {
+    if (p["class"].as<std::string>() != "B") continue;
+    ++bilateral;
+    js.push_back(p["j"].as<int>());
+    // t: the slot's 20 mm less the 6 mm DLO; w: the 60 mm between the slots.
+    EXPECT_NEAR(p["thickness_m"].as<double>(), 0.014, 0.004);
+    EXPECT_NEAR(p["width_m"].as<double>(), 0.060, 0.015);
+  }
+  EXPECT_EQ(bilateral, 4);
+  std::sort(js.begin(), js.end());
+  EXPECT_EQ(js, (std::vector<int>{1, 2, 3, 4}));
+}
 
 }  // namespace
 }  // namespace capstan::sim
