@@ -254,6 +254,7 @@ void Pipeline::startContact(const TickContext& ctx, Engine& engine, int leg) {
   active_ = static_cast<int>(contacts_.size()) - 1;
   est_.reset();
   mon_.reset();
+  window_ref_n_ = 0;
   event(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1,
         std::string("contact while moving ") + (leg > 0 ? "forward" : "backward"));
 }
@@ -552,8 +553,9 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
         if (!last_fixed_ && state_ == State::kSweep && two_pegs_done_leg_ != sweep_index_ + 1) two_pegs_pending_ = true;
       } else {
         // A new contact: the estimate jumped beyond T_c1 (Algorithm 2), or
-        // sooner (ours): a wrist's force no longer points at the accepted
-        // contact, so the DLO now bends somewhere between them. Within W of
+        // sooner (ours): the left wrist's force no longer points at the
+        // accepted contact, so the DLO now bends somewhere between them; the
+        // span whose force turned most from p_i is the one it bent. Within W of
         // the first estimate that is the paper's two-peg case (Algorithm 3,
         // lines 6-7: the jump beyond T_c2 our test sees first).
         const bool first = !last_fixed_ && mon_.accepted() && rec.converged;
@@ -563,8 +565,15 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
         // right span's line drifts by more while the DLO wraps on p_i, and a
         // contact there is left to the paper's T_c1 jump.
         const bool bent = off_L > kNewContactAngle_rad;
-        if (ev == EstimateEvent::kNewContact || bent) {
-          const bool in_window = first && ctx.t_s - rec.converged_s < params_.estimator.W_s;
+        const bool in_window = first && ctx.t_s - rec.converged_s < params_.estimator.W_s;
+        if (in_window && window_ref_n_ < params_.estimator.T_n) {
+          window_ref_B_ += (est_.estimate() - window_ref_B_) / static_cast<double>(++window_ref_n_);
+        }
+        // Within W: the estimate of two pegs at once (the crossing of lines
+        // that each pass one peg) drifts as the DLO moves, a peg's does not.
+        const bool drifted = in_window && window_ref_n_ >= params_.estimator.T_n &&
+                             angleBetween(fL, window_ref_B_ - p_L) > kNewContactAngle_rad;
+        if (ev == EstimateEvent::kNewContact || bent || (drifted && two_pegs_done_leg_ != sweep_index_ + 1)) {
           if (in_window && state_ == State::kSweep && two_pegs_done_leg_ != sweep_index_ + 1) {
             event(PipelineEvent::Kind::kTwoPegs, ctx.t_s, rec.point_id, "a second contact within W: two pegs at once");
             two_pegs_pending_ = true;

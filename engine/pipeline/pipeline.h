@@ -58,8 +58,13 @@ struct ContactRecord {
 /// back and forth with A, estimating each contact with estimator (5),
 /// accepting it on convergence, fixing it on a new contact (T_c1) with the
 /// force propagated along the DLO, and classifying by the legs it was met on
-/// (forward and backward: bilateral; one: unilateral). README "The pipeline"
-/// says where we read the paper and what we leave out.
+/// (forward and backward: bilateral; one: unilateral). Two pegs met at once
+/// (a jump beyond T_c2, or a second contact, within W of the first estimate
+/// of a leg) stop the search for Algorithm 3's manoeuvre: R circles p_i
+/// forwards and L backwards by theta_d (C), the peg left is estimated, then
+/// the mirror for the other, and back to the recovery pose where the search
+/// goes on. README "The pipeline" says where we read the paper and what we
+/// leave out.
 class Pipeline {
  public:
   Pipeline(const Params& params, EstimatorKind estimator = EstimatorKind::kTwoSensor);
@@ -147,7 +152,12 @@ class Pipeline {
   std::vector<TwoPegStep> two_peg_steps_;
   size_t two_peg_step_ = 0;
   int two_pegs_done_leg_ = 0;
-  Arm chain_side_ = Arm::kLeft;           // the span a new contact after p_i bent             // the leg the manoeuvre was last made on (one per leg)
+  Arm chain_side_ = Arm::kLeft;           // the span a new contact after p_i bent
+  // The mean of the first T_n accepted estimates of the contact: the two-peg
+  // test within W measures the estimate's drift from it (not from the running
+  // p_i, which follows half of a drift).
+  Eigen::Vector3d window_ref_B_ = Eigen::Vector3d::Zero();
+  int window_ref_n_ = 0;             // the leg the manoeuvre was last made on (one per leg)
   // Fixture branch.
   Arm leader_ = Arm::kLeft;
   Eigen::Vector3d center_ = Eigen::Vector3d::Zero();

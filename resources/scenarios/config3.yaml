@@ -43,11 +43,11 @@ sim:
 obstacles:
   # The two slots side by side on one line along the DLO (slot_yaw 90 deg), so
   # the DLO lies in both and meets the front (back) posts of both at once:
-  # the paper's two-peg case. Each slot is 20 mm wide: the two-peg manoeuvre
-  # turns the DLO by theta_d (20 deg) about the hook's middle, moving it across
-  # the other slot by (w/2) tan(theta_d) = 11 mm, and the slot must take that
-  # without the far post (gap - DLO diameter = 14 mm). With the 12 mm slot of
+  # the paper's two-peg case. Each slot is 24 mm wide: the two-peg manoeuvre
+  # turns the DLO by theta_d (20 deg), which moves it across the slot it
+  # leaves by 11 to 20 mm, and the slot must take that without the far post
+  # (24 mm less the 6 mm DLO leaves 18 mm). With the 12 mm slot of
   # configuration 2 the DLO meets the far post: two pegs again (README).
-  - {type: hook, name: hook1, position_m: [0.45, 0.0], radius_m: 0.005, height_m: 0.06, posts: 4, gap_m: 0.020, width_m: 0.06, slot_yaw_deg: 90}
+  - {type: hook, name: hook1, position_m: [0.45, 0.0], radius_m: 0.005, height_m: 0.06, posts: 4, gap_m: 0.024, width_m: 0.06, slot_yaw_deg: 90}
 expected:
   - {obstacle: hook1, class: B, points: 4}

@@ -81,8 +81,8 @@ TEST(PipelineEndToEnd, TwoPegHookGivesFourBilateralPointsWithThicknessAndWidth) 
     if (p["class"].as<std::string>() != "B") continue;
     ++bilateral;
     js.push_back(p["j"].as<int>());
-    // t: the slot's 20 mm less the 6 mm DLO; w: the 60 mm between the slots.
-    EXPECT_NEAR(p["thickness_m"].as<double>(), 0.014, 0.004);
+    // t: the slot's 24 mm less the 6 mm DLO; w: the 60 mm between the slots.
+    EXPECT_NEAR(p["thickness_m"].as<double>(), 0.018, 0.004);
     EXPECT_NEAR(p["width_m"].as<double>(), 0.060, 0.015);
   }
   EXPECT_EQ(bilateral, 4);

@@ -133,8 +133,8 @@ TEST(Scenario, LoadsConfiguration3TwoPegHook) {
   EXPECT_EQ(s.obstacles[0].type, Type::kHook);
   EXPECT_EQ(s.obstacles[0].posts, 4);
   EXPECT_DOUBLE_EQ(s.obstacles[0].width_m, 0.06);
-  // Two 20 mm slots on one line along the DLO (README "Scenarios").
-  EXPECT_DOUBLE_EQ(s.obstacles[0].gap_m, 0.020);
+  // Two 24 mm slots on one line along the DLO (README "Scenarios").
+  EXPECT_DOUBLE_EQ(s.obstacles[0].gap_m, 0.024);
   EXPECT_NEAR(s.obstacles[0].slot_yaw_rad, std::numbers::pi / 2, 1e-12);
   ASSERT_EQ(s.expected.size(), 1u);
   EXPECT_EQ(s.expected[0].cls, FeatureClass::kBilateral);
