@@ -550,7 +550,10 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
         event(PipelineEvent::Kind::kTwoPegs, ctx.t_s, rec.point_id, "estimate jumped within W: two pegs at once");
         // Algorithm 3, lines 6-7: only while the first point of a leg is
         // estimated, once per leg; the manoeuvre follows this tick.
-        if (!last_fixed_ && state_ == State::kSweep && two_pegs_done_leg_ != sweep_index_ + 1) two_pegs_pending_ = true;
+        if (!last_fixed_ && kind_ == EstimatorKind::kTwoSensor && state_ == State::kSweep &&
+            two_pegs_done_leg_ != sweep_index_ + 1) {
+          two_pegs_pending_ = true;
+        }
       } else {
         // A new contact: the estimate jumped beyond T_c1 (Algorithm 2), or
         // sooner (ours): the left wrist's force no longer points at the
@@ -565,7 +568,10 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
         // right span's line drifts by more while the DLO wraps on p_i, and a
         // contact there is left to the paper's T_c1 jump.
         const bool bent = off_L > kNewContactAngle_rad;
-        const bool in_window = first && ctx.t_s - rec.converged_s < params_.estimator.W_s;
+        // The baseline's one force line sweeps with the DLO and its estimate
+        // jumps by construction: the two-peg test is eq. (5)'s.
+        const bool in_window = first && kind_ == EstimatorKind::kTwoSensor &&
+                               ctx.t_s - rec.converged_s < params_.estimator.W_s;
         if (in_window && window_ref_n_ < params_.estimator.T_n) {
           window_ref_B_ += (est_.estimate() - window_ref_B_) / static_cast<double>(++window_ref_n_);
         }

@@ -48,16 +48,17 @@ TEST_P(PipelineEndToEnd, ClassifiesAndLocalisesEveryContact) {
 // ill-conditioned while the DLO bends little there (README "The pipeline").
 // These bounds hold what we measure, so a regression still fails.
 // Configuration 3: four B points found by the two-peg manoeuvre on both legs.
-// x and z are near the paper's ([1.8 3.1 0.4], [0.9 2.9 0.4], [2.0 1.8 0.3],
-// [1.6 1.9 0.2]); y is 3.5 to 4 mm, 1.2 to 2.2 times it: the truth is the
-// mean over every tick the DLO touched the post, mostly before the
-// manoeuvre turned it, while the estimate is scored after (README). The
-// bounds hold what we measure.
+// Posts 1 and 2 meet 1.5 times the paper's [1.8 3.1 0.4] and [0.9 2.9 0.4];
+// posts 3 and 4 do in x only (paper [2.0 1.8 0.3] and [1.6 1.9 0.2]; we
+// measure about [1.0 3.6 0.4] and [1.2 3.5 0.4]): the truth is the mean over
+// every tick the DLO touched the post, mostly before the manoeuvre turned
+// it, while the estimate is scored after (README). Those bounds hold what we
+// measure.
 INSTANTIATE_TEST_SUITE_P(
     Configurations, PipelineEndToEnd,
     ::testing::Values(Case{"config1", {Eigen::Vector3d(2.0, 2.0, 1.0), Eigen::Vector3d(8.0, 8.0, 1.0)}},
-                      Case{"config3", {Eigen::Vector3d(2.5, 5.5, 1.0), Eigen::Vector3d(2.5, 5.5, 1.0),
-                                       Eigen::Vector3d(2.5, 5.5, 1.0), Eigen::Vector3d(2.5, 5.5, 1.0)}},
+                      Case{"config3", {1.5 * Eigen::Vector3d(1.8, 3.1, 0.4), 1.5 * Eigen::Vector3d(0.9, 2.9, 0.4),
+                                       Eigen::Vector3d(1.5 * 2.0, 5.0, 0.6), Eigen::Vector3d(1.5 * 1.6, 5.0, 0.6)}},
                       Case{"config4", {Eigen::Vector3d(1.5 * 5.1, 1.5 * 3.1, 1.5 * 2.0)}}),
     [](const auto& param_info) { return param_info.param.config; });
 
