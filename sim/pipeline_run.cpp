@@ -25,7 +25,7 @@ void csvHeader(std::ostream& o) {
     for (const char* c : {"x_m", "y_m", "z_m", "qw", "qx", "qy", "qz"}) o << ",tcp_" << arm << "_" << c;
   }
   o << ",tension_R_N,tension_L_N,p_hat_x_m,p_hat_y_m,p_hat_z_m,lambda1_m2,lambda2_m2,lambda3_m2,"
-       "err_x_mm,err_y_mm,err_z_mm,truth_contacts,primitive,pipeline_state,events\n";
+       "err_x_mm,err_y_mm,err_z_mm,primitive,pipeline_state,events\n";
 }
 
 }  // namespace
@@ -85,11 +85,7 @@ RunResult runPipeline(const Scenario& scenario_in, const engine::Params& params,
       const Eigen::Vector3d p = act ? act->estimate_B : Eigen::Vector3d::Zero();
       const Eigen::Vector3d lam = act ? pl->estimator().eigenvalues() : Eigen::Vector3d::Zero();
       csv << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << lam.x() << ',' << lam.y() << ',' << lam.z() << ','
-          << err.x() << ',' << err.y() << ',' << err.z() << ',';
-      // Which truth elements the cable touches: bit i for element i (sim only).
-      long touching = 0;
-      for (size_t i = 0; i < contacts.size() && i < 31; ++i) touching |= contacts[i].in_contact ? (1L << i) : 0L;
-      csv << touching << ',' << s.primitive << ',' << '"' << s.pipeline_state << '"'
+          << err.x() << ',' << err.y() << ',' << err.z() << ',' << s.primitive << ',' << '"' << s.pipeline_state << '"'
           << ',';
     }
     if (pl) {
