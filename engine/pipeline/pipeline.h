@@ -58,8 +58,13 @@ struct ContactRecord {
 /// back and forth with A, estimating each contact with estimator (5),
 /// accepting it on convergence, fixing it on a new contact (T_c1) with the
 /// force propagated along the DLO, and classifying by the legs it was met on
-/// (forward and backward: bilateral; one: unilateral). README "The pipeline"
-/// says where we read the paper and what we leave out.
+/// (forward and backward: bilateral; one: unilateral). Two pegs met at once
+/// (a jump beyond T_c2, or a second contact, within W of the first estimate
+/// of a leg) stop the search for Algorithm 3's manoeuvre: R circles p_i
+/// forwards and L backwards by theta_d (C), the peg left is estimated, then
+/// the mirror for the other, and back to the recovery pose where the search
+/// goes on. README "The pipeline" says where we read the paper and what we
+/// leave out.
 class Pipeline {
  public:
   Pipeline(const Params& params, EstimatorKind estimator = EstimatorKind::kTwoSensor);
@@ -91,13 +96,26 @@ class Pipeline {
   std::vector<PipelineEvent> takeNewEvents();
 
  private:
-  enum class State { kIdle, kTension, kFixtureCheckLeft, kFixtureCheckRight, kLower, kSweep, kCircleCcw,
+  enum class State { kIdle, kTension, kFixtureCheckLeft, kFixtureCheckRight, kLower, kSweep, kTwoPegs, kCircleCcw,
                      kCircleCw, kDone, kFailed };
+  /// One step of the two-peg manoeuvre: an arm circling p_i (C) by a
+  /// multiple of theta_d, forwards (+x_B) when positive; or, with no arm,
+  /// estimating the one peg the DLO is left on.
+  struct TwoPegStep {
+    std::optional<Arm> arm;  // nullopt: estimate
+    double turns = 0.0;      // signed multiple of theta_d, + forwards
+  };
 
   void enter(State s, const TickContext& ctx, Engine& engine);
   void event(PipelineEvent::Kind k, double t, int id, std::string text);
   void fail(const TickContext& ctx, const std::string& why);
   void stepSweep(const TickContext& ctx, const GroundTruth* truth, Engine& engine);
+  void stepContact(const TickContext& ctx, const GroundTruth* truth, Engine& engine);
+  void stepTwoPegs(const TickContext& ctx, const GroundTruth* truth, Engine& engine);
+  void startTwoPegs(const TickContext& ctx, Engine& engine);
+  void startTwoPegStep(const TickContext& ctx, Engine& engine);
+  void insertContactPoint(const TickContext& ctx, Engine& engine, ContactRecord& rec);
+  void startSweepLeg(const TickContext& ctx, Engine& engine);
   void stepFixture(const TickContext& ctx, const GroundTruth* truth, Engine& engine);
   void startContact(const TickContext& ctx, Engine& engine, int leg);
   void fixActive(const TickContext& ctx, Engine& engine, const char* why);
@@ -123,6 +141,23 @@ class Pipeline {
   bool await_release_ = false;
   int quiet_ticks_ = 0;
   int leg_ = 1;
+  // The search of Algorithm 2 as three legs of A along x_B about its start:
+  // forward to +d, back to -d, forward to the start (so it can be resumed
+  // after the two-peg manoeuvre).
+  int sweep_index_ = 0;                   // 0, 1, 2
+  double sweep_origin_x_m_ = 0.0;         // x of the absolute TCP pose at the start [m]
+  bool two_pegs_pending_ = false;         // the monitor reported a jump > T_c2 within W
+  // The two-peg manoeuvre (Algorithm 3, lines 6-11).
+  Eigen::Vector3d pivot_B_ = Eigen::Vector3d::Zero();  // p_i the arms circle [m]
+  std::vector<TwoPegStep> two_peg_steps_;
+  size_t two_peg_step_ = 0;
+  int two_pegs_done_leg_ = 0;
+  Arm chain_side_ = Arm::kLeft;           // the span a new contact after p_i bent
+  // The mean of the first T_n accepted estimates of the contact: the two-peg
+  // test within W measures the estimate's drift from it (not from the running
+  // p_i, which follows half of a drift).
+  Eigen::Vector3d window_ref_B_ = Eigen::Vector3d::Zero();
+  int window_ref_n_ = 0;             // the leg the manoeuvre was last made on (one per leg)
   // Fixture branch.
   Arm leader_ = Arm::kLeft;
   Eigen::Vector3d center_ = Eigen::Vector3d::Zero();
