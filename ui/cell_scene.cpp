@@ -1,5 +1,7 @@
 #include "ui/cell_scene.h"
 
+#include <map>
+
 
 namespace capstan::ui {
 
@@ -36,6 +38,32 @@ widgets::SceneData sceneOf(const ConsoleState& s, const engine::RobotModel& robo
   if (m.left.q_rad.size() == robot.arm(Arm::kLeft).dof()) {
     for (const auto& X : robot.arm(Arm::kLeft).linkPoses(m.left.q_rad)) d.robot_links.push_back(X.translation());
     d.robot_links.push_back(d.tcp_L);
+  }
+  // The URDF's visuals at the measured joints: each link's pose by name
+  // (the chains' links, then each arm's sensor and TCP links).
+  std::map<std::string, Eigen::Isometry3d> link_pose;
+  for (Arm a : {Arm::kRight, Arm::kLeft}) {
+    const engine::ArmKinematics& kin = robot.arm(a);
+    const Eigen::VectorXd& q = a == Arm::kRight ? m.right.q_rad : m.left.q_rad;
+    if (q.size() != kin.dof()) continue;
+    const auto poses = kin.linkPoses(q);
+    for (std::size_t i = 0; i < poses.size() && i < kin.linkNames().size(); ++i) link_pose[kin.linkNames()[i]] = poses[i];
+    const std::string side = a == Arm::kRight ? "right" : "left";
+    link_pose[side + "_ft_sensor"] = kin.sensorPose(q);
+    link_pose[side + "_tcp"] = kin.tcpPose(q);
+  }
+  for (const auto& v : robot.visuals()) {
+    const auto it = link_pose.find(v.link);
+    if (it == link_pose.end()) continue;
+    widgets::SceneData::Solid solid;
+    using S = widgets::SceneData::Solid::Shape;
+    solid.shape = v.shape == engine::LinkVisual::Shape::kBox        ? S::kBox
+                  : v.shape == engine::LinkVisual::Shape::kCylinder ? S::kCylinder
+                                                                   : S::kSphere;
+    solid.size = v.size_m;
+    solid.pose = it->second * v.X_LV;
+    solid.rgba = v.rgba;
+    d.robot.push_back(solid);
   }
   for (const auto& p : s.graph.points()) {
     widgets::SceneData::Point q;

@@ -61,7 +61,8 @@ class Lines {
 
 }  // namespace
 
-SceneGraph::SceneGraph() : root_(new osg::Group), dynamic_(new osg::Group) {
+SceneGraph::SceneGraph()
+    : root_(new osg::Group), dynamic_(new osg::Group), robot_(new osg::Group), cell_(new osg::Group) {
   // The table: a thin slab under z = 0.
   osg::ref_ptr<osg::Geode> table = new osg::Geode;
   table->addDrawable(shape(new osg::Box(osg::Vec3(0.45f, 0.0f, -0.005f), 0.6f, 1.0f, 0.01f), {0.78f, 0.72f, 0.62f, 1.0f}));
@@ -75,6 +76,59 @@ SceneGraph::SceneGraph() : root_(new osg::Group), dynamic_(new osg::Group) {
   ag->addDrawable(axes.geometry(2.0f));
   root_->addChild(ag);
   root_->addChild(dynamic_);
+  root_->addChild(robot_);
+  root_->addChild(cell_);
+}
+
+void SceneGraph::updateCell(const SceneData& d) {
+  // The cell changes with the scenario only: rebuilt when its layout does.
+  double signature = static_cast<double>(d.posts.size()) * 1e3 + static_cast<double>(d.fixtures.size());
+  for (const auto& post : d.posts) signature += post.base.sum() + post.radius + post.height;
+  for (const auto& b : d.fixtures) signature += b.center.sum() + b.size.sum();
+  if (signature == cell_signature_ && cell_->getNumChildren() > 0) return;
+  cell_signature_ = signature;
+  cell_->removeChildren(0, cell_->getNumChildren());
+  osg::ref_ptr<osg::Geode> g = new osg::Geode;
+  for (const auto& post : d.posts) {
+    g->addDrawable(shape(new osg::Cylinder(v(post.base) + osg::Vec3(0, 0, post.height / 2), post.radius, post.height),
+                         {0.55f, 0.55f, 0.6f, 1.0f}));
+  }
+  for (const auto& b : d.fixtures) {
+    g->addDrawable(shape(new osg::Box(v(b.center), b.size.x(), b.size.y(), b.size.z()), {0.35f, 0.3f, 0.3f, 1.0f}));
+  }
+  cell_->addChild(g);
+}
+
+void SceneGraph::updateRobot(const SceneData& d, bool visible) {
+  robot_->setNodeMask(visible ? ~0u : 0u);
+  bool same = d.robot.size() == robot_shapes_.size();
+  for (std::size_t i = 0; same && i < d.robot.size(); ++i) same = d.robot[i].shape == robot_shapes_[i];
+  if (!same) {
+    robot_->removeChildren(0, robot_->getNumChildren());
+    robot_xf_.clear();
+    robot_shapes_.clear();
+    for (const auto& solid : d.robot) {
+      osg::ref_ptr<osg::Shape> sh;
+      using S = SceneData::Solid::Shape;
+      if (solid.shape == S::kBox) sh = new osg::Box(osg::Vec3(), solid.size.x(), solid.size.y(), solid.size.z());
+      else if (solid.shape == S::kCylinder) sh = new osg::Cylinder(osg::Vec3(), solid.size.x(), solid.size.y());
+      else sh = new osg::Sphere(osg::Vec3(), solid.size.x());
+      osg::ref_ptr<osg::Geode> g = new osg::Geode;
+      g->addDrawable(shape(sh.get(), osg::Vec4(solid.rgba.x(), solid.rgba.y(), solid.rgba.z(), solid.rgba.w())));
+      osg::ref_ptr<osg::MatrixTransform> xf = new osg::MatrixTransform;
+      xf->addChild(g);
+      robot_->addChild(xf);
+      robot_xf_.push_back(xf);
+      robot_shapes_.push_back(solid.shape);
+    }
+  }
+  for (std::size_t i = 0; i < d.robot.size(); ++i) {
+    const Eigen::Matrix4d T = d.robot[i].pose.matrix();
+    osg::Matrixd M;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) M(c, r) = T(r, c);  // OSG multiplies row vectors: its matrix is the transpose
+    robot_xf_[i]->setMatrix(M);
+  }
 }
 
 void SceneGraph::preset(Preset p, osg::Vec3d& eye, osg::Vec3d& centre, osg::Vec3d& up) {
@@ -93,14 +147,8 @@ void SceneGraph::update(const SceneData& d, const std::array<bool, kLayers>& vis
   auto layer = [&](int l) { return visible[static_cast<std::size_t>(l)]; };
   using L = Layer;
   dynamic_->removeChildren(0, dynamic_->getNumChildren());
+  updateCell(d);
   osg::ref_ptr<osg::Geode> g = new osg::Geode;
-  for (const auto& post : d.posts) {
-    g->addDrawable(shape(new osg::Cylinder(v(post.base) + osg::Vec3(0, 0, post.height / 2), post.radius, post.height),
-                         {0.55f, 0.55f, 0.6f, 1.0f}));
-  }
-  for (const auto& b : d.fixtures) {
-    g->addDrawable(shape(new osg::Box(v(b.center), b.size.x(), b.size.y(), b.size.z()), {0.35f, 0.3f, 0.3f, 1.0f}));
-  }
   for (const auto& p : d.points) {
     if (!layer(L::kGraph)) break;
     const float r = p.cls == 'G' ? 0.008f : 0.006f;
@@ -130,7 +178,8 @@ void SceneGraph::update(const SceneData& d, const std::array<bool, kLayers>& vis
   }
   Lines lines;
   for (size_t k = 1; k < d.cable.size() && layer(L::kCable); ++k) lines.add(v(d.cable[k - 1]), v(d.cable[k]), {0.1f, 0.1f, 0.1f, 1.0f});
-  for (int k = 1; k < static_cast<int>(d.robot_links.size()) && layer(L::kRobot); ++k) {
+  updateRobot(d, layer(L::kRobot));
+  for (int k = 1; d.robot.empty() && k < static_cast<int>(d.robot_links.size()) && layer(L::kRobot); ++k) {
     if (k == d.right_links) continue;  // no link between the two arms
     lines.add(v(d.robot_links[k - 1]), v(d.robot_links[k]), {0.45f, 0.5f, 0.6f, 1.0f});
   }

@@ -3,10 +3,12 @@
 #include "widgets/scene_data.h"
 
 #include <osg/Group>
+#include <osg/MatrixTransform>
 #include <osg/Vec3d>
 #include <osg/ref_ptr>
 
 #include <array>
+#include <vector>
 
 namespace capstan::widgets {
 
@@ -30,7 +32,17 @@ class SceneGraph {
   static constexpr float kClear[4] = {0.93f, 0.94f, 0.96f, 1.0f};
 
  private:
+  void updateRobot(const SceneData& d, bool visible);
+  void updateCell(const SceneData& d);
+
   osg::ref_ptr<osg::Group> root_, dynamic_;
+  // The robot's solids are built once and then only moved (tessellating
+  // them every frame costs more than the frame).
+  osg::ref_ptr<osg::Group> robot_;
+  std::vector<osg::ref_ptr<osg::MatrixTransform>> robot_xf_;
+  std::vector<SceneData::Solid::Shape> robot_shapes_;
+  osg::ref_ptr<osg::Group> cell_;      // posts and fixtures
+  double cell_signature_ = -1.0;
 };
 
 }  // namespace capstan::widgets
