@@ -55,7 +55,7 @@ void EgmClient::run() {
       ++stats_.malformed;  // incomplete counts as malformed: a YuMi arm always sends 6 + 1 joints
       continue;
     }
-    if (!sequence_.accept(msg.seqno, stats_)) continue;
+    if (!sequence_.accept(msg.seqno, stats_, now)) continue;
     ++stats_.received;
     rate_.tick(now);
     state_.valid = true;

@@ -56,7 +56,7 @@ void NetFtClient::run() {
     }
     for (std::size_t i = 0; i < n; ++i) {
       const RdtRecord r = decodeRdtRecord(buf.data() + i * rdt::kRecordSize);
-      if (!sequence_.accept(r.rdt_sequence, stats_)) continue;
+      if (!sequence_.accept(r.rdt_sequence, stats_, now)) continue;
       ++stats_.received;
       rate_.tick(now);
       if (r.status != 0) {

@@ -285,6 +285,32 @@ TEST(HardwareLoopback, ForeignShortAndOutOfOrderFtRecordsAreDropped) {
   EXPECT_EQ(stats[2].out_of_order, 5u);
 }
 
+// A controller that restarts its EGM session counts from 1 again: after the
+// silence, the new count is taken (a restart), not dropped as out of order.
+TEST(HardwareLoopback, AControllerRestartIsFollowedAfterTheFault) {
+  Cell cell;
+  ASSERT_TRUE(cell.waitOk());
+  for (int i = 0; i < 50; ++i) cell.backend.read();
+  cell.egm_left->stopSending();
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  EXPECT_EQ(cell.backend.read().status, engine::BackendStatus::kFault);
+  // The new session: another sender port, its sequence from 1.
+  FakeEgmController again("127.0.0.1", cell.backend.egmPort(engine::Arm::kLeft));
+  again.setJointsDeg({-10, -25, 35, 45, 55, 65}, 75);
+  again.start();
+  cell.backend.clearFault();
+  ASSERT_TRUE(cell.waitOk());
+  for (int i = 0; i < 50; ++i) {
+    const auto m = cell.backend.read();
+    cell.backend.write(engine::Command::zero());
+    ASSERT_EQ(m.status, engine::BackendStatus::kOk) << m.status_text;
+  }
+  EXPECT_GT(again.replies(), 40u) << "the answers go to the new session's port";
+  const auto stats = cell.backend.streamStats();
+  EXPECT_EQ(stats[1].restarts, 1u);
+  EXPECT_EQ(stats[1].out_of_order, 0u);
+}
+
 // Time alignment of a 1 kHz sensor with a 250 Hz tick: the latest record,
 // or the mean of every record since the previous tick.
 TEST(NetFtClientAlignment, LatestOrMeanSinceTheLastTick) {
