@@ -4,7 +4,9 @@
 #include "app/engine_runner.h"
 #include "engine/control/robot_model.h"
 #include "engine/io/params.h"
+#include "../hardware/cell_fakes.h"
 #include "engine/backend/replay_backend.h"
+#include "engine/hardware/hardware_backend.h"
 #include "engine/io/run_log.h"
 #include "sim/engine_setup.h"
 #include "sim/pipeline_run.h"
@@ -25,6 +27,7 @@
 #include <QStandardPaths>
 #include <QTest>
 #include <QToolBar>
+#include <QAction>
 
 #include <gtest/gtest.h>
 
@@ -169,6 +172,86 @@ TEST(Console, AReplayHasATimelineThatSeeksBothWays) {
   ASSERT_TRUE(waitFor([&] { return window.state().timeline_s < 3.0; }, 20.0)) << window.state().timeline_s;
   EXPECT_EQ(window.state().graph.points().size(), 2u) << "started over: the grippers only";
   runner.stop();
+}
+
+// The console on the hardware backend, against the loopback fakes of the
+// controller and the boxes: the hardware bar, "Bias sensors" reaching both
+// boxes, a silent arm shown as a fault naming it, "Reset fault" once the
+// controller is back.
+TEST(Console, OnTheHardwareBackendTheOperatorSeesAFaultAndResetsIt) {
+  using capstan::testing::FakeEgmController;
+  using capstan::testing::FakeNetFtBox;
+  const auto robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
+  FakeNetFtBox ft_r("127.0.0.1", 1e6, 1e6), ft_l("127.0.0.1", 1e6, 1e6);
+  ft_r.start();
+  ft_l.start();
+  hardware::HardwareConfig hw =
+      hardware::loadHardwareConfig(std::string(CAPSTAN_RESOURCE_DIR) + "/hardware/yumi_cell.yaml");
+  for (hardware::ArmConfig* a : {&hw.right, &hw.left}) {
+    hardware::Endpoint::parse("127.0.0.1", 0, a->egm.local);
+    hardware::Endpoint::parse("127.0.0.1", 0, a->egm.controller);
+    hardware::Endpoint::parse("127.0.0.1", 0, a->ft.local);
+  }
+  hardware::Endpoint::parse("127.0.0.1", ft_r.port(), hw.right.ft.sensor);
+  hardware::Endpoint::parse("127.0.0.1", ft_l.port(), hw.left.ft.sensor);
+  // The GUI shares the cores with other tests: a wide watchdog here (its
+  // bounds are the loopback tests' business).
+  hw.egm_missed_cycles = 25;
+  hw.ft_timeout_s = 0.2;
+  hardware::HardwareBackend backend(hw, robot);
+  std::string error;
+  ASSERT_TRUE(backend.connect(error)) << error;
+  auto egm_r = std::make_unique<FakeEgmController>("127.0.0.1", backend.egmPort(engine::Arm::kRight));
+  auto egm_l = std::make_unique<FakeEgmController>("127.0.0.1", backend.egmPort(engine::Arm::kLeft));
+  egm_r->start();
+  egm_l->start();
+  engine::Engine eng(robot, hardware::hardwareEngineConfig(hw, engine::loadParams(engine::defaultParamsPath())));
+  app::EngineRunner runner(eng, backend);
+  ui::MainWindow window(runner, robot, {}, hw.safety.max_tension_N);
+  window.resize(1280, 800);
+  window.show();
+  runner.start();
+  auto waitFor = [](const std::function<bool()>& pred, double timeout_s) {
+    QElapsedTimer t;
+    t.start();
+    while (t.elapsed() < timeout_s * 1000 && !pred()) {
+      QApplication::processEvents(QEventLoop::AllEvents, 50);
+      QTest::qWait(20);
+    }
+    return pred();
+  };
+  auto status = [&] { return window.state().snapshot.measurement.status; };
+  ASSERT_TRUE(waitFor([&] { return status() == engine::BackendStatus::kOk; }, 10.0))
+      << window.state().snapshot.measurement.status_text;
+  EXPECT_EQ(window.state().backend, "hardware");
+  auto* bar = window.findChild<QToolBar*>("hardware");
+  ASSERT_NE(bar, nullptr);
+  EXPECT_TRUE(bar->isVisible());
+  auto action = [&](const QString& text) -> QAction* {
+    for (QAction* a : bar->actions()) {
+      if (a->text() == text) return a;
+    }
+    return nullptr;
+  };
+  ASSERT_NE(action("Bias sensors"), nullptr);
+  action("Bias sensors")->trigger();
+  EXPECT_TRUE(waitFor([&] { return ft_r.biasRequests() == 1 && ft_l.biasRequests() == 1; }, 5.0));
+  // The left controller falls silent: a fault, named, and the arms held.
+  egm_l->stopSending();
+  ASSERT_TRUE(waitFor([&] { return status() == engine::BackendStatus::kFault; }, 5.0));
+  EXPECT_NE(window.state().snapshot.measurement.status_text.find("egm left"), std::string::npos)
+      << window.state().snapshot.measurement.status_text;
+  EXPECT_EQ(window.state().snapshot.status, engine::EngineStatus::kFault);
+  // Back, and released by the operator.
+  egm_l = std::make_unique<FakeEgmController>("127.0.0.1", backend.egmPort(engine::Arm::kLeft));
+  egm_l->start();
+  QTest::qWait(500);
+  EXPECT_EQ(status(), engine::BackendStatus::kFault) << "a fault latches until the operator resets";
+  action("Reset fault")->trigger();
+  EXPECT_TRUE(waitFor([&] { return status() == engine::BackendStatus::kOk; }, 5.0))
+      << window.state().snapshot.measurement.status_text;
+  runner.stop();
+  backend.stop();
 }
 
 // The headless path of scripted sessions: Mesa EGL surfaceless, no window
