@@ -92,6 +92,7 @@ TEST(HardwareLoopback, TenSecondsAt250HzWithBothArmsAndTheJointMapping) {
   const auto t0 = Clock::now();
   long ticks = 0, not_ok = 0;
   const std::uint64_t replies0 = cell.egm_right->replies();
+  const std::uint64_t sent0 = cell.egm_right->sent();
   engine::Measurement m;
   while (Clock::now() - t0 < std::chrono::seconds(10)) {
     m = cell.backend.read();
@@ -102,7 +103,11 @@ TEST(HardwareLoopback, TenSecondsAt250HzWithBothArmsAndTheJointMapping) {
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
   const double rate = ticks / wall;
   std::printf("loopback: %ld ticks in %.2f s = %.1f Hz, %ld not ok\n", ticks, wall, rate, not_ok);
-  EXPECT_NEAR(rate, 250.0, 250.0 * 0.03);
+  // One tick per EGM cycle: the controller is the clock (its own rate is
+  // the fake's business; the rate is printed, not asserted).
+  const double cycles = static_cast<double>(cell.egm_right->sent() - sent0);
+  EXPECT_NEAR(static_cast<double>(ticks), cycles, 0.03 * cycles);
+  EXPECT_GT(cycles, 2000.0) << "10 s at 250 Hz";
   EXPECT_EQ(not_ok, 0) << m.status_text;
   EXPECT_GE(cell.egm_right->replies() - replies0, static_cast<std::uint64_t>(ticks * 0.97));
   EXPECT_EQ(cell.egm_right->badReplies(), 0u);
