@@ -92,7 +92,7 @@ void MainWindow::buildUi() {
   auto* pause = new QPushButton("Pause plots");
   pause->setCheckable(true);
   connect(pause, &QPushButton::toggled, this, [this](bool on) {
-    for (auto* p : {plot_f_R_, plot_f_L_, plot_tension_, plot_err_, plot_eig_}) p->setPaused(on);
+    for (auto* p : plots_) p->setPaused(on);
   });
   tools->addWidget(pause);
   // The big e-stop, always visible; Space or Escape also stop.
@@ -172,12 +172,23 @@ void MainWindow::buildUi() {
     const L l = layer;
     connect(a, &QAction::toggled, this, [this, l](bool on) { scene_->setLayerVisible(l, on); });
   }
-  plot_f_R_ = new widgets::TimeSeriesPlot("right wrist: DLO force", {"Fx", "Fy", "Fz"}, "N");
-  plot_f_L_ = new widgets::TimeSeriesPlot("left wrist: DLO force", {"Fx", "Fy", "Fz"}, "N");
+  // Click a legend entry to show or hide its series.
+  const std::vector<std::string> ft = {"Fx", "Fy", "Fz", "Tx", "Ty", "Tz"};
+  plot_f_R_ = new widgets::TimeSeriesPlot("right sensor, raw, in {S}: F [N], T [N m]", ft, "N, N m");
+  plot_f_L_ = new widgets::TimeSeriesPlot("left sensor, raw, in {S}: F [N], T [N m]", ft, "N, N m");
+  for (auto* p : {plot_f_R_, plot_f_L_}) {
+    for (std::size_t k = 3; k < 6; ++k) p->setSeriesVisible(k, false);  // torques on demand
+  }
+  plot_pull_ = new widgets::TimeSeriesPlot("DLO pull on the grippers, in {B} (tool compensated)",
+                                           {"R fx", "R fy", "R fz", "L fx", "L fy", "L fz"}, "N");
+  plot_est_ = new widgets::TimeSeriesPlot("active estimate and its ground truth", {"x", "y", "z", "x true", "y true", "z true"},
+                                          "mm");
   plot_err_ = new widgets::TimeSeriesPlot("estimate error (vs ground truth)", {"x", "y", "z"}, "mm");
   plot_eig_ = new widgets::TimeSeriesPlot("eigenvalues of P against T_v", {"l1", "l2", "l3"}, "log10 m^2");
   plot_eig_->setReference("T_v", std::log10(4e-6));
-  plot_tension_ = new widgets::TimeSeriesPlot("tension: right span, left span (eq. 1)", {"right", "left"}, "N");
+  plot_tension_ = new widgets::TimeSeriesPlot("tension per edge, right to left (eq. 1)",
+                                              {"edge 1", "edge 2", "edge 3", "edge 4", "edge 5", "edge 6"}, "N");
+  plots_ = {plot_f_R_, plot_f_L_, plot_pull_, plot_tension_, plot_err_, plot_est_, plot_eig_};
   // Two plots in view at a time, each chosen by a tab (a chart's repaint is
   // what a refresh costs on a software renderer; hidden ones cost nothing).
   split_right_ = new QSplitter(Qt::Vertical);
@@ -185,10 +196,12 @@ void MainWindow::buildUi() {
   tabs_bottom_ = new QTabWidget;
   tabs_top_->addTab(plot_f_R_, "right wrist");
   tabs_top_->addTab(plot_f_L_, "left wrist");
+  tabs_top_->addTab(plot_pull_, "DLO pull");
   tabs_top_->addTab(plot_tension_, "tension");
   tabs_bottom_->addTab(plot_err_, "error");
+  tabs_bottom_->addTab(plot_est_, "estimate");
   tabs_bottom_->addTab(plot_eig_, "P vs T_v");
-  for (auto* p : {plot_f_R_, plot_f_L_, plot_tension_, plot_err_, plot_eig_}) {
+  for (auto* p : plots_) {
     p->setUseOpenGL(QGuiApplication::platformName() != "offscreen");
   }
   split_right_->addWidget(tabs_top_);
@@ -301,7 +314,7 @@ void MainWindow::refresh() {
     timeline_label_->setText(QString(" %1 / %2 s ").arg(s.timeline_s, 0, 'f', 1).arg(s.timeline_duration_s, 0, 'f', 1));
     if (s.timeline_epoch != timeline_epoch_) {
       timeline_epoch_ = s.timeline_epoch;
-      for (auto* p : {plot_f_R_, plot_f_L_, plot_tension_, plot_err_, plot_eig_}) p->clear();
+      for (auto* p : plots_) p->clear();
       events_->clear();
       message(QString("replay: jumped to %1 s").arg(s.timeline_s, 0, 'f', 1));
     }
@@ -310,10 +323,22 @@ void MainWindow::refresh() {
   state_ = s;
   have_state_ = true;
   const auto& snap = s.snapshot;
-  plot_f_R_->add(snap.t_s, {snap.f_R_B.x(), snap.f_R_B.y(), snap.f_R_B.z()});
-  plot_f_L_->add(snap.t_s, {snap.f_L_B.x(), snap.f_L_B.y(), snap.f_L_B.z()});
-  if (!s.graph.edges().empty()) {
-    plot_tension_->add(snap.t_s, {s.graph.edges().front().tension_N, s.graph.edges().back().tension_N});
+  const auto& mr = snap.measurement.right.wrench_S;
+  const auto& ml = snap.measurement.left.wrench_S;
+  plot_f_R_->add(snap.t_s, {mr.force_N.x(), mr.force_N.y(), mr.force_N.z(), mr.torque_Nm.x(), mr.torque_Nm.y(),
+                            mr.torque_Nm.z()});
+  plot_f_L_->add(snap.t_s, {ml.force_N.x(), ml.force_N.y(), ml.force_N.z(), ml.torque_Nm.x(), ml.torque_Nm.y(),
+                            ml.torque_Nm.z()});
+  plot_pull_->add(snap.t_s, {snap.f_R_B.x(), snap.f_R_B.y(), snap.f_R_B.z(), snap.f_L_B.x(), snap.f_L_B.y(), snap.f_L_B.z()});
+  // Edges in graph order, right gripper first; NaN where there are fewer.
+  std::vector<double> tensions(6, std::nan(""));
+  for (std::size_t k = 0; k < s.graph.edges().size() && k < tensions.size(); ++k) tensions[k] = s.graph.edges()[k].tension_N;
+  plot_tension_->add(snap.t_s, tensions);
+  const double nan = std::nan("");
+  if (s.has_estimate) {
+    const Eigen::Vector3d p = s.estimate * 1e3, q = s.truth * 1e3;
+    plot_est_->add(snap.t_s, {p.x(), p.y(), p.z(), s.has_truth ? q.x() : nan, s.has_truth ? q.y() : nan,
+                              s.has_truth ? q.z() : nan});
   }
   if (s.has_estimate && s.has_truth) {
     const Eigen::Vector3d e = (s.estimate - s.truth) * 1e3;
@@ -330,13 +355,13 @@ void MainWindow::refresh() {
                 .arg(QString::fromStdString(ev.text)));
     if (ev.kind == engine::PipelineEvent::Kind::kContactDetected || ev.kind == engine::PipelineEvent::Kind::kConverged ||
         ev.kind == engine::PipelineEvent::Kind::kClassified) {
-      for (auto* p : {plot_f_R_, plot_f_L_, plot_tension_, plot_err_, plot_eig_}) p->addMarker(ev.t_s);
+      for (auto* p : plots_) p->addMarker(ev.t_s);
     }
   }
   const double window = window_->currentIndex() == 0 ? 10.0 : window_->currentIndex() == 1 ? 30.0 : 60.0;
   QElapsedTimer t;
   t.start();
-  for (auto* p : {plot_f_R_, plot_f_L_, plot_tension_, plot_err_, plot_eig_}) {
+  for (auto* p : plots_) {
     p->setWindow(window);
     p->refresh();
   }

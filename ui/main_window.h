@@ -76,6 +76,9 @@ class MainWindow : public QMainWindow {
   widgets::TimeSeriesPlot* plot_err_ = nullptr;
   widgets::TimeSeriesPlot* plot_eig_ = nullptr;
   widgets::TimeSeriesPlot* plot_tension_ = nullptr;
+  widgets::TimeSeriesPlot* plot_pull_ = nullptr;
+  widgets::TimeSeriesPlot* plot_est_ = nullptr;
+  std::vector<widgets::TimeSeriesPlot*> plots_;  // all of them, for window, markers, pause, clear
   QTableWidget* table_ = nullptr;
   QListWidget* events_ = nullptr;
   QSplitter* split_main_ = nullptr;

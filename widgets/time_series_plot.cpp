@@ -20,7 +20,7 @@ namespace capstan::widgets {
 
 TimeSeriesPlot::TimeSeriesPlot(const QString& title, const std::vector<std::string>& names, const QString& unit,
                                QWidget* parent)
-    : QWidget(parent), gap_runs_(names.size()), y_(names.size()), names_(names) {
+    : QWidget(parent), gap_runs_(names.size()), visible_(names.size(), true), y_(names.size()), names_(names) {
   chart_ = new QChart;
   chart_->setTitle(title);
   chart_->legend()->setAlignment(Qt::AlignRight);
@@ -38,6 +38,12 @@ TimeSeriesPlot::TimeSeriesPlot(const QString& title, const std::vector<std::stri
     s->attachAxis(ax_);
     s->attachAxis(ay_);
     series_.push_back(s);
+  }
+  // A click on a legend entry shows or hides its series.
+  for (std::size_t k = 0; k < series_.size(); ++k) {
+    for (QLegendMarker* m : chart_->legend()->markers(series_[k])) {
+      connect(m, &QLegendMarker::clicked, this, [this, k] { setSeriesVisible(k, !visible_[k]); });
+    }
   }
   view_ = new QChartView(chart_);
   view_->setRenderHint(QPainter::Antialiasing, false);
@@ -59,6 +65,21 @@ void TimeSeriesPlot::add(double t, const std::vector<double>& values) {
 
 void TimeSeriesPlot::addMarker(double t) { marker_t_.push_back(t); }
 
+void TimeSeriesPlot::setSeriesVisible(std::size_t k, bool visible) {
+  if (k >= series_.size()) return;
+  visible_[k] = visible;
+  series_[k]->setVisible(visible);
+  for (auto* r : gap_runs_[k]) r->setVisible(visible);
+  // The legend entry stays, dimmed while hidden, so it can be clicked back.
+  for (QLegendMarker* m : chart_->legend()->markers(series_[k])) {
+    m->setVisible(true);
+    QColor c = m->labelBrush().color();
+    c.setAlphaF(visible ? 1.0 : 0.35);
+    m->setLabelBrush(QBrush(c));
+  }
+  refresh(true);
+}
+
 void TimeSeriesPlot::setUseOpenGL(bool on) {
   use_gl_ = on;
   for (auto* s : series_) s->setUseOpenGL(on);
@@ -78,7 +99,7 @@ void TimeSeriesPlot::refresh(bool even_hidden) {
     // Split at non-finite samples: each run is drawn on its own.
     std::vector<QList<QPointF>> runs(1);
     runs[0].reserve(static_cast<int>(n / stride + 1));
-    for (long i = first; i < static_cast<long>(t_.size()); i += stride) {
+    for (long i = first; visible_[k] && i < static_cast<long>(t_.size()); i += stride) {
       const double y = y_[k][i];
       if (!std::isfinite(y)) {
         if (!runs.back().isEmpty()) runs.emplace_back();
@@ -95,6 +116,7 @@ void TimeSeriesPlot::refresh(bool even_hidden) {
       QLineSeries* run = addLine(series_[k]->pen().color(), Qt::SolidLine);
       run->setPen(series_[k]->pen());
       run->setUseOpenGL(use_gl_);
+      run->setVisible(visible_[k]);
       chart_->legend()->markers(run).front()->setVisible(false);
       extra.push_back(run);
     }
@@ -114,17 +136,19 @@ void TimeSeriesPlot::refresh(bool even_hidden) {
   ax_->setRange(std::max(0.0, t0), std::max(t1, t0 + window_s_));
   if (reference_) reference_->replace({QPointF(std::max(0.0, t0), reference_value_), QPointF(t1, reference_value_)});
   if (!inside) ay_->setRange(lo - 2.0 * pad, hi + 2.0 * pad);
-  // Event markers in the window.
-  for (auto* m : markers_) chart_->removeSeries(m), delete m;
-  markers_.clear();
+  // Event markers in the window: a pool of dashed lines, reused (removing
+  // series every refresh upsets the chart's legend layout).
+  std::size_t used = 0;
   for (double tm : marker_t_) {
     if (tm < t0 || tm > t1) continue;
-    QLineSeries* m = addLine(QColor(120, 120, 120), Qt::DashLine);
-    m->append(tm, lo - pad);
-    m->append(tm, hi + pad);
-    chart_->legend()->markers(m).front()->setVisible(false);
-    markers_.push_back(m);
+    if (used == markers_.size()) {
+      QLineSeries* m = addLine(QColor(120, 120, 120), Qt::DashLine);
+      chart_->legend()->markers(m).front()->setVisible(false);
+      markers_.push_back(m);
+    }
+    markers_[used++]->replace({QPointF(tm, lo - pad), QPointF(tm, hi + pad)});
   }
+  for (std::size_t i = used; i < markers_.size(); ++i) markers_[i]->clear();
 }
 
 QLineSeries* TimeSeriesPlot::addLine(const QColor& colour, Qt::PenStyle style) {
@@ -189,6 +213,7 @@ void TimeSeriesPlot::clear() {
     for (auto* r : runs) r->clear();
   for (auto& y : y_) y.clear();
   marker_t_.clear();
+  for (auto* m : markers_) m->clear();
   refresh(true);
 }
 

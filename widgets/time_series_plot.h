@@ -27,6 +27,10 @@ class TimeSeriesPlot : public QWidget {
   /// One sample of every series at time t [s] (values.size() == names).
   void add(double t_s, const std::vector<double>& values);
   void addMarker(double t_s);
+  /// Shows or hides series k (also by clicking its legend entry); a hidden
+  /// series keeps its samples and leaves the y range alone.
+  void setSeriesVisible(std::size_t k, bool visible);
+  bool seriesVisible(std::size_t k) const { return k < visible_.size() && visible_[k]; }
   /// Drops every sample and marker (a replay that seeks starts the plot over).
   void clear();
   /// Draws the series with OpenGL (faster in a window; never offscreen,
@@ -61,6 +65,7 @@ class TimeSeriesPlot : public QWidget {
   std::vector<std::vector<QLineSeries*>> gap_runs_;
   std::vector<QLineSeries*> markers_;
   bool use_gl_ = false;
+  std::vector<bool> visible_;
   QValueAxis* ax_ = nullptr;
   QValueAxis* ay_ = nullptr;
   std::deque<double> t_;
