@@ -20,6 +20,7 @@
 #include "widgets/scene_view.h"
 
 #include <QApplication>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <QElapsedTimer>
@@ -135,6 +136,13 @@ int runScript(QApplication& app, const std::string& script_file, const std::stri
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Qt aborts without a display; say what to do instead.
+  if (std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr &&
+      std::getenv("QT_QPA_PLATFORM") == nullptr) {
+    std::cerr << "capstan-console: no display (DISPLAY is not set). Run it under `xvfb-run -a`, or headless with\n"
+                 "  build/bin/capstan-run script resources/scripts/demo.yaml --out out/demo   (screenshots rendered offscreen)\n";
+    return 2;
+  }
   QApplication app(argc, argv);
   std::string scenario_file = sim::scenarioPath("config1");
   std::string params_file = engine::defaultParamsPath();
