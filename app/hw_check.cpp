@@ -84,6 +84,21 @@ int hwCheck(const std::string& file, double duration_s) {
     return 0;
   }
   for (const auto& f : failing) std::printf("hw-check: FAILED %s\n", f.c_str());
+  // What to look at, for streams that sent nothing.
+  for (const auto& s : stats) {
+    if (s.received > 0) continue;
+    const bool egm = s.name.rfind("egm", 0) == 0;
+    const hardware::ArmConfig& a = s.name.find("right") != std::string::npos ? hw.right : hw.left;
+    if (egm) {
+      std::printf("  %s: is the arm's RAPID task running EGMRunJoint, with its UCdevice sending to this PC's port %u, "
+                  "from %s?%s\n",
+                  s.name.c_str(), a.egm.local.port, a.egm.controller.addressString().c_str(),
+                  s.foreign > 0 ? " (datagrams came from another address: see controller_address)" : "");
+    } else {
+      std::printf("  %s: does the Net F/T box at %s answer (ping), with RDT enabled on its web page?\n", s.name.c_str(),
+                  a.ft.sensor.toString().c_str());
+    }
+  }
   return 1;
 }
 

@@ -19,13 +19,15 @@ bool Endpoint::parse(const std::string& text, std::uint16_t port, Endpoint& out)
   return true;
 }
 
-std::string Endpoint::toString() const {
+std::string Endpoint::addressString() const {
   char buf[INET_ADDRSTRLEN] = {};
   in_addr a{};
   a.s_addr = address_be;
   inet_ntop(AF_INET, &a, buf, sizeof(buf));
-  return std::string(buf) + ":" + std::to_string(port);
+  return buf;
 }
+
+std::string Endpoint::toString() const { return addressString() + ":" + std::to_string(port); }
 
 UdpSocket::~UdpSocket() { close(); }
 

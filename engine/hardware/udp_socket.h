@@ -15,7 +15,8 @@ struct Endpoint {
   std::uint16_t port = 0;        ///< host byte order.
   /// Parses dotted-quad "a.b.c.d"; false when it is not one.
   static bool parse(const std::string& text, std::uint16_t port, Endpoint& out);
-  std::string toString() const;
+  std::string toString() const;          ///< "a.b.c.d:port"
+  std::string addressString() const;     ///< "a.b.c.d"
   bool sameAddress(const Endpoint& o) const { return address_be == o.address_be; }
 };
 

@@ -42,7 +42,7 @@ TEST(HardwareConfig, TheTemplateLoads) {
   EXPECT_EQ(c.right.egm.local.port, 6512);
   EXPECT_EQ(c.left.egm.local.port, 6511);
   EXPECT_EQ(c.right.ft.sensor.port, 49152);
-  EXPECT_EQ(c.right.egm.controller.toString(), "192.168.125.1:0");
+  EXPECT_EQ(c.right.egm.controller.addressString(), "192.168.125.1");
   EXPECT_EQ(c.egm_missed_cycles, 3);
   EXPECT_DOUBLE_EQ(c.ft_timeout_s, 0.020);
   EXPECT_DOUBLE_EQ(c.right.calibration.tool.mass_kg, 0.25);
