@@ -11,6 +11,7 @@
 #include <QMenu>
 #include <QTextStream>
 #include <QVBoxLayout>
+#include <QWheelEvent>
 
 #include <algorithm>
 #include <cmath>
@@ -47,6 +48,7 @@ TimeSeriesPlot::TimeSeriesPlot(const QString& title, const std::vector<std::stri
   }
   view_ = new QChartView(chart_);
   view_->setRenderHint(QPainter::Antialiasing, false);
+  view_->viewport()->installEventFilter(this);
   auto* l = new QVBoxLayout(this);
   l->setContentsMargins(0, 0, 0, 0);
   l->addWidget(view_);
@@ -87,14 +89,8 @@ void TimeSeriesPlot::setUseOpenGL(bool on) {
     for (auto* s : runs) s->setUseOpenGL(on);
 }
 
-void TimeSeriesPlot::refresh(bool even_hidden) {
-  if (paused_ || t_.empty() || (!even_hidden && !isVisible())) return;
-  const double t1 = t_.back(), t0 = t1 - window_s_;
-  const auto first = std::lower_bound(t_.begin(), t_.end(), t0) - t_.begin();
+void TimeSeriesPlot::fillSeries(long first, long stride, double& lo, double& hi) {
   const long n = static_cast<long>(t_.size()) - first;
-  const long pixels = std::max(100, view_->width());
-  const long stride = std::max(1L, n / pixels);  // decimate to the pixel width
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (size_t k = 0; k < series_.size(); ++k) {
     // Split at non-finite samples: each run is drawn on its own.
     std::vector<QList<QPointF>> runs(1);
@@ -122,6 +118,57 @@ void TimeSeriesPlot::refresh(bool even_hidden) {
     }
     for (size_t r = 0; r < extra.size(); ++r) extra[r]->replace(r + 1 < runs.size() ? runs[r + 1] : QList<QPointF>());
   }
+}
+
+std::pair<double, double> TimeSeriesPlot::timeRange() const { return {ax_->min(), ax_->max()}; }
+
+void TimeSeriesPlot::setPaused(bool paused) {
+  paused_ = paused;
+  view_->setRubberBand(paused ? QChartView::HorizontalRubberBand : QChartView::NoRubberBand);
+  if (paused && !t_.empty()) {
+    // Everything the buffer holds, so the paused plot can be scrolled back
+    // and zoomed; the axes stay where they were.
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    fillSeries(0, std::max(1L, static_cast<long>(t_.size()) / kPausedPoints), lo, hi);
+  } else if (!paused) {
+    refresh();
+  }
+}
+
+bool TimeSeriesPlot::eventFilter(QObject* watched, QEvent* event) {
+  if (watched != view_->viewport() || !paused_) return QWidget::eventFilter(watched, event);
+  if (event->type() == QEvent::Wheel) {
+    // Paused: the wheel zooms the time axis about the cursor, with Shift it scrolls.
+    auto* w = static_cast<QWheelEvent*>(event);
+    const double steps = w->angleDelta().y() / 120.0;
+    const double x0 = ax_->min(), x1 = ax_->max(), span = x1 - x0;
+    if (w->modifiers() & Qt::ShiftModifier) {
+      const double dx = -0.15 * span * steps;
+      ax_->setRange(x0 + dx, x1 + dx);
+    } else {
+      const double at = chart_->mapToValue(w->position()).x();
+      const double f = std::pow(0.8, steps);
+      ax_->setRange(at - (at - x0) * f, at + (x1 - at) * f);
+    }
+    return true;
+  }
+  if (event->type() == QEvent::MouseButtonDblClick) {
+    // Back to the window that was live when paused.
+    if (!t_.empty()) ax_->setRange(std::max(0.0, t_.back() - window_s_), t_.back());
+    return true;
+  }
+  return QWidget::eventFilter(watched, event);
+}
+
+void TimeSeriesPlot::refresh(bool even_hidden) {
+  if (paused_ || t_.empty() || (!even_hidden && !isVisible())) return;
+  const double t1 = t_.back(), t0 = t1 - window_s_;
+  const auto first = std::lower_bound(t_.begin(), t_.end(), t0) - t_.begin();
+  const long n = static_cast<long>(t_.size()) - first;
+  const long pixels = std::max(100, view_->width());
+  const long stride = std::max(1L, n / pixels);  // decimate to the pixel width
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  fillSeries(first, stride, lo, hi);
   if (reference_) {
     lo = std::min(lo, reference_value_);
     hi = std::max(hi, reference_value_);

@@ -5,6 +5,7 @@
 
 #include <deque>
 #include <string>
+#include <utility>
 #include <vector>
 
 QT_BEGIN_NAMESPACE
@@ -31,13 +32,19 @@ class TimeSeriesPlot : public QWidget {
   /// series keeps its samples and leaves the y range alone.
   void setSeriesVisible(std::size_t k, bool visible);
   bool seriesVisible(std::size_t k) const { return k < visible_.size() && visible_[k]; }
+  /// The time axis' range now [s].
+  std::pair<double, double> timeRange() const;
   /// Drops every sample and marker (a replay that seeks starts the plot over).
   void clear();
   /// Draws the series with OpenGL (faster in a window; never offscreen,
   /// where Qt 6.4 has no OpenGL and the lines would be missing).
   void setUseOpenGL(bool on);
   void setWindow(double window_s) { window_s_ = window_s; }
-  void setPaused(bool paused) { paused_ = paused; }
+  /// Paused: the plot stops following the data and shows the whole buffer
+  /// (2 minutes): the wheel zooms the time axis about the cursor, Shift +
+  /// wheel scrolls back and forth, a dragged band zooms to it, a double click
+  /// returns to the window; unpaused it follows the live window again.
+  void setPaused(bool paused);
   /// Redraws the visible window (call on a GUI timer); a hidden plot skips
   /// the work unless even_hidden (for drawing into a file).
   void refresh(bool even_hidden = false);
@@ -51,9 +58,13 @@ class TimeSeriesPlot : public QWidget {
 
  protected:
   void contextMenuEvent(QContextMenuEvent* e) override;
+  bool eventFilter(QObject* watched, QEvent* event) override;
   size_t samples() const { return t_.size(); }
 
  private:
+  /// Fills every series from sample `first` on, every `stride`-th, split at
+  /// gaps; widens [lo, hi] to the values drawn.
+  void fillSeries(long first, long stride, double& lo, double& hi);
   /// A line series on the plot's axes, for markers and references.
   QLineSeries* addLine(const QColor& colour, Qt::PenStyle style);
 
@@ -77,6 +88,7 @@ class TimeSeriesPlot : public QWidget {
   double window_s_ = 30.0;
   bool paused_ = false;
   static constexpr size_t kMaxSamples = 250 * 120;  // 2 minutes at 250 Hz
+  static constexpr long kPausedPoints = 4000;       // per series, when paused
 };
 
 }  // namespace capstan::widgets

@@ -15,18 +15,21 @@
 #include "ui/cell_scene.h"
 #include "ui/main_window.h"
 #include "widgets/offscreen_renderer.h"
+#include "widgets/time_series_plot.h"
 #include "widgets/scene_view.h"
 
 #include <cmath>
 #include <filesystem>
 
 #include <QApplication>
+#include <QChartView>
 #include <QImage>
 #include <QPushButton>
 #include <QSettings>
 #include <QStandardPaths>
 #include <QTest>
 #include <QToolBar>
+#include <QWheelEvent>
 #include <QAction>
 
 #include <gtest/gtest.h>
@@ -252,6 +255,37 @@ TEST(Console, OnTheHardwareBackendTheOperatorSeesAFaultAndResetsIt) {
       << window.state().snapshot.measurement.status_text;
   runner.stop();
   backend.stop();
+}
+
+// Paused, a plot scrolls back (Shift + wheel) and zooms (wheel) over the
+// whole buffer; a double click returns to the window.
+TEST(Plot, PausedItScrollsBackAndZooms) {
+  widgets::TimeSeriesPlot plot("test", {"a", "b"}, "u");
+  plot.resize(600, 300);
+  plot.show();
+  for (int i = 0; i <= 6000; ++i) plot.add(i * 0.01, {std::sin(i * 0.01), i % 500 < 250 ? 1.0 : std::nan("")});
+  plot.setWindow(10.0);
+  plot.refresh(true);
+  QApplication::processEvents();
+  EXPECT_NEAR(plot.timeRange().first, 50.0, 1e-9);
+  EXPECT_NEAR(plot.timeRange().second, 60.0, 1e-9);
+  plot.setPaused(true);
+  QWidget* viewport = plot.findChild<QChartView*>()->viewport();
+  const QPointF at(viewport->width() / 2.0, viewport->height() / 2.0);
+  auto wheel = [&](int delta, Qt::KeyboardModifiers mods) {
+    QWheelEvent e(at, viewport->mapToGlobal(at), QPoint(), QPoint(0, delta), Qt::NoButton, mods, Qt::NoScrollPhase, false);
+    QApplication::sendEvent(viewport, &e);
+  };
+  for (int i = 0; i < 6; ++i) wheel(120, Qt::ShiftModifier);  // back in time
+  EXPECT_LT(plot.timeRange().second, 52.0);
+  EXPECT_NEAR(plot.timeRange().second - plot.timeRange().first, 10.0, 1e-6);
+  const double before = plot.timeRange().second - plot.timeRange().first;
+  wheel(120, Qt::NoModifier);  // zoom in
+  EXPECT_NEAR(plot.timeRange().second - plot.timeRange().first, 0.8 * before, 1e-6);
+  QMouseEvent dbl(QEvent::MouseButtonDblClick, at, viewport->mapToGlobal(at), Qt::LeftButton, Qt::LeftButton, Qt::NoModifier);
+  QApplication::sendEvent(viewport, &dbl);
+  EXPECT_NEAR(plot.timeRange().second, 60.0, 1e-9);
+  plot.setPaused(false);
 }
 
 // The headless path of scripted sessions: Mesa EGL surfaceless, no window
