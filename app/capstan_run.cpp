@@ -81,14 +81,14 @@ struct Options {
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "capstan-run: " << why << "\n"
             << "usage: capstan-run demo [--scenario FILE] [--params FILE] [--seed N] [--out DIR]\n"
-            << "       capstan-run pipeline [--scenario FILE] [--params FILE] [--seed N] [--out DIR]\n"
+            << "       capstan-run pipeline [--scenario FILE] [--params FILE] [--seed N] [--out DIR] [--estimator KIND]\n"
             << "       capstan-run pipeline --backend hardware --hw-config FILE [--params FILE] [--out DIR]\n"
             << "       capstan-run pipeline --backend replay --log FILE.csv [--params FILE] [--scenario FILE] [--out DIR]\n"
             << "       capstan-run hw-check --hw-config FILE [--duration-s T]\n"
             << "       capstan-run hw-calibrate --hw-config FILE [--poses N] [--duration-s TIMEOUT] [--out FILE.yaml]\n"
             << "       capstan-run script FILE [--out DIR] [--params FILE]\n"
             << "       capstan-run eval --scenario FILE [--scenario FILE ...] [--experiments N] [--seed S]\n"
-            << "                        [--out DIR] [--estimator two-sensor|one-sensor] [--jobs J] [--params FILE]\n";
+            << "                        [--out DIR] [--estimator two-sensor|one-sensor|two-sensor-triangulated] [--jobs J] [--params FILE]\n";
   std::exit(2);
 }
 
@@ -135,8 +135,8 @@ Options parse(int argc, char** argv) {
       (a == "--jobs" ? o.jobs : o.experiments) = static_cast<int>(n);
     } else if (a == "--estimator") {
       o.estimator = value();
-      if (o.estimator != "two-sensor" && o.estimator != "one-sensor") {
-        usage("--estimator: '" + o.estimator + "' is not two-sensor or one-sensor");
+      if (o.estimator != "two-sensor" && o.estimator != "one-sensor" && o.estimator != "two-sensor-triangulated") {
+        usage("--estimator: '" + o.estimator + "' is not two-sensor, one-sensor or two-sensor-triangulated");
       }
     }
     else if (a == "--seed") {
@@ -260,13 +260,19 @@ std::optional<Eigen::Vector3d> paperSim(const std::string& config, int contact) 
   return std::nullopt;
 }
 
+engine::EstimatorKind estimatorKind(const Options& o) {
+  if (o.estimator == "one-sensor") return engine::EstimatorKind::kOneSensor;
+  if (o.estimator == "two-sensor-triangulated") return engine::EstimatorKind::kTwoSensorTriangulated;
+  return engine::EstimatorKind::kTwoSensor;
+}
+
 // capstan-run eval: N runs per scenario on J threads, summary.json / .md.
 int eval(const Options& o) {
   if (o.scenarios.empty()) usage("eval needs at least one --scenario");
   const engine::Params params = engine::loadParams(o.params);
   std::vector<sim::Scenario> scenarios;
   for (const auto& f : o.scenarios) scenarios.push_back(sim::loadScenario(f));
-  const auto kind = o.estimator == "one-sensor" ? engine::EstimatorKind::kOneSensor : engine::EstimatorKind::kTwoSensor;
+  const auto kind = estimatorKind(o);
   const unsigned seed0 = o.seed.value_or(1);
   struct Job { size_t scenario; unsigned seed; sim::RunResult result; };
   std::vector<Job> jobs;
@@ -430,7 +436,7 @@ int pipeline(const Options& o) {
     r = hardwareRun(o, params);
   } else {
     sim::Scenario sc = sim::loadScenario(o.scenario);
-    r = sim::runPipeline(sc, params, o.seed.value_or(sc.seed), engine::EstimatorKind::kTwoSensor, o.out);
+    r = sim::runPipeline(sc, params, o.seed.value_or(sc.seed), estimatorKind(o), o.out);
   }
   plotRun(r);
   for (const auto& e : r.events) std::printf("t=%7.3f s  %-16s %s\n", e.t_s, std::string(engine::toString(e.kind)).c_str(), e.text.c_str());

@@ -51,7 +51,9 @@ RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& co
   if (!setup.out_dir.empty()) {
     std::filesystem::create_directories(setup.out_dir);
     base = setup.out_dir + "/" + res.scenario + "_seed" + std::to_string(res.seed) +
-           (estimator == engine::EstimatorKind::kOneSensor ? "_one-sensor" : "") + setup.suffix;
+           (estimator == engine::EstimatorKind::kOneSensor                ? "_one-sensor"
+            : estimator == engine::EstimatorKind::kTwoSensorTriangulated ? "_triangulated"
+                                                                         : "") + setup.suffix;
     std::string error;
     if (!log.open(base, setup.meta, error)) res.failure = error;
   }
@@ -118,7 +120,9 @@ RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& co
     n["scenario"] = res.scenario;
     n["backend"] = setup.meta.backend;
     n["seed"] = res.seed;
-    n["estimator"] = estimator == engine::EstimatorKind::kOneSensor ? "one-sensor" : "two-sensor";
+    n["estimator"] = estimator == engine::EstimatorKind::kOneSensor                ? "one-sensor"
+                     : estimator == engine::EstimatorKind::kTwoSensorTriangulated ? "two-sensor-triangulated"
+                                                                                  : "two-sensor";
     n["pipeline_ok"] = res.pipeline_ok;
     n["failure"] = res.failure;
     n["sim_s"] = res.sim_s;

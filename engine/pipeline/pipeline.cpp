@@ -7,6 +7,8 @@
 #include "engine/primitives/coordinated_move.h"
 #include "engine/primitives/single_arm_move.h"
 
+#include <Eigen/Cholesky>
+
 #include <cmath>
 #include <cstdio>
 
@@ -27,6 +29,14 @@ constexpr double kNewContactAngle_rad = 0.026;  // 1.5 deg
 // Along the left line the length constraint magnifies a length error by
 // 1 / (1 - cos angle): 17x at 20 deg.
 constexpr double kMinCrossingAngle_rad = 0.35;  // 20 deg
+
+// kTwoSensorTriangulated (ours): the near wrist's lines must have turned this
+// far about a chained contact before their crossing gives the propagated
+// force its direction, and then the two lines of eq. (5) must cross at this
+// angle (an error across the propagated line moves the crossing by
+// 1 / sin angle along the near one: 6x at 10 deg).
+constexpr double kMinTriangulationSpread_rad = 0.175;  // 10 deg
+constexpr double kMinCrossingAngleTriangulated_rad = 0.175;  // 10 deg
 
 // A search leg turns back when a wrist's force reaches this fraction of the
 // tension limit (ours; configuration 1 peaks at 0.72 of it).
@@ -64,7 +74,11 @@ std::string_view toString(PipelineEvent::Kind k) {
 }
 
 Pipeline::Pipeline(const Params& params, EstimatorKind estimator)
-    : params_(params), kind_(estimator), est_(params.estimator), mon_(params.estimator) {}
+    : params_(params),
+      kind_(estimator == EstimatorKind::kTwoSensorTriangulated ? EstimatorKind::kTwoSensor : estimator),
+      est_(params.estimator),
+      mon_(params.estimator),
+      triangulate_(estimator == EstimatorKind::kTwoSensorTriangulated) {}
 
 std::string Pipeline::stateName() const {
   switch (state_) {
@@ -255,6 +269,11 @@ void Pipeline::startContact(const TickContext& ctx, Engine& engine, int leg) {
   est_.reset();
   mon_.reset();
   window_ref_n_ = 0;
+  tri_A_.setZero();
+  tri_b_.setZero();
+  tri_u0_.setZero();
+  tri_n_ = 0;
+  tri_spread_rad_ = 0.0;
   event(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1,
         std::string("contact while moving ") + (leg > 0 ? "forward" : "backward"));
 }
@@ -514,9 +533,33 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
           if ((p_guess - *last_fixed_).norm() > 1e-4) f_prop = (p_guess - *last_fixed_).normalized() * f_n.norm();
         }
       }
+      double min_crossing = kMinCrossingAngle_rad;
+      if (triangulate_ && f_n.norm() > 1e-6) {
+        // The span from p_{i-1} to the new contact lies between two fixed
+        // contacts, so its direction does not change, while the near span
+        // pivots about the new contact as the arms move: every near line of
+        // eq. (4) since the contact was detected passes through it. Once they
+        // have turned enough, f_{i-1} points at their least-squares crossing
+        // instead of at the point the DLO's length puts on the near line
+        // (whose error is the length's times 1 / (1 - cos angle)).
+        const Eigen::Vector3d u_n = f_n.normalized();
+        const Eigen::Matrix3d M = Eigen::Matrix3d::Identity() - u_n * u_n.transpose();  // G(f) / |f|^2
+        if (tri_n_ == 0) tri_u0_ = u_n;
+        tri_A_ += M;
+        tri_b_ += M * p_n;
+        ++tri_n_;
+        tri_spread_rad_ = std::max(tri_spread_rad_, angleBetween(u_n, tri_u0_));
+        if (tri_spread_rad_ > kMinTriangulationSpread_rad) {
+          const Eigen::Vector3d p_tri = tri_A_.ldlt().solve(tri_b_);
+          if (p_tri.allFinite() && (p_tri - *last_fixed_).norm() > 1e-4) {
+            f_prop = (p_tri - *last_fixed_).normalized() * f_n.norm();
+            min_crossing = kMinCrossingAngleTriangulated_rad;
+          }
+        }
+      }
       // Only when the two lines cross at a useful angle: while the DLO barely
       // bends at the new contact its position along the near line is unknown.
-      if (angleBetween(f_prop, -f_n) > kMinCrossingAngle_rad && angleBetween(f_prop, f_n) > kMinCrossingAngle_rad) {
+      if (angleBetween(f_prop, -f_n) > min_crossing && angleBetween(f_prop, f_n) > min_crossing) {
         ok = est_.updateTwoForces(f_n, p_n, f_prop, *last_fixed_);  // eq. (5)
       }
     } else {

@@ -32,6 +32,10 @@ std::string_view toString(PipelineEvent::Kind k);
 enum class EstimatorKind {
   kTwoSensor,  ///< eq. (5): both wrists' forces (the paper).
   kOneSensor,  ///< the prior work's [7] baseline: one net force (the right wrist), eq. (3) form.
+  /// eq. (5) as kTwoSensor, but a chained contact's propagated force points
+  /// at the crossing of the near wrist's lines since it was detected rather
+  /// than where the DLO's length puts it (README "The pipeline").
+  kTwoSensorTriangulated,
 };
 
 /// One contact the pipeline estimated, with what the evaluation needs.
@@ -157,7 +161,16 @@ class Pipeline {
   // test within W measures the estimate's drift from it (not from the running
   // p_i, which follows half of a drift).
   Eigen::Vector3d window_ref_B_ = Eigen::Vector3d::Zero();
-  int window_ref_n_ = 0;             // the leg the manoeuvre was last made on (one per leg)
+  int window_ref_n_ = 0;
+  // kTwoSensorTriangulated: a chained contact's near lines of eq. (4) since
+  // it was detected, as least-squares normal equations (sum of G(f)/|f|^2 and
+  // of G(f)/|f|^2 p_n); their crossing is where the propagated force points.
+  bool triangulate_ = false;
+  Eigen::Matrix3d tri_A_ = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d tri_b_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d tri_u0_ = Eigen::Vector3d::Zero();
+  int tri_n_ = 0;
+  double tri_spread_rad_ = 0.0;  // the widest angle of a near line from the first             // the leg the manoeuvre was last made on (one per leg)
   // Fixture branch.
   Arm leader_ = Arm::kLeft;
   Eigen::Vector3d center_ = Eigen::Vector3d::Zero();

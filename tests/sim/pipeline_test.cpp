@@ -45,7 +45,8 @@ TEST_P(PipelineEndToEnd, ClassifiesAndLocalisesEveryContact) {
 // Configuration 1: the paper's bar (1.5 x [0.6 1.0 0.4] and [2.1 2.3 0.2]) is
 // NOT met (we measure about [1.0 1.1 0.4] and [5.5 5.4 0.4]): the second peg
 // is located along the left wrist's line by the DLO's length, which is
-// ill-conditioned while the DLO bends little there (README "The pipeline").
+// ill-conditioned while the DLO bends little there, and the force lines meet
+// at the 20 mm chain's kink, not at the contact (README "The pipeline").
 // These bounds hold what we measure, so a regression still fails.
 // Configuration 3: four B points found by the two-peg manoeuvre on both legs.
 // Posts 1 and 2 meet 1.5 times the paper's [1.8 3.1 0.4] and [0.9 2.9 0.4];
@@ -61,6 +62,32 @@ INSTANTIATE_TEST_SUITE_P(
                                        Eigen::Vector3d(1.5 * 2.0, 5.0, 0.6), Eigen::Vector3d(1.5 * 1.6, 5.0, 0.6)}},
                       Case{"config4", {Eigen::Vector3d(1.5 * 5.1, 1.5 * 3.1, 1.5 * 2.0)}}),
     [](const auto& param_info) { return param_info.param.config; });
+
+// Configuration 1 with the chained contact's propagated force pointing at the
+// crossing of the left wrist's lines (kTwoSensorTriangulated): peg 2's x meets
+// 1.5 times the paper's 2.1 mm (we measure about 1.5, against 5.5 with the
+// DLO's length); its y does not (about 6.3): the lines meet at the chain's
+// kink, 5 to 6 mm from the contact along the left line with 20 mm segments
+// (README "The pipeline"). Peg 1 is estimated as with kTwoSensor.
+TEST(PipelineEndToEnd, TriangulatedPropagationPlacesTheChainedPegAlongX) {
+  const Scenario sc = loadScenario(scenarioPath("config1"));
+  const engine::Params params = engine::loadParams(engine::defaultParamsPath());
+  for (unsigned seed : {1u, 2u}) {
+    const RunResult r = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensorTriangulated, "");
+    ASSERT_TRUE(r.pipeline_ok) << "seed " << seed << ": " << r.failure;
+    ASSERT_EQ(r.contacts.size(), 2u);
+    const std::vector<Eigen::Vector3d> bound_mm = {Eigen::Vector3d(2.0, 2.0, 1.0),
+                                                   Eigen::Vector3d(1.5 * 2.1, 8.0, 1.0)};
+    for (size_t k = 0; k < 2; ++k) {
+      const ScoredContact& c = r.contacts[k];
+      SCOPED_TRACE("seed " + std::to_string(seed) + " " + c.obstacle);
+      EXPECT_EQ(c.classified, std::string(engine::toString(c.true_class)));
+      EXPECT_TRUE(c.converged);
+      const Eigen::Vector3d err_mm = c.mean_abs_error_m * 1e3;
+      for (int a = 0; a < 3; ++a) EXPECT_LE(err_mm[a], bound_mm[k][a]) << "axis " << a;
+    }
+  }
+}
 
 // Configuration 3 meets the front (back) posts of both slots at once: the
 // two-peg check fires on each leg, the manoeuvre moves the arms, and the graph
