@@ -161,7 +161,7 @@ class Pipeline {
   // test within W measures the estimate's drift from it (not from the running
   // p_i, which follows half of a drift).
   Eigen::Vector3d window_ref_B_ = Eigen::Vector3d::Zero();
-  int window_ref_n_ = 0;
+  int window_ref_n_ = 0;             // the leg the manoeuvre was last made on (one per leg)
   // kTwoSensorTriangulated: a chained contact's near lines of eq. (4) since
   // it was detected, as least-squares normal equations (sum of G(f)/|f|^2 and
   // of G(f)/|f|^2 p_n); their crossing is where the propagated force points.
@@ -170,7 +170,7 @@ class Pipeline {
   Eigen::Vector3d tri_b_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d tri_u0_ = Eigen::Vector3d::Zero();
   int tri_n_ = 0;
-  double tri_spread_rad_ = 0.0;  // the widest angle of a near line from the first             // the leg the manoeuvre was last made on (one per leg)
+  double tri_spread_rad_ = 0.0;  // the widest angle of a near line from the first
   // Fixture branch.
   Arm leader_ = Arm::kLeft;
   Eigen::Vector3d center_ = Eigen::Vector3d::Zero();
