@@ -4,6 +4,8 @@
 #include "engine/pipeline/pipeline.h"
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <pthread.h>
 #include <sched.h>
 #include <cmath>
@@ -114,7 +116,14 @@ void EngineRunner::loop() {
     const engine::Snapshot& snap = engine_.tick(backend_);
     // A real-time backend (hardware) paces itself in read(); its speed is 1.
     const double wall_period = caps.realtime ? period : period / std::max(0.05, speed_.load());
-    if (std::chrono::duration<double>(clock::now() - t_begin).count() > wall_period) ++misses;
+    const double took = std::chrono::duration<double>(clock::now() - t_begin).count();
+    if (took > wall_period) {
+      ++misses;
+      if (std::getenv("CAPSTAN_PROFILE")) {
+        std::fprintf(stderr, "deadline miss: tick %ld took %.2f ms (t %.2f s, %s, %s, %zu commands before it)\n", snap.tick,
+                     took * 1e3, snap.t_s, snap.pipeline_state.c_str(), snap.primitive.c_str(), todo.size());
+      }
+    }
     ++rate_ticks;
     const double since = std::chrono::duration<double>(clock::now() - rate_t0).count();
     if (since > 1.0) {

@@ -172,6 +172,8 @@ void SceneGraph::update(const SceneData& d, const std::array<bool, kLayers>& vis
     sd->getOrCreateStateSet()->setMode(GL_BLEND, osg::StateAttribute::ON);
     sd->getOrCreateStateSet()->setRenderingHint(osg::StateSet::TRANSPARENT_BIN);
     sd->getOrCreateStateSet()->setMode(GL_NORMALIZE, osg::StateAttribute::ON);
+    sd->setUseDisplayList(false);  // rebuilt every update: a display list would be compiled for nothing
+    sd->setUseVertexBufferObjects(true);
     eg->addDrawable(sd);
     xf->addChild(eg);
     dynamic_->addChild(xf);
@@ -200,6 +202,14 @@ void SceneGraph::update(const SceneData& d, const std::array<bool, kLayers>& vis
   }
   g->addDrawable(lines.geometry(2.5f));
   g->addDrawable(thin.geometry(3.5f));
+  // This part is rebuilt every update: no display lists (compiling one per
+  // drawable per frame cost more than drawing on a software renderer).
+  for (unsigned i = 0; i < g->getNumDrawables(); ++i) {
+    if (auto* geom = g->getDrawable(i)->asGeometry()) {
+      geom->setUseDisplayList(false);
+      geom->setUseVertexBufferObjects(true);
+    }
+  }
   dynamic_->addChild(g);
 }
 

@@ -2,7 +2,10 @@
 
 #include "widgets/scene_graph.h"
 
+#include <QElapsedTimer>
 #include <QMouseEvent>
+
+#include <cstdio>
 #include <QWheelEvent>
 
 #include <osgGA/TrackballManipulator>
@@ -88,7 +91,14 @@ void SceneView::paintGL() {
   }
   // PLATFORM.md: the default FBO id changes on resize; set it every frame.
   impl_->window->setDefaultFboId(defaultFramebufferObject());
+  QElapsedTimer t;
+  t.start();
   impl_->viewer->frame();
+  paint_ns_ += t.nsecsElapsed();
+  if (qEnvironmentVariableIsSet("CAPSTAN_PROFILE") && frames_ % 100 == 0) {
+    std::fprintf(stderr, "scene: %.1f ms a frame (last 100)\n", paint_ns_ / 100 / 1e6);
+    paint_ns_ = 0;
+  }
 }
 
 namespace {

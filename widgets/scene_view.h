@@ -43,6 +43,7 @@ class SceneView : public QOpenGLWidget {
  private:
   bool layer(Layer l) const;
   long frames_ = 0;
+  qint64 paint_ns_ = 0;  // OSG frame time since the last profile line (CAPSTAN_PROFILE)
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
