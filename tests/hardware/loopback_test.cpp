@@ -24,8 +24,15 @@ const engine::RobotModel& robot() {
 
 constexpr double kCpf = 1e6, kCpt = 2e6;
 
+// Which watchdog a test runs with. The template's (3 EGM cycles, 20 ms of
+// Net F/T) for the tests of the watchdog itself; a wide one (10 cycles,
+// 100 ms) for the tests of everything else, since a virtual machine can
+// stall a thread of the fakes for 20 ms (seen in CI), and that is the
+// watchdog's business, not theirs.
+enum class Watchdog { kTemplate, kWide };
+
 // The cell's template with every address on loopback and ephemeral ports.
-HardwareConfig loopbackConfig(std::uint16_t ft_right_port, std::uint16_t ft_left_port) {
+HardwareConfig loopbackConfig(std::uint16_t ft_right_port, std::uint16_t ft_left_port, Watchdog watchdog) {
   HardwareConfig c = loadHardwareConfig(std::string(CAPSTAN_RESOURCE_DIR) + "/hardware/yumi_cell.yaml");
   for (ArmConfig* a : {&c.right, &c.left}) {
     Endpoint::parse("127.0.0.1", 0, a->egm.local);
@@ -36,16 +43,21 @@ HardwareConfig loopbackConfig(std::uint16_t ft_right_port, std::uint16_t ft_left
   }
   Endpoint::parse("127.0.0.1", ft_right_port, c.right.ft.sensor);
   Endpoint::parse("127.0.0.1", ft_left_port, c.left.ft.sensor);
+  if (watchdog == Watchdog::kWide) {
+    c.egm_missed_cycles = 10;
+    c.ft_timeout_s = 0.1;
+  }
   return c;
 }
 
 // Two arms, two sensors, and the backend connected to them.
 struct Cell {
   FakeNetFtBox ft_right{"127.0.0.1", kCpf, kCpt}, ft_left{"127.0.0.1", kCpf, kCpt};
-  HardwareBackend backend{loopbackConfig(ft_right.port(), ft_left.port()), robot()};
+  HardwareBackend backend;
   std::unique_ptr<FakeEgmController> egm_right, egm_left;
 
-  explicit Cell(bool start_streams = true) {
+  explicit Cell(Watchdog watchdog = Watchdog::kWide, bool start_streams = true)
+      : backend(loopbackConfig(ft_right.port(), ft_left.port(), watchdog), robot()) {
     ft_right.start();
     ft_left.start();
     std::string error;
@@ -164,7 +176,7 @@ TEST(HardwareLoopback, SequenceGapsAndOutOfOrderAreCounted) {
 }
 
 TEST(HardwareLoopback, EgmWatchdogFiresWithinThreeCyclesAndHoldsTheArms) {
-  Cell cell;
+  Cell cell(Watchdog::kTemplate);
   ASSERT_TRUE(cell.waitOk());
   cell.egm_left->stopSending();
   const auto silent_since = cell.egm_left->lastSend();
@@ -192,7 +204,7 @@ TEST(HardwareLoopback, EgmWatchdogFiresWithinThreeCyclesAndHoldsTheArms) {
 }
 
 TEST(HardwareLoopback, FtWatchdogFiresWithin20ms) {
-  Cell cell;
+  Cell cell(Watchdog::kTemplate);
   ASSERT_TRUE(cell.waitOk());
   cell.ft_right.pause(true);
   const auto t_pause = Clock::now();
