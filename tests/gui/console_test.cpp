@@ -37,6 +37,18 @@
 namespace capstan {
 namespace {
 
+// Processes GUI events until pred() or the timeout [s].
+bool waitFor(const std::function<bool()>& pred, double timeout_s) {
+  QElapsedTimer t;
+  t.start();
+  while (t.elapsed() < timeout_s * 1000) {
+    QApplication::processEvents(QEventLoop::AllEvents, 50);
+    if (pred()) return true;
+    QTest::qWait(20);
+  }
+  return pred();
+}
+
 struct Console {
   Console()
       : scenario(sim::loadScenario(sim::scenarioPath("config1"))),
@@ -51,17 +63,7 @@ struct Console {
     runner.start();
   }
   ~Console() { runner.stop(); }
-  // Processes GUI events until pred() or the timeout [s].
-  bool waitFor(const std::function<bool()>& pred, double timeout_s) {
-    QElapsedTimer t;
-    t.start();
-    while (t.elapsed() < timeout_s * 1000) {
-      QApplication::processEvents(QEventLoop::AllEvents, 50);
-      if (pred()) return true;
-      QTest::qWait(20);
-    }
-    return pred();
-  }
+  bool waitFor(const std::function<bool()>& pred, double timeout_s) { return capstan::waitFor(pred, timeout_s); }
   sim::Scenario scenario;
   engine::RobotModel robot;
   sim::SimBackend backend;
@@ -154,15 +156,6 @@ TEST(Console, AReplayHasATimelineThatSeeksBothWays) {
   window.show();
   runner.setSpeed(4.0);
   runner.start();
-  auto waitFor = [](const std::function<bool()>& pred, double timeout_s) {
-    QElapsedTimer t;
-    t.start();
-    while (t.elapsed() < timeout_s * 1000 && !pred()) {
-      QApplication::processEvents(QEventLoop::AllEvents, 50);
-      QTest::qWait(20);
-    }
-    return pred();
-  };
   auto* bar = window.findChild<QToolBar*>("timeline");
   ASSERT_NE(bar, nullptr);
   ASSERT_TRUE(waitFor([&] { return bar->isVisible(); }, 10.0));
@@ -214,15 +207,6 @@ TEST(Console, OnTheHardwareBackendTheOperatorSeesAFaultAndResetsIt) {
   window.resize(1280, 800);
   window.show();
   runner.start();
-  auto waitFor = [](const std::function<bool()>& pred, double timeout_s) {
-    QElapsedTimer t;
-    t.start();
-    while (t.elapsed() < timeout_s * 1000 && !pred()) {
-      QApplication::processEvents(QEventLoop::AllEvents, 50);
-      QTest::qWait(20);
-    }
-    return pred();
-  };
   auto status = [&] { return window.state().snapshot.measurement.status; };
   ASSERT_TRUE(waitFor([&] { return status() == engine::BackendStatus::kOk; }, 10.0))
       << window.state().snapshot.measurement.status_text;
