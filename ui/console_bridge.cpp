@@ -10,12 +10,14 @@ void fillConsoleState(engine::Engine& engine, double tick_rate_hz, double rtf, l
   out->real_time_factor = rtf;
   out->deadline_misses = misses;
   out->has_estimate = false;
+  out->estimate_point_id = -1;
   out->has_truth = false;
   out->pipeline_state.clear();
   if (engine::Pipeline* p = engine.pipeline()) {
     out->pipeline_state = p->stateName();
     if (const engine::ContactRecord* a = p->active()) {
       out->has_estimate = true;
+      out->estimate_point_id = a->point_id;
       out->estimate = a->estimate_B;
       out->covariance = a->covariance_m2;
       out->eigenvalues = p->estimator().eigenvalues();

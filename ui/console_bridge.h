@@ -14,6 +14,7 @@ struct ConsoleState {
   std::vector<engine::PipelineEvent> events;      ///< new since the last state taken.
   std::string pipeline_state;                     ///< "" when no pipeline runs.
   bool has_estimate = false;                      ///< a contact is being estimated.
+  int estimate_point_id = -1;                     ///< the graph point it estimates (-1 none).
   Eigen::Vector3d estimate = Eigen::Vector3d::Zero();
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   Eigen::Vector3d eigenvalues = Eigen::Vector3d::Zero();

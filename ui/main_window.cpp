@@ -335,6 +335,16 @@ void MainWindow::refresh() {
   for (std::size_t k = 0; k < s.graph.edges().size() && k < tensions.size(); ++k) tensions[k] = s.graph.edges()[k].tension_N;
   plot_tension_->add(snap.t_s, tensions);
   const double nan = std::nan("");
+  // One gap sample when an estimate ends or the next contact's begins, so no
+  // line joins two contacts (and the plots stay still, not redrawn, while
+  // nothing is estimated).
+  if (had_estimate_ && (!s.has_estimate || s.estimate_point_id != last_point_id_)) {
+    plot_err_->add(snap.t_s, {nan, nan, nan});
+    plot_eig_->add(snap.t_s, {nan, nan, nan});
+    plot_est_->add(snap.t_s, std::vector<double>(6, nan));
+  }
+  had_estimate_ = s.has_estimate;
+  last_point_id_ = s.estimate_point_id;
   if (s.has_estimate) {
     const Eigen::Vector3d p = s.estimate * 1e3, q = s.truth * 1e3;
     plot_est_->add(snap.t_s, {p.x(), p.y(), p.z(), s.has_truth ? q.x() : nan, s.has_truth ? q.y() : nan,

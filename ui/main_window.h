@@ -94,6 +94,8 @@ class MainWindow : public QMainWindow {
   QPushButton* play_ = nullptr;
   QToolBar* hardware_bar_ = nullptr;   // hardware: bias, reset fault
   long timeline_epoch_ = 0;
+  bool had_estimate_ = false;          // the last state shown had an estimate
+  int last_point_id_ = -1;             // of which point
   bool estopped_ = false;
   long refreshes_ = 0;
   long plot_refreshes_ = 0;

@@ -189,7 +189,7 @@ void TimeSeriesPlot::refresh(bool even_hidden) {
   for (double tm : marker_t_) {
     if (tm < t0 || tm > t1) continue;
     if (used == markers_.size()) {
-      QLineSeries* m = addLine(QColor(120, 120, 120), Qt::DashLine);
+      QLineSeries* m = addLine(QColor(150, 150, 150), Qt::SolidLine);  // solid: dashed lines cost the software renderer about 4 frames/s
       chart_->legend()->markers(m).front()->setVisible(false);
       markers_.push_back(m);
     }
