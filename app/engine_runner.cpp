@@ -136,13 +136,9 @@ void EngineRunner::loop() {
     {
       const std::lock_guard<std::mutex> lock(mutex_);
       ui::fillConsoleState(engine_, tick_rate, rtf, misses, &state_);
-      std::string fresh_kinds;
-      if (engine::Pipeline* p = engine_.pipeline()) {
-        for (auto& e : p->takeNewEvents()) {
-          fresh_kinds += (fresh_kinds.empty() ? "" : "; ") + std::string(engine::toString(e.kind));
-          pending_events_.push_back(std::move(e));
-        }
-      }
+      std::vector<engine::PipelineEvent> fresh;
+      if (engine::Pipeline* p = engine_.pipeline()) fresh = p->takeNewEvents();
+      pending_events_.insert(pending_events_.end(), fresh.begin(), fresh.end());
       state_.backend = caps.name;
       state_.recording = log_base_.empty() ? "" : log_base_ + ".csv";
       if (replay_) {
@@ -154,7 +150,7 @@ void EngineRunner::loop() {
         state_.timeline_epoch = epoch_;
       }
       if (log_.isOpen()) {
-        log_.write(engine_, engine::activeEstimateErrorMm(engine_), fresh_kinds);
+        log_.write(engine_, engine::activeEstimateErrorMm(engine_), fresh);
       }
       fresh_ = true;
     }

@@ -75,11 +75,9 @@ RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& co
     const bool scored = act && act->converged;
     res.error_mm.push_back({s.t_s, scored ? err.x() : std::nan(""), scored ? err.y() : std::nan(""),
                             scored ? err.z() : std::nan("")});
-    std::string evs;
-    if (pl) {
-      for (const auto& e : eng.pipeline()->takeNewEvents()) evs += (evs.empty() ? "" : "; ") + std::string(engine::toString(e.kind));
-    }
-    log.write(eng, err, evs);
+    const std::vector<engine::PipelineEvent> fresh =
+        pl ? eng.pipeline()->takeNewEvents() : std::vector<engine::PipelineEvent>{};
+    log.write(eng, err, fresh);
     if (pl && pl->done()) break;
   }
   const engine::Pipeline* pl = eng.pipeline();

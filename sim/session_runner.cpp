@@ -50,9 +50,7 @@ SessionResult runSession(const engine::SessionScript& script, const std::string&
       s.seen.push_back(e);
     }
     if (hooks.on_tick) hooks.on_tick(*s.engine, fresh);
-    std::string kinds;
-    for (const auto& e : fresh) kinds += (kinds.empty() ? "" : "; ") + std::string(engine::toString(e.kind));
-    s.run_log.write(*s.engine, engine::activeEstimateErrorMm(*s.engine), kinds);
+    s.run_log.write(*s.engine, engine::activeEstimateErrorMm(*s.engine), fresh);
   };
   for (const auto& st : script.steps) {
     if (!res.ok) break;

@@ -108,8 +108,10 @@ bool RunLogWriter::open(const std::string& base, const RunLogMeta& meta, std::st
   return true;
 }
 
-void RunLogWriter::write(const Engine& engine, const Eigen::Vector3d& err, const std::string& events) {
+void RunLogWriter::write(const Engine& engine, const Eigen::Vector3d& err, const std::vector<PipelineEvent>& fresh) {
   if (!csv_.is_open()) return;
+  std::string events;
+  for (const auto& e : fresh) events += (events.empty() ? "" : "; ") + std::string(toString(e.kind));
   const Snapshot& s = engine.snapshot();
   const Pipeline* pl = engine.pipeline();
   const auto& edges = engine.graph().edges();
@@ -229,8 +231,7 @@ RecordedRun loadRunLog(const std::string& file) {
     arms[a].seq = need("wrench_" + arm + "_seq");
   }
   const std::size_t c_t = need("t_s"), c_status = need("backend_status"), c_status_text = need("backend_status_text"),
-                    c_truth = need("truth_valid"), c_prim = need("primitive"), c_state = need("pipeline_state"),
-                    c_events = need("events");
+                    c_truth = need("truth_valid");
   std::vector<std::array<std::size_t, 5>> truth_cols;
   for (std::size_t k = 0; k < run.meta.truth.size(); ++k) {
     std::array<std::size_t, 5> c{};
@@ -302,9 +303,6 @@ RecordedRun loadRunLog(const std::string& file) {
       }
     }
     run.ticks.push_back(std::move(m));
-    run.primitive.push_back(cells[c_prim]);
-    run.pipeline_state.push_back(cells[c_state]);
-    run.events.push_back(cells[c_events]);
   }
   if (run.ticks.empty()) throw ConfigError(file, "", "no rows after the header");
   return run;

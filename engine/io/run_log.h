@@ -11,6 +11,7 @@
 namespace capstan::engine {
 
 class Engine;
+struct PipelineEvent;
 
 /// What a recording says about itself, in `<base>.meta.json` beside the CSV.
 struct RunLogMeta {
@@ -38,8 +39,8 @@ class RunLogWriter {
   bool isOpen() const { return csv_.is_open(); }
   /// One row after a tick: the engine's snapshot (measurement and outputs),
   /// its graph's end tensions and its pipeline's active estimate; the error
-  /// against the truth [mm] (NaN none); this tick's events, "; "-separated.
-  void write(const Engine& engine, const Eigen::Vector3d& error_mm, const std::string& events);
+  /// against the truth [mm] (NaN none); the events this tick produced.
+  void write(const Engine& engine, const Eigen::Vector3d& error_mm, const std::vector<PipelineEvent>& events);
   void close() { csv_.close(); }
 
  private:
@@ -56,8 +57,6 @@ struct RecordedRun {
   std::string file;
   RunLogMeta meta;
   std::vector<Measurement> ticks;
-  /// The per-tick outputs as recorded, for comparing a replay with its original.
-  std::vector<std::string> primitive, pipeline_state, events;
 };
 
 /// Reads `<base>.csv` (and its `.meta.json`). Throws ConfigError naming the
