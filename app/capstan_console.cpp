@@ -116,7 +116,7 @@ int runScript(QApplication& app, const std::string& script_file, const std::stri
       window.refresh();
       window.sceneView()->repaint();
       QApplication::processEvents();
-      ok = window.grab().save(QString::fromStdString(path), "PNG");
+      ok = widgets::SceneView::grabWithScene(window, window.sceneView()).save(QString::fromStdString(path), "PNG");
     }, Qt::BlockingQueuedConnection);
     return ok;
   };
@@ -266,9 +266,9 @@ int main(int argc, char** argv) {
         std::printf("over %.1f s: 3D view %.1f frames/s, plots %.1f refreshes/s, engine %.0f ticks/s, %ld deadline misses"
                     " (engine thread %s)\n",
                     s, window.sceneView()->frames() / s, window.plotRefreshes() / s, window.state().tick_rate_hz,
-                    window.state().deadline_misses, runner.realtime() ? "SCHED_FIFO" : "normal priority");
+                    window.state().deadline_misses, runner.realtime() ? (runner.memoryLocked() ? "SCHED_FIFO, memory locked" : "SCHED_FIFO") : "normal priority");
         if (!screenshot.empty()) {
-          const bool ok = window.grab().save(QString::fromStdString(screenshot), "PNG");
+          const bool ok = widgets::SceneView::grabWithScene(window, window.sceneView()).save(QString::fromStdString(screenshot), "PNG");
           std::printf("screenshot %s: %s (refreshes %ld)\n", screenshot.c_str(), ok ? "written" : "FAILED", window.refreshes());
         }
         app.quit();

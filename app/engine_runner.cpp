@@ -6,7 +6,9 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <malloc.h>
 #include <pthread.h>
+#include <sys/mman.h>
 #include <sched.h>
 #include <cmath>
 
@@ -61,8 +63,13 @@ void EngineRunner::start() {
   if (replay_ && replay_pipeline_ && replay_->position() == 0 && !engine_.pipeline()) {
     engine_.startPipeline(engine::EstimatorKind::kTwoSensor);
   }
+  const bool may_lock = !std::getenv("CAPSTAN_NO_MLOCK");
   running_ = true;
-  thread_ = std::thread([this] { loop(); });
+  released_ = false;
+  thread_ = std::thread([this] {
+    while (!released_) std::this_thread::sleep_for(std::chrono::milliseconds(1));  // until its priority is set
+    loop();
+  });
   // The control loop before the GUI and the renderer: real-time priority
   // when the process may have it (root, or CAP_SYS_NICE; RLIMIT_RTPRIO);
   // otherwise it runs at normal priority and the status bar counts the
@@ -70,6 +77,18 @@ void EngineRunner::start() {
   sched_param sp{};
   sp.sched_priority = 20;
   realtime_ = pthread_setschedparam(thread_.native_handle(), SCHED_FIFO, &sp) == 0;
+  if (realtime_ && may_lock) {
+    // A real-time thread must not page-fault, or wait in the kernel for the
+    // address space while another thread (the software renderer's) maps and
+    // unmaps: lock the process's memory, and keep malloc from returning it
+    // to the system or serving large blocks by mmap (with them, ticks of 5
+    // to 27 ms, 2 to 6 a run of configuration 1 in the console; without,
+    // none). Best effort: CAPSTAN_NO_MLOCK=1 turns it off.
+    mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
+    mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
+    memory_locked_ = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+  }
+  released_ = true;
 }
 
 void EngineRunner::stop() {

@@ -41,6 +41,8 @@ class EngineRunner : public ui::ConsoleBridge {
   bool record(const std::string& base, const engine::RunLogMeta& meta, std::string& error);
   /// The engine thread runs at real-time priority (SCHED_FIFO).
   bool realtime() const { return realtime_; }
+  /// Whether the process's memory is locked (mlockall; with real-time priority).
+  bool memoryLocked() const { return memory_locked_; }
   /// Replay: start the pipeline at tick 0 and after every seek.
   void setReplayPipeline(bool on) { replay_pipeline_ = on; }
 
@@ -50,7 +52,7 @@ class EngineRunner : public ui::ConsoleBridge {
   engine::Engine& engine_;
   engine::Backend& backend_;
   std::thread thread_;
-  std::atomic<bool> running_{false}, paused_{false};
+  std::atomic<bool> running_{false}, paused_{false}, released_{false};
   std::atomic<double> speed_{1.0};
   std::mutex mutex_;  // guards commands_, state_, fresh_
   std::vector<std::function<void(engine::Engine&)>> commands_;
@@ -61,6 +63,7 @@ class EngineRunner : public ui::ConsoleBridge {
   bool replay_pipeline_ = false;
   long epoch_ = 0;
   bool realtime_ = false;
+  bool memory_locked_ = false;
   engine::RunLogWriter log_;
   std::string log_base_;
 };

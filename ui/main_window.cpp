@@ -50,7 +50,10 @@ MainWindow::MainWindow(ConsoleBridge& bridge, const engine::RobotModel& robot, w
   tabs_bottom_->setCurrentIndex(settings.value("plot_bottom", 0).toInt());
   timer_ = new QTimer(this);
   connect(timer_, &QTimer::timeout, this, &MainWindow::refresh);
-  timer_->start(25);  // 40 Hz, batched like PlotJuggler
+  // 60 Hz: the 3D view at every tick, the plots at every other one (30 Hz,
+  // batched like PlotJuggler; a chart's repaint costs more than a 3D frame
+  // on the software renderer, and the bars are 30 frames/s and 20 Hz).
+  timer_->start(16);
 }
 
 MainWindow::~MainWindow() = default;
@@ -371,11 +374,13 @@ void MainWindow::refresh() {
   const double window = window_->currentIndex() == 0 ? 10.0 : window_->currentIndex() == 1 ? 30.0 : 60.0;
   QElapsedTimer t;
   t.start();
-  for (auto* p : plots_) {
-    p->setWindow(window);
-    p->refresh();
+  if (refreshes_ % 2 == 0) {
+    for (auto* p : plots_) {
+      p->setWindow(window);
+      p->refresh();
+    }
+    ++plot_refreshes_;
   }
-  ++plot_refreshes_;
   const qint64 t_plots = t.nsecsElapsed();
   updateScene(s);
   const qint64 t_scene = t.nsecsElapsed();

@@ -2,20 +2,29 @@
 
 #include "widgets/scene_data.h"
 
-#include <QOpenGLWidget>
+#include <QImage>
+#include <QWidget>
+
+class QWindow;
 
 #include <memory>
 
 namespace capstan::widgets {
 
-/// The 3D view: OpenSceneGraph embedded in a QOpenGLWidget (single-threaded
-/// viewer, GraphicsWindowEmbedded; PLATFORM.md). Draws the table, posts,
-/// fixtures, the robot's arms as link chains, the cable, the semantic graph
-/// (feature points coloured by class: G grey, U blue, B orange, F red; their
-/// frames as axes; edges coloured by tension), the active estimate with its
-/// 3-sigma ellipsoid, the ground truth and the wrist forces. Orbit (left
-/// drag), pan (middle), zoom (wheel); resetView() and preset views.
-class SceneView : public QOpenGLWidget {
+/// The 3D view: OpenSceneGraph (single-threaded viewer, GraphicsWindowEmbedded;
+/// PLATFORM.md) in a QOpenGLWindow of its own, embedded with
+/// QWidget::createWindowContainer. Not a QOpenGLWidget: in a window with one,
+/// Qt composites the whole top level through OpenGL at every 3D frame, which
+/// under Mesa's software renderer cost about 20 ms a frame at 1600 x 1000,
+/// four times the OSG frame itself; as a native child window only the view's
+/// own pixels are swapped and the other widgets repaint what changed.
+/// Draws the table, posts, fixtures, the robot's arms as link chains, the
+/// cable, the semantic graph (feature points coloured by class: G grey, U
+/// blue, B orange, F red; their frames as axes; edges coloured by tension),
+/// the active estimate with its 3-sigma ellipsoid, the ground truth and the
+/// wrist forces. Orbit (left drag), pan (middle), zoom (wheel); resetView()
+/// and preset views.
+class SceneView : public QWidget {
   Q_OBJECT
  public:
   explicit SceneView(QWidget* parent = nullptr);
@@ -29,23 +38,19 @@ class SceneView : public QOpenGLWidget {
   enum class Layer { kRobot, kCable, kGraph, kFrames, kEstimate, kTruth, kForces };
   void setLayerVisible(Layer layer, bool visible);
   /// Frames drawn so far.
-  long frames() const { return frames_; }
-
- protected:
-  void initializeGL() override;
-  void resizeGL(int w, int h) override;
-  void paintGL() override;
-  void mousePressEvent(QMouseEvent* e) override;
-  void mouseReleaseEvent(QMouseEvent* e) override;
-  void mouseMoveEvent(QMouseEvent* e) override;
-  void wheelEvent(QWheelEvent* e) override;
+  long frames() const;
+  /// The view as last drawn (renders a frame first); null before it is shown.
+  QImage grabFramebuffer();
+  /// `top` grabbed with the 3D view's pixels in place (QWidget::grab() does
+  /// not capture a native child window's OpenGL content).
+  static QImage grabWithScene(QWidget& top, SceneView* view);
+  /// The native window the view draws in (it has the keyboard focus after a
+  /// click in the view).
+  QWindow* glWindow() const;
 
  private:
-  bool layer(Layer l) const;
-  long frames_ = 0;
-  qint64 paint_ns_ = 0;  // OSG frame time since the last profile line (CAPSTAN_PROFILE)
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
+  class GlWindow;
+  GlWindow* gl_ = nullptr;  // owned by the container widget
 };
 
 }  // namespace capstan::widgets

@@ -114,6 +114,20 @@ TEST(Console, EstopHaltsTheArmsWithinOneTick) {
   EXPECT_TRUE(c.backend.read().left.qdot_rad_s.isZero());
 }
 
+TEST(Console, EscapeStopsTheArmsWithTheFocusInThe3DView) {
+  Console c;
+  QTest::mouseClick(c.window.findChild<QPushButton*>("runPipeline"), Qt::LeftButton);
+  ASSERT_TRUE(c.waitFor([&] { return c.eng.snapshot().command.qdot_right_rad_s.norm() > 1e-6; }, 20.0));
+  c.window.activateWindow();
+  ASSERT_TRUE(QTest::qWaitForWindowActive(&c.window));
+  QWindow* view = c.window.sceneView()->glWindow();
+  ASSERT_NE(view, nullptr);
+  QTest::mouseClick(view, Qt::LeftButton, Qt::NoModifier, QPoint(50, 50));
+  QTest::keyClick(view, Qt::Key_Escape);
+  ASSERT_TRUE(c.waitFor([&] { return c.eng.snapshot().status == engine::EngineStatus::kEstop; }, 5.0))
+      << "Escape in the 3D view did not reach the e-stop shortcut";
+}
+
 // A bridge with one fixed state: the engine ticked a fixed number of times.
 class FixedBridge : public ui::ConsoleBridge {
  public:
