@@ -304,9 +304,11 @@ int eval(const Options& o) {
   md << "# Capstan evaluation\n\nEstimator: " << o.estimator << "; " << o.experiments
      << " experiments per scenario (seeds " << seed0 << ".." << seed0 + o.experiments - 1 << "); wall " << wall
      << " s.\nError: mean |p_hat - p_true| per axis from convergence until the contact is fixed, then the mean over "
-        "the experiments that converged [mm]; the truth is the DLO's point at the contact (README).\n\n"
-     << "| scenario | contact | true | classified | converged | ours x y z [mm] | paper sim x y z [mm] | within paper |\n"
-     << "|---|---|---|---|---|---|---|---|\n";
+        "the experiments that converged [mm]; the truth is the mean of the DLO's point at the contact over that same "
+        "window; beside it, against the running mean of that point since it was first touched (README).\n\n"
+     << "| scenario | contact | true | classified | converged | ours x y z [mm] | paper sim x y z [mm] | within paper |"
+        " ours, running-mean truth |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
   for (size_t s = 0; s < scenarios.size(); ++s) {
     YAML::Node sn;
     sn["name"] = scenarios[s].name;
@@ -321,7 +323,7 @@ int eval(const Options& o) {
       const std::string truth_class(engine::toString(runs.front()->contacts[c].true_class));
       cn["obstacle"] = runs.front()->contacts[c].obstacle + "/" + runs.front()->contacts[c].element;
       cn["true_class"] = truth_class;
-      Eigen::Vector3d err = Eigen::Vector3d::Zero();
+      Eigen::Vector3d err = Eigen::Vector3d::Zero(), err_running = Eigen::Vector3d::Zero();
       int converged = 0, right = 0;
       double conv_s = 0.0;
       std::string classes;
@@ -333,14 +335,17 @@ int eval(const Options& o) {
         if (rc.converged && rc.mean_abs_error_m.minCoeff() >= 0.0) {
           ++converged;
           err += rc.mean_abs_error_m;
+          err_running += rc.running_truth_error_m;
           conv_s += rc.convergence_s;
         }
       }
       if (converged > 0) {
         err /= converged;
+        err_running /= converged;
         conv_s /= converged;
       }
       for (int k = 0; k < 3; ++k) cn["mean_abs_error_mm"].push_back(converged ? err[k] * 1e3 : -1.0);
+      for (int k = 0; k < 3; ++k) cn["mean_abs_error_running_truth_mm"].push_back(converged ? err_running[k] * 1e3 : -1.0);
       const auto paper = paperSim(scenarios[s].name, static_cast<int>(c + 1));
       if (paper) {
         for (int k = 0; k < 3; ++k) cn["paper_sim_mm"].push_back((*paper)[k]);
@@ -351,13 +356,13 @@ int eval(const Options& o) {
       const bool within = paper && converged > 0 && ((err * 1e3).array() <= paper->array()).all();
       all_ok = all_ok && right == static_cast<int>(runs.size()) && converged == static_cast<int>(runs.size());
       char row[400];
-      std::snprintf(row, sizeof row, "| %s | %zu (%s) | %s | %s | %d/%zu | %.1f %.1f %.1f | %s | %s |\n",
+      std::snprintf(row, sizeof row, "| %s | %zu (%s) | %s | %s | %d/%zu | %.1f %.1f %.1f | %s | %s | %.1f %.1f %.1f |\n",
                     scenarios[s].name.c_str(), c + 1, cn["obstacle"].as<std::string>().c_str(), truth_class.c_str(),
                     classes.c_str(), converged, runs.size(), err.x() * 1e3, err.y() * 1e3, err.z() * 1e3,
                     paper ? (std::to_string(paper->x()).substr(0, 3) + " " + std::to_string(paper->y()).substr(0, 3) +
                              " " + std::to_string(paper->z()).substr(0, 3)).c_str()
                           : "-",
-                    within ? "yes" : "no");
+                    within ? "yes" : "no", err_running.x() * 1e3, err_running.y() * 1e3, err_running.z() * 1e3);
       md << row;
     }
     root["scenarios"].push_back(sn);

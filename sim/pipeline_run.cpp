@@ -104,7 +104,8 @@ RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& co
         sc_out.converged = true;
         sc_out.convergence_s = rec.converged_s - rec.detected_s;
         sc_out.estimate_B = rec.estimate_B;
-        if (rec.error_samples > 0) sc_out.mean_abs_error_m = rec.error_sum_m / static_cast<double>(rec.error_samples);
+        sc_out.mean_abs_error_m = rec.windowMeanAbsErrorM();
+        sc_out.running_truth_error_m = rec.runningMeanAbsErrorM();
         break;
       }
       res.contacts.push_back(sc_out);
@@ -132,6 +133,7 @@ RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& co
       cn["classified"] = c.classified;
       cn["converged"] = c.converged;
       for (int k = 0; k < 3; ++k) cn["mean_abs_error_mm"].push_back(c.mean_abs_error_m[k] * 1e3);
+      for (int k = 0; k < 3; ++k) cn["mean_abs_error_running_truth_mm"].push_back(c.running_truth_error_m[k] * 1e3);
       for (int k = 0; k < 3; ++k) cn["estimate_m"].push_back(c.estimate_B[k]);
       for (int k = 0; k < 3; ++k) cn["truth_m"].push_back(c.truth_B[k]);
       n["contacts"].push_back(cn);

@@ -20,7 +20,11 @@ struct ScoredContact {
   std::string classified = "none";        ///< U / B / F, or "none" when not found.
   bool converged = false;
   double convergence_s = -1.0;            ///< from detection to convergence [s].
-  Eigen::Vector3d mean_abs_error_m = Eigen::Vector3d::Constant(-1.0);  ///< converged..fixed.
+  /// Mean |p_hat - p_true| per axis, converged..fixed, p_true the mean
+  /// contacted point over that window (ContactRecord::windowMeanAbsErrorM).
+  Eigen::Vector3d mean_abs_error_m = Eigen::Vector3d::Constant(-1.0);
+  /// The same against the running mean since first touch (our reading before).
+  Eigen::Vector3d running_truth_error_m = Eigen::Vector3d::Constant(-1.0);
   Eigen::Vector3d estimate_B = Eigen::Vector3d::Zero();
   Eigen::Vector3d truth_B = Eigen::Vector3d::Zero();
 };

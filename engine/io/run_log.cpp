@@ -79,7 +79,7 @@ bool RunLogWriter::open(const std::string& base, const RunLogMeta& meta, std::st
   }
   csv_ << ",backend_status,backend_status_text,truth_valid";
   for (std::size_t k = 0; k < truth_count_; ++k) {
-    for (const char* c : {"in_contact", "ticks", "x_m", "y_m", "z_m"}) csv_ << ",truth" << k << "_" << c;
+    for (const char* c : {"in_contact", "ticks", "x_m", "y_m", "z_m", "now_x_m", "now_y_m", "now_z_m"}) csv_ << ",truth" << k << "_" << c;
   }
   csv_ << "\n";
 
@@ -139,9 +139,10 @@ void RunLogWriter::write(const Engine& engine, const Eigen::Vector3d& err, const
     if (k < m.truth.contacts.size()) {
       const ContactTruth& t = m.truth.contacts[k];
       csv_ << ',' << (t.in_contact ? 1 : 0) << ',' << t.contact_ticks << ',' << t.contact_mean_B.x() << ','
-           << t.contact_mean_B.y() << ',' << t.contact_mean_B.z();
+           << t.contact_mean_B.y() << ',' << t.contact_mean_B.z() << ',' << t.contact_now_B.x() << ','
+           << t.contact_now_B.y() << ',' << t.contact_now_B.z();
     } else {
-      csv_ << ",0,0,0,0,0";
+      csv_ << ",0,0,0,0,0,0,0,0";
     }
   }
   csv_ << '\n';
@@ -232,11 +233,13 @@ RecordedRun loadRunLog(const std::string& file) {
   }
   const std::size_t c_t = need("t_s"), c_status = need("backend_status"), c_status_text = need("backend_status_text"),
                     c_truth = need("truth_valid");
-  std::vector<std::array<std::size_t, 5>> truth_cols;
+  std::vector<std::array<std::size_t, 8>> truth_cols;
   for (std::size_t k = 0; k < run.meta.truth.size(); ++k) {
-    std::array<std::size_t, 5> c{};
+    std::array<std::size_t, 8> c{};
     int i = 0;
-    for (const char* n : {"in_contact", "ticks", "x_m", "y_m", "z_m"}) c[i++] = need("truth" + std::to_string(k) + "_" + n);
+    for (const char* n : {"in_contact", "ticks", "x_m", "y_m", "z_m", "now_x_m", "now_y_m", "now_z_m"}) {
+      c[i++] = need("truth" + std::to_string(k) + "_" + n);
+    }
     truth_cols.push_back(c);
   }
 
@@ -299,7 +302,7 @@ RecordedRun loadRunLog(const std::string& file) {
         t.in_contact = num(truth_cols[k][0]) != 0.0;
         t.contact_ticks = static_cast<long>(num(truth_cols[k][1]));
         t.contact_mean_B = Eigen::Vector3d(num(truth_cols[k][2]), num(truth_cols[k][3]), num(truth_cols[k][4]));
-        t.contact_now_B = t.contact_mean_B;
+        t.contact_now_B = Eigen::Vector3d(num(truth_cols[k][5]), num(truth_cols[k][6]), num(truth_cols[k][7]));
       }
     }
     run.ticks.push_back(std::move(m));

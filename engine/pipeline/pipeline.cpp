@@ -314,9 +314,28 @@ void Pipeline::trackError(const TickContext& ctx, const GroundTruth* truth) {
     }
   }
   if (rec.truth_index >= 0 && rec.truth_index < static_cast<int>(truth->contacts.size())) {
-    rec.error_sum_m += (rec.estimate_B - truth->contacts[rec.truth_index].contact_mean_B).cwiseAbs();
+    const ContactTruth& tc = truth->contacts[rec.truth_index];
+    rec.error_sum_m += (rec.estimate_B - tc.contact_mean_B).cwiseAbs();
     ++rec.error_samples;
+    rec.scored_estimates_B.push_back(rec.estimate_B);
+    if (tc.in_contact || tc.cls == FeatureClass::kFullyConstrained) {
+      rec.window_truth_sum_m += tc.contact_now_B;
+      ++rec.window_truth_samples;
+    }
   }
+}
+
+Eigen::Vector3d ContactRecord::windowMeanAbsErrorM() const {
+  if (scored_estimates_B.empty() || window_truth_samples == 0) return Eigen::Vector3d::Constant(-1.0);
+  const Eigen::Vector3d truth = window_truth_sum_m / static_cast<double>(window_truth_samples);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const auto& p : scored_estimates_B) sum += (p - truth).cwiseAbs();
+  return sum / static_cast<double>(scored_estimates_B.size());
+}
+
+Eigen::Vector3d ContactRecord::runningMeanAbsErrorM() const {
+  if (error_samples == 0) return Eigen::Vector3d::Constant(-1.0);
+  return error_sum_m / static_cast<double>(error_samples);
 }
 
 void Pipeline::startSweepLeg(const TickContext& ctx, Engine& engine) {

@@ -31,7 +31,7 @@ std::string_view toString(PipelineEvent::Kind k);
 /// Which estimator the pipeline runs for unilateral and bilateral contacts.
 enum class EstimatorKind {
   kTwoSensor,  ///< eq. (5): both wrists' forces (the paper).
-  kOneSensor,  ///< the prior work's [7] baseline: one net force (the right wrist), eq. (3) form.
+  kOneSensor,  ///< the prior work's [7] baseline: one net force (the left wrist), eq. (3) form.
   /// eq. (5) as kTwoSensor, but a chained contact's propagated force points
   /// at the crossing of the near wrist's lines since it was detected rather
   /// than where the DLO's length puts it (README "The pipeline").
@@ -51,8 +51,21 @@ struct ContactRecord {
   double detected_s = -1.0, converged_s = -1.0, fixed_s = -1.0;
   // Ground-truth association (sim only): the element nearest at convergence.
   int truth_index = -1;
-  Eigen::Vector3d error_sum_m = Eigen::Vector3d::Zero();  ///< sum of |p_hat - p_true| per axis, converged..fixed.
+  /// Sum of |p_hat - p_true| per axis, converged..fixed, p_true the running
+  /// mean of the contacted point over every tick it was touched so far.
+  Eigen::Vector3d error_sum_m = Eigen::Vector3d::Zero();
   long error_samples = 0;
+  /// Converged..fixed: p_hat at every tick, and the sum of the contacted
+  /// point over the ticks it was touched (the scored window's own truth).
+  std::vector<Eigen::Vector3d> scored_estimates_B;
+  Eigen::Vector3d window_truth_sum_m = Eigen::Vector3d::Zero();
+  long window_truth_samples = 0;
+  /// Mean |p_hat - p_true| per axis over the scored window, p_true the mean
+  /// of the contacted point over that same window (the evaluation's metric,
+  /// README "The pipeline"); -1 without samples.
+  Eigen::Vector3d windowMeanAbsErrorM() const;
+  /// The same with p_true the running mean at each tick; -1 without samples.
+  Eigen::Vector3d runningMeanAbsErrorM() const;
 };
 
 /// The Section VI pipeline (Algorithms 1 to 3) on the engine tick: start with
