@@ -23,6 +23,7 @@
 #include "sim/taut_script.h"
 #include "app/hw_calibrate.h"
 #include "app/hw_check.h"
+#include "app/rt_check.h"
 #include "engine/backend/replay_backend.h"
 #include "engine/hardware/hardware_backend.h"
 #include "sim/engine_setup.h"
@@ -74,7 +75,8 @@ struct Options {
   std::string backend = "sim";   // sim | hardware | replay
   std::string hw_config;         // --hw-config FILE
   std::string log;               // --log FILE (replay)
-  double duration_s = 5.0;       // hw-check; hw-calibrate: its timeout
+  double duration_s = 5.0;       // hw-check; hw-calibrate: its timeout; rt-check (default 60)
+  bool duration_s_given = false;
   int poses = 6;                 // hw-calibrate
 };
 
@@ -85,6 +87,7 @@ struct Options {
             << "       capstan-run pipeline --backend hardware --hw-config FILE [--params FILE] [--out DIR]\n"
             << "       capstan-run pipeline --backend replay --log FILE.csv [--params FILE] [--scenario FILE] [--out DIR]\n"
             << "       capstan-run hw-check --hw-config FILE [--duration-s T]\n"
+            << "       capstan-run rt-check [--duration-s T]   (can this machine keep 250 Hz deadlines?)\n"
             << "       capstan-run hw-calibrate --hw-config FILE [--poses N] [--duration-s TIMEOUT] [--out FILE.yaml]\n"
             << "       capstan-run script FILE [--out DIR] [--params FILE]\n"
             << "       capstan-run eval --scenario FILE [--scenario FILE ...] [--experiments N] [--seed S]\n"
@@ -114,6 +117,7 @@ Options parse(int argc, char** argv) {
       const std::string v = value();
       char* end = nullptr;
       o.duration_s = std::strtod(v.c_str(), &end);
+      o.duration_s_given = true;
       if (v.empty() || *end != '\0' || !(o.duration_s > 0 && o.duration_s <= 3600)) {
         usage("--duration-s: '" + v + "' is not a number of seconds in (0, 3600]");
       }
@@ -471,6 +475,7 @@ int main(int argc, char** argv) {
       return app::hwCalibrate(o.hw_config, o.poses, o.duration_s > 5.0 ? o.duration_s : 300.0,
                               o.out == "out/demo" ? "out/calibration.yaml" : o.out);
     }
+    if (o.command == "rt-check") return app::rtCheck(o.duration_s_given ? o.duration_s : 60.0, 250.0);
     if (o.command == "hw-check") {
       if (o.hw_config.empty()) usage("hw-check needs --hw-config FILE");
       return app::hwCheck(o.hw_config, o.duration_s);
