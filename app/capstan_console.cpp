@@ -2,7 +2,7 @@
 // the real cell or a recording.
 //   capstan-console [--scenario FILE] [--params FILE] [--run-pipeline] [--record DIR]
 //                   [--backend sim | hardware --hw-config FILE | replay --log FILE.csv]
-//                   [--screenshot FILE --quit-after SECONDS]
+//                   [--quit-after SECONDS [--screenshot FILE]]
 #include "app/engine_runner.h"
 #include "engine/backend/replay_backend.h"
 #include "engine/hardware/hardware_backend.h"
@@ -135,7 +135,20 @@ int runScript(QApplication& app, const std::string& script_file, const std::stri
 
 }  // namespace
 
+const char* const kUsage =
+    "usage: capstan-console [--scenario FILE] [--params FILE] [--run-pipeline] [--record DIR]\n"
+    "                       [--backend sim | --backend hardware --hw-config FILE | --backend replay --log FILE.csv]\n"
+    "                       [--script FILE [--out DIR]]\n"
+    "                       [--quit-after SECONDS [--screenshot FILE]]   (quit after SECONDS, printing the rates;\n"
+    "                                                                    the screenshot is taken then)\n";
+
 int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
+      std::cout << kUsage;
+      return 0;
+    }
+  }
   // Qt aborts without a display; say what to do instead.
   if (std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr &&
       std::getenv("QT_QPA_PLATFORM") == nullptr) {
@@ -168,7 +181,15 @@ int main(int argc, char** argv) {
     }
     else if (a == "--params") params_file = value();
     else if (a == "--screenshot") screenshot = value();
-    else if (a == "--quit-after") quit_after = std::atof(value().c_str());
+    else if (a == "--quit-after") {
+      const std::string v = value();
+      char* end = nullptr;
+      quit_after = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !(quit_after > 0.0 && quit_after <= 86400.0)) {
+        std::cerr << "capstan-console: --quit-after: '" << v << "' is not a number of seconds in (0, 86400]\n";
+        return 2;
+      }
+    }
     else if (a == "--run-pipeline") run_pipeline = true;
     else if (a == "--script") script_file = value();
     else if (a == "--out") out_dir = value();
@@ -182,13 +203,13 @@ int main(int argc, char** argv) {
     else if (a == "--log") log_file = value();
     else if (a == "--record") record_dir = value();
     else {
-      std::cerr << "capstan-console: unknown option '" << a << "'\n"
-                << "usage: capstan-console [--scenario FILE] [--params FILE] [--run-pipeline] [--record DIR]\n"
-                << "                       [--backend sim | --backend hardware --hw-config FILE | --backend replay --log FILE.csv]\n"
-                << "                       [--script FILE [--out DIR]]\n"
-                << "                       [--screenshot FILE --quit-after SECONDS]\n";
+      std::cerr << "capstan-console: unknown option '" << a << "'\n" << kUsage;
       return 2;
     }
+  }
+  if (!screenshot.empty() && quit_after <= 0.0) {
+    std::cerr << "capstan-console: --screenshot is taken when --quit-after ends the run: give --quit-after SECONDS\n";
+    return 2;
   }
   try {
     if (!script_file.empty()) return runScript(app, script_file, params_file, out_dir);

@@ -63,14 +63,14 @@ void plotRun(const sim::RunResult& r) {
 struct Options {
   std::string command;
   std::string params = engine::defaultParamsPath();
-  std::string scenario = sim::scenarioPath("config2");
+  std::string scenario;  // per command when not given (parse)
   std::vector<std::string> scenarios;  // eval: every --scenario given
   int experiments = 5;
   int jobs = 2;
   std::string estimator = "two-sensor";
   std::string positional;  // script FILE
   std::optional<unsigned> seed;  // overrides the scenario seed
-  std::string out = "out/demo";
+  std::string out;  // per command when not given (parse)
   bool scenario_given = false;
   std::string backend = "sim";   // sim | hardware | replay
   std::string hw_config;         // --hw-config FILE
@@ -80,9 +80,8 @@ struct Options {
   int poses = 6;                 // hw-calibrate
 };
 
-[[noreturn]] void usage(const std::string& why) {
-  std::cerr << "capstan-run: " << why << "\n"
-            << "usage: capstan-run demo [--scenario FILE] [--params FILE] [--seed N] [--out DIR]\n"
+void printUsage(std::ostream& os) {
+  os << "usage: capstan-run demo [--scenario FILE] [--params FILE] [--seed N] [--out DIR]\n"
             << "       capstan-run pipeline [--scenario FILE] [--params FILE] [--seed N] [--out DIR] [--estimator KIND]\n"
             << "       capstan-run pipeline --backend hardware --hw-config FILE [--params FILE] [--out DIR]\n"
             << "       capstan-run pipeline --backend replay --log FILE.csv [--params FILE] [--scenario FILE] [--out DIR]\n"
@@ -91,7 +90,15 @@ struct Options {
             << "       capstan-run hw-calibrate --hw-config FILE [--poses N] [--duration-s TIMEOUT] [--out FILE.yaml]\n"
             << "       capstan-run script FILE [--out DIR] [--params FILE]\n"
             << "       capstan-run eval --scenario FILE [--scenario FILE ...] [--experiments N] [--seed S]\n"
-            << "                        [--out DIR] [--estimator two-sensor|one-sensor|two-sensor-triangulated] [--jobs J] [--params FILE]\n";
+            << "                        [--out DIR] [--estimator two-sensor|one-sensor|two-sensor-triangulated] [--jobs J] [--params FILE]\n"
+            << "defaults: --scenario config1 (demo: config2); --out out/pipeline, out/replay, out/cell, out/eval,\n"
+            << "          out/session (script), out/demo, out/calibration.yaml (hw-calibrate); --params default.yaml\n";
+}
+
+// One line for what was wrong, then the usage (on stderr), exit 2.
+[[noreturn]] void usage(const std::string& why) {
+  std::cerr << "capstan-run: " << why << "\n";
+  printUsage(std::cerr);
   std::exit(2);
 }
 
@@ -99,6 +106,10 @@ Options parse(int argc, char** argv) {
   Options o;
   if (argc < 2) usage("missing command");
   o.command = argv[1];
+  if (o.command == "--help" || o.command == "-h" || o.command == "help") {
+    printUsage(std::cout);
+    std::exit(0);
+  }
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -147,11 +158,29 @@ Options parse(int argc, char** argv) {
       const std::string v = value();
       char* end = nullptr;
       const unsigned long s = std::strtoul(v.c_str(), &end, 10);
-      if (v.empty() || *end != '\0') usage("--seed: '" + v + "' is not a whole number");
+      if (v.empty() || *end != '\0' || v[0] == '-' || s > 4294967295UL) {
+        usage("--seed: '" + v + "' is not a whole number from 0 to 4294967295");
+      }
       o.seed = static_cast<unsigned>(s);
     } else if (a == "--out") o.out = value();
-    else if (!a.empty() && a[0] != '-' && o.positional.empty()) o.positional = a;
+    else if (a == "--help" || a == "-h") {
+      printUsage(std::cout);
+      std::exit(0);
+    } else if (!a.empty() && a[0] != '-' && o.positional.empty()) o.positional = a;
     else usage("unknown option '" + a + "'");
+  }
+  // Defaults per command: each writes to its own folder, so a pipeline run
+  // or a replay does not mix with the demo's session (scripts/run).
+  if (o.scenario.empty()) o.scenario = sim::scenarioPath(o.command == "demo" ? "config2" : "config1");
+  if (o.out.empty()) {
+    o.out = o.command == "pipeline" ? (o.backend == "replay" ? "out/replay" : o.backend == "hardware" ? "out/cell" : "out/pipeline")
+            : o.command == "eval"   ? "out/eval"
+            : o.command == "script" ? "out/session"
+            : o.command == "hw-calibrate" ? "out/calibration.yaml"
+                                    : "out/demo";
+  }
+  if (o.command != "hw-calibrate" && std::filesystem::exists(o.out) && !std::filesystem::is_directory(o.out)) {
+    usage("--out: '" + o.out + "' exists and is not a directory");
   }
   return o;
 }
@@ -453,9 +482,15 @@ int pipeline(const Options& o) {
   for (const auto& c : r.contacts) {
     const bool right = c.classified == std::string(engine::toString(c.true_class));
     ok = ok && right && c.converged;
-    std::printf("%s/%s: true %s, classified %s, error [%.2f %.2f %.2f] mm\n", c.obstacle.c_str(), c.element.c_str(),
-                std::string(engine::toString(c.true_class)).c_str(), c.classified.c_str(), c.mean_abs_error_m.x() * 1e3,
-                c.mean_abs_error_m.y() * 1e3, c.mean_abs_error_m.z() * 1e3);
+    if (c.converged && c.mean_abs_error_m.minCoeff() >= 0.0) {
+      std::printf("%s/%s: true %s, classified %s, error [%.2f %.2f %.2f] mm\n", c.obstacle.c_str(), c.element.c_str(),
+                  std::string(engine::toString(c.true_class)).c_str(), c.classified.c_str(), c.mean_abs_error_m.x() * 1e3,
+                  c.mean_abs_error_m.y() * 1e3, c.mean_abs_error_m.z() * 1e3);
+    } else {
+      std::printf("%s/%s: true %s, classified %s, not estimated (no estimate of it converged)\n", c.obstacle.c_str(),
+                  c.element.c_str(), std::string(engine::toString(c.true_class)).c_str(),
+                  c.classified.empty() ? "none" : c.classified.c_str());
+    }
   }
   if (!r.failure.empty()) std::printf("failure: %s\n", r.failure.c_str());
   std::printf("simulated %.1f s in %.1f s wall; logs in %s\n", r.sim_s, r.wall_s, o.out.c_str());
@@ -473,7 +508,7 @@ int main(int argc, char** argv) {
     if (o.command == "hw-calibrate") {
       if (o.hw_config.empty()) usage("hw-calibrate needs --hw-config FILE");
       return app::hwCalibrate(o.hw_config, o.poses, o.duration_s > 5.0 ? o.duration_s : 300.0,
-                              o.out == "out/demo" ? "out/calibration.yaml" : o.out);
+                              o.out);
     }
     if (o.command == "rt-check") return app::rtCheck(o.duration_s_given ? o.duration_s : 60.0, 250.0);
     if (o.command == "hw-check") {
@@ -494,7 +529,11 @@ int main(int argc, char** argv) {
       if (renderer.init(1280, 800, render_error)) {
         for (const auto& st : script.steps) {
           if (st.kind == engine::ScriptStep::Kind::kLoadScenario) {
-            cell = ui::cellScene(sim::loadScenario(sim::resolveScenario(st.text)));
+            // A bad scenario is the session's to report, with the script's line.
+            try {
+              cell = ui::cellScene(sim::loadScenario(sim::resolveScenario(st.text)));
+            } catch (const engine::ConfigError&) {
+            }
             break;
           }
         }
@@ -526,6 +565,10 @@ int main(int argc, char** argv) {
     usage("unknown command '" + o.command + "'");
   } catch (const engine::ConfigError& e) {
     std::cerr << "capstan-run: " << e.what() << "\n";
+    return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // An output folder that cannot be made or written (--out).
+    std::cerr << "capstan-run: cannot create or write " << e.path1().string() << ": " << e.code().message() << "\n";
     return 2;
   }
 }

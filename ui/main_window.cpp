@@ -216,7 +216,10 @@ void MainWindow::buildUi() {
   top->setStretchFactor(1, 2);
   top->setSizes({820, 580});
   table_ = new QTableWidget(0, 8);
-  table_->setHorizontalHeaderLabels({"index", "class", "x [mm]", "y [mm]", "z [mm]", "sigma [mm]", "t / w [mm]", "state"});
+  table_->setHorizontalHeaderLabels({"index", "class", "x [mm]", "y [mm]", "z [mm]", "P sigma [mm]", "t / w [mm]", "state"});
+  table_->horizontalHeaderItem(5)->setToolTip(
+      "sqrt(trace P / 3): the Kalman filter's own covariance, which does not see the model's bias; "
+      "it is not the estimate's error (the error plot is, in sim)");
   table_->horizontalHeader()->setStretchLastSection(true);
   table_->verticalHeader()->setVisible(false);
   events_ = new QListWidget;

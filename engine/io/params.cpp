@@ -21,7 +21,7 @@ Params readParams(YamlMap& root) {
     p.model.taut_tension_N = m.positive("taut_tension_N");
     p.model.friction_mu = m.nonNegative("friction_mu");
     p.model.elasticity_forgetting = m.numberIn("elasticity_forgetting", 0.5, 1.0);
-    p.model.gravity_m_per_s2 = m.nonNegative("gravity_m_per_s2");
+    p.model.gravity_m_per_s2 = m.numberIn("gravity_m_per_s2", 9.0, 10.5);  // on Earth; 0 would make every weight term vanish
     m.done();
   }
   {

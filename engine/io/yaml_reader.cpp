@@ -87,10 +87,13 @@ size_t editDistance(const std::string& a, const std::string& b) {
 YAML::Node YamlMap::get(const std::string& key) {
   const YAML::Node n = node_[key];
   if (!n) {
+    // A near spelling in the file is likely the missing field misspelt; on
+    // short names (T_n, W_s) two edits make any name near, so one edit there.
     std::string hint;
+    const size_t near = std::max<size_t>(1, std::min<size_t>(2, key.size() / 3));
     for (const auto& kv : node_) {
       const std::string k = kv.first.Scalar();
-      if (k != key && editDistance(k, key) <= 2) hint = "; found unknown field '" + field(k) + "' instead";
+      if (k != key && editDistance(k, key) <= near) hint = "; is '" + field(k) + "' a misspelling of it?";
     }
     throw ConfigError(file_, field(key), "missing (required)" + hint + where(node_));
   }

@@ -76,6 +76,20 @@ TEST(Params, MissingKeyIsRejected) {
   expectError(withLine(defaultText(), "q_mm2", "# q removed"), {"estimator.q_mm2", "missing"});
 }
 
+// The hint names a near spelling only when it is one: T_n and W_s are two
+// edits apart, and both are real fields.
+TEST(Params, AMissingShortFieldIsNotBlamedOnAnotherRealOne) {
+  try {
+    parseParams(withLine(defaultText(), "T_n", "# T_n removed"), "bad.yaml");
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("estimator.T_n"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find("W_s"), std::string::npos) << msg;
+  }
+  expectError(withLine(defaultText(), "sigma_N2mm", "sigma_N2m: 0.05"), {"estimator.sigma_N2mm", "missing", "sigma_N2m'"});
+}
+
 TEST(Params, WrongTypeAndBrokenYamlAreRejected) {
   expectError(withLine(defaultText(), "eps_mm2", "eps_mm2: ten"), {"estimator.eps_mm2", "'ten'"});
   expectError("estimator: [1, 2", {"bad.yaml", "YAML"});
