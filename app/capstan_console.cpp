@@ -4,6 +4,7 @@
 //                   [--backend sim | hardware --hw-config FILE | replay --log FILE.csv]
 //                   [--quit-after SECONDS [--screenshot FILE]]
 #include "app/engine_runner.h"
+#include "app/qt_env.h"
 #include "engine/backend/replay_backend.h"
 #include "engine/hardware/hardware_backend.h"
 #include "engine/io/run_log.h"
@@ -156,6 +157,7 @@ int main(int argc, char** argv) {
                  "  build/bin/capstan-run script resources/scripts/demo.yaml --out out/demo   (screenshots rendered offscreen)\n";
     return 2;
   }
+  app::ensureXdgRuntimeDir();
   QApplication app(argc, argv);
   std::string scenario_file = sim::scenarioPath("config1");
   std::string params_file = engine::defaultParamsPath();
@@ -274,6 +276,11 @@ int main(int argc, char** argv) {
                   base.c_str(), base.c_str());
     }
     ui::MainWindow window(runner, robot, cell, max_tension_N);
+    // What the operator is looking at: the scenario (or the recording, or the cell).
+    const std::string what = backend_name == "hardware" ? "the real cell (" + hw_config + ")"
+                             : backend_name == "replay" ? "replay of " + log_file
+                                                        : (meta.scenario.empty() ? scenario_file : meta.scenario) + " (simulated cell)";
+    window.setWindowTitle(QString::fromStdString("Capstan operator console: " + what));
     window.resize(1400, 900);
     window.show();
     runner.start();

@@ -1,5 +1,7 @@
 #include "app/run_plots.h"
 
+#include "app/qt_env.h"
+
 #include "widgets/time_series_plot.h"
 
 #include <QApplication>
@@ -15,6 +17,7 @@ namespace {
 void ensureApp() {
   if (QCoreApplication::instance()) return;
   if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen");
+  ensureXdgRuntimeDir();
   static int argc = 1;
   static char name[] = "capstan-run";
   static char* argv[] = {name, nullptr};

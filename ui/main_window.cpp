@@ -247,8 +247,7 @@ void MainWindow::runPipeline() {
     message("refused: e-stop is engaged");
     return;
   }
-  bridge_.post([](engine::Engine& e) { e.startPipeline(); });
-  message("pipeline started");
+  bridge_.post([](engine::Engine& e) { e.startPipeline(); });  // its "started" event follows in the log
 }
 
 void MainWindow::stopAll() {

@@ -178,8 +178,7 @@ TEST(DifferentialIk, HoldsJointsAtTheirLimitMargin) {
   }
   EXPECT_GT(clamped, 0);
   // Bad input: zero velocity, never a throw.
-  Eigen::VectorXd bad = q;
-  bad[0] = std::nan("");
+  const Eigen::VectorXd bad = q * std::nan("");  // every joint NaN
   EXPECT_TRUE(ik.solve(arm, bad, Vector6d::Ones(), 0.004).qdot_rad_s.isZero());
 }
 
