@@ -379,6 +379,7 @@ void MainWindow::refresh() {
   if (refreshes_ % 2 == 0) {
     for (auto* p : plots_) {
       p->setWindow(window);
+      p->setNow(snap.t_s);
       p->refresh();
     }
     ++plot_refreshes_;

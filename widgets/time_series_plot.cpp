@@ -162,7 +162,7 @@ bool TimeSeriesPlot::eventFilter(QObject* watched, QEvent* event) {
 
 void TimeSeriesPlot::refresh(bool even_hidden) {
   if (paused_ || t_.empty() || (!even_hidden && !isVisible())) return;
-  const double t1 = t_.back(), t0 = t1 - window_s_;
+  const double t1 = std::max(t_.back(), now_s_), t0 = t1 - window_s_;
   const auto first = std::lower_bound(t_.begin(), t_.end(), t0) - t_.begin();
   const long n = static_cast<long>(t_.size()) - first;
   const long pixels = std::max(100, view_->width());
@@ -181,8 +181,19 @@ void TimeSeriesPlot::refresh(bool even_hidden) {
   const double y0 = ay_->min(), y1 = ay_->max();
   const bool inside = lo - pad >= y0 && hi + pad <= y1 && (hi - lo) > 0.5 * (y1 - y0);
   ax_->setRange(std::max(0.0, t0), std::max(t1, t0 + window_s_));
+  // Ticks on round seconds that move with the window: 2 s in 10, 5 in 30, 10 in 60.
+  const double tick_s = window_s_ <= 10.0 ? 2.0 : window_s_ <= 30.0 ? 5.0 : 10.0;
+  if (ax_->tickType() != QValueAxis::TicksDynamic || ax_->tickInterval() != tick_s) {
+    ax_->setTickType(QValueAxis::TicksDynamic);
+    ax_->setTickAnchor(0.0);
+    ax_->setTickInterval(tick_s);
+    ax_->setLabelFormat("%.0f");
+  }
   if (reference_) reference_->replace({QPointF(std::max(0.0, t0), reference_value_), QPointF(t1, reference_value_)});
-  if (!inside) ay_->setRange(lo - 2.0 * pad, hi + 2.0 * pad);
+  if (!inside) {
+    ay_->setRange(lo - 2.0 * pad, hi + 2.0 * pad);
+    ay_->applyNiceNumbers();  // round ticks (1, 2 or 5 times a power of ten)
+  }
   // Event markers in the window: a pool of dashed lines, reused (removing
   // series every refresh upsets the chart's legend layout).
   std::size_t used = 0;

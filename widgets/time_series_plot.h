@@ -40,6 +40,10 @@ class TimeSeriesPlot : public QWidget {
   /// where Qt 6.4 has no OpenGL and the lines would be missing).
   void setUseOpenGL(bool on);
   void setWindow(double window_s) { window_s_ = window_s; }
+  /// The shared time [s]: the window ends there even when this plot's own
+  /// data stopped earlier (an estimate that ended), so every plot shows the
+  /// same span.
+  void setNow(double t_s) { now_s_ = t_s; }
   /// Paused: the plot stops following the data and shows the whole buffer
   /// (2 minutes): the wheel zooms the time axis about the cursor, Shift +
   /// wheel scrolls back and forth, a dragged band zooms to it, a double click
@@ -85,6 +89,7 @@ class TimeSeriesPlot : public QWidget {
   std::vector<std::string> names_;
   QLineSeries* reference_ = nullptr;
   double reference_value_ = 0.0;
+  double now_s_ = -1.0;
   double window_s_ = 30.0;
   bool paused_ = false;
   static constexpr size_t kMaxSamples = 250 * 120;  // 2 minutes at 250 Hz
