@@ -121,9 +121,15 @@ void EngineRunner::loop() {
   double rate_sim0 = 0.0, tick_rate = 0.0, rtf = 0.0;
   while (running_) {
     if (paused_) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      if (steps_.load() <= 0) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        next = clock::now();
+        continue;
+      }
+      steps_.fetch_sub(1);  // one tick, then paused again
       next = clock::now();
-      continue;
+    } else {
+      steps_.store(0);
     }
     std::vector<std::function<void(engine::Engine&)>> todo;
     {

@@ -32,6 +32,7 @@ class EngineRunner : public ui::ConsoleBridge {
   void setEstop(bool on) override { engine_.setEstop(on); }
   void setSpeed(double factor) override { speed_.store(factor); }
   void setPaused(bool paused) override { paused_.store(paused); }
+  void step() override { steps_.fetch_add(1); }
   void seek(double t_s) override;
   void resetFault() override;
   void biasSensors() override;
@@ -53,6 +54,7 @@ class EngineRunner : public ui::ConsoleBridge {
   engine::Backend& backend_;
   std::thread thread_;
   std::atomic<bool> running_{false}, paused_{false}, released_{false};
+  std::atomic<int> steps_{0};  // ticks asked for while paused
   std::atomic<double> speed_{1.0};
   std::mutex mutex_;  // guards commands_, state_, fresh_
   std::vector<std::function<void(engine::Engine&)>> commands_;

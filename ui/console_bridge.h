@@ -48,6 +48,8 @@ class ConsoleBridge {
   virtual void setEstop(bool on) = 0;
   virtual void setSpeed(double factor) = 0;
   virtual void setPaused(bool paused) = 0;
+  /// While paused: one tick (and the commands posted before it).
+  virtual void step() {}
   /// Replay: jump to a time of the recording (the engine re-runs up to it).
   virtual void seek(double /*t_s*/) {}
   /// Hardware: release a latched backend fault (watchdog, force limit).

@@ -15,6 +15,7 @@
 #include <QListWidget>
 #include <QMenuBar>
 #include <QPushButton>
+#include <QSignalBlocker>
 #include <QSettings>
 #include <QShortcut>
 #include <QSplitter>
@@ -66,7 +67,19 @@ void MainWindow::buildUi() {
   connect(run, &QPushButton::clicked, this, &MainWindow::runPipeline);
   auto* stop = new QPushButton("Stop");
   connect(stop, &QPushButton::clicked, this, &MainWindow::stopAll);
+  pause_engine_ = new QPushButton("Pause");
+  pause_engine_->setObjectName("pauseEngine");
+  pause_engine_->setCheckable(true);
+  pause_engine_->setToolTip("freeze the engine and the cell (simulation and replay; on the real cell use Stop or the e-stop)");
+  connect(pause_engine_, &QPushButton::toggled, this, [this](bool on) { setEnginePaused(on); });
+  step_engine_ = new QPushButton("Step");
+  step_engine_->setObjectName("stepEngine");
+  step_engine_->setToolTip("one engine tick (4 ms) while paused");
+  step_engine_->setEnabled(false);
+  connect(step_engine_, &QPushButton::clicked, this, [this] { bridge_.step(); });
   tools->addWidget(run);
+  tools->addWidget(pause_engine_);
+  tools->addWidget(step_engine_);
   tools->addWidget(stop);
   tools->addSeparator();
   for (char p : {'A', 'B', 'C', 'D', 'E'}) {
@@ -118,10 +131,7 @@ void MainWindow::buildUi() {
   addToolBar(Qt::TopToolBarArea, timeline_bar_);
   play_ = new QPushButton("Pause");
   play_->setCheckable(true);
-  connect(play_, &QPushButton::toggled, this, [this](bool paused) {
-    bridge_.setPaused(paused);
-    play_->setText(paused ? "Play" : "Pause");
-  });
+  connect(play_, &QPushButton::toggled, this, [this](bool paused) { setEnginePaused(paused); });
   timeline_bar_->addWidget(play_);
   timeline_ = new QSlider(Qt::Horizontal);
   timeline_->setObjectName("timeline_slider");
@@ -242,6 +252,20 @@ void MainWindow::message(const QString& text) {
   events_->scrollToBottom();
 }
 
+void MainWindow::setEnginePaused(bool paused) {
+  bridge_.setPaused(paused);
+  // The toolbar's and the timeline's buttons show the same state.
+  for (QPushButton* b : {pause_engine_, play_}) {
+    if (b == nullptr) continue;
+    const QSignalBlocker block(b);
+    b->setChecked(paused);
+  }
+  if (play_) play_->setText(paused ? "Play" : "Pause");
+  if (step_engine_) step_engine_->setEnabled(paused);
+  engine_paused_ = paused;
+  message(paused ? "engine paused (Step ticks once)" : "engine running");
+}
+
 void MainWindow::runPipeline() {
   if (estopped_) {
     message("refused: e-stop is engaged");
@@ -325,6 +349,9 @@ void MainWindow::refresh() {
     }
   }
   hardware_bar_->setVisible(s.backend == "hardware");
+  // The real cell is not paused by freezing the loop (EGM and the watchdog
+  // need it every cycle): Stop and the e-stop hold it instead.
+  pause_engine_->setEnabled(s.backend != "hardware");
   state_ = s;
   have_state_ = true;
   const auto& snap = s.snapshot;
@@ -396,7 +423,7 @@ void MainWindow::refresh() {
   const char* st = snap.status == engine::EngineStatus::kOk ? "ok" : snap.status == engine::EngineStatus::kEstop ? "E-STOP" : "FAULT";
   status_->setText(QString("%10 %1 | engine %2%3 | t %4 s | %5 ticks/s, rtf %6, %7 deadline misses | %8 | %9")
                        .arg(QString::fromStdString(snap.measurement.status == engine::BackendStatus::kOk ? "ok" : snap.measurement.status_text))
-                       .arg(st)
+                       .arg(QString(st) + (engine_paused_ ? " PAUSED" : ""))
                        .arg(snap.status_text.empty() ? "" : QString(" (%1)").arg(QString::fromStdString(snap.status_text)))
                        .arg(snap.t_s, 0, 'f', 1)
                        .arg(s.tick_rate_hz, 0, 'f', 0)

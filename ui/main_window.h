@@ -92,6 +92,10 @@ class MainWindow : public QMainWindow {
   QSlider* timeline_ = nullptr;
   QLabel* timeline_label_ = nullptr;
   QPushButton* play_ = nullptr;
+  QPushButton* pause_engine_ = nullptr;  // the operator's pause (sim and replay; not the real cell)
+  QPushButton* step_engine_ = nullptr;
+  bool engine_paused_ = false;
+  void setEnginePaused(bool paused);
   QToolBar* hardware_bar_ = nullptr;   // hardware: bias, reset fault
   long timeline_epoch_ = 0;
   bool had_estimate_ = false;          // the last state shown had an estimate

@@ -128,6 +128,29 @@ TEST(Console, EscapeStopsTheArmsWithTheFocusInThe3DView) {
       << "Escape in the 3D view did not reach the e-stop shortcut";
 }
 
+TEST(Console, PauseFreezesTheEngineAndStepTicksItOnce) {
+  Console c;
+  auto* pause = c.window.findChild<QPushButton*>("pauseEngine");
+  auto* step = c.window.findChild<QPushButton*>("stepEngine");
+  ASSERT_NE(pause, nullptr);
+  ASSERT_NE(step, nullptr);
+  EXPECT_FALSE(step->isEnabled());
+  ASSERT_TRUE(c.waitFor([&] { return c.eng.snapshot().tick > 50; }, 10.0));
+  QTest::mouseClick(pause, Qt::LeftButton);
+  EXPECT_TRUE(step->isEnabled());
+  c.waitFor([] { return false; }, 0.3);  // the tick in flight ends
+  const long frozen = c.eng.snapshot().tick;
+  c.waitFor([] { return false; }, 0.5);
+  EXPECT_EQ(c.eng.snapshot().tick, frozen) << "paused, the engine still ticked";
+  for (int k = 0; k < 3; ++k) QTest::mouseClick(step, Qt::LeftButton);
+  ASSERT_TRUE(c.waitFor([&] { return c.eng.snapshot().tick == frozen + 3; }, 2.0)) << c.eng.snapshot().tick - frozen;
+  c.waitFor([] { return false; }, 0.3);
+  EXPECT_EQ(c.eng.snapshot().tick, frozen + 3) << "a step ran more than one tick";
+  QTest::mouseClick(pause, Qt::LeftButton);
+  EXPECT_FALSE(step->isEnabled());
+  ASSERT_TRUE(c.waitFor([&] { return c.eng.snapshot().tick > frozen + 20; }, 5.0)) << "unpaused, the engine did not go on";
+}
+
 // A bridge with one fixed state: the engine ticked a fixed number of times.
 class FixedBridge : public ui::ConsoleBridge {
  public:
