@@ -15,6 +15,10 @@
 #include <QListWidget>
 #include <QMenuBar>
 #include <QPushButton>
+#include <QCheckBox>
+#include <QSpinBox>
+#include <QDockWidget>
+#include <QFormLayout>
 #include <QSignalBlocker>
 #include <QSettings>
 #include <QShortcut>
@@ -84,14 +88,20 @@ void MainWindow::buildUi() {
   tools->addSeparator();
   for (char p : {'A', 'B', 'C', 'D', 'E'}) {
     auto* b = new QPushButton(QString("Primitive %1").arg(p));
-    b->setToolTip(p == 'A'   ? "coordinated: lower 3 cm holding the tension"
-                  : p == 'B' ? "left arm back and forth 3 cm, the right one holding the tension"
-                  : p == 'C' ? "left arm circles the last contact 30 deg"
-                  : p == 'D' ? "left arm circles the fixture 30 deg, the right one following"
-                             : "turn the left gripper's y axis to the last contact");
+    b->setToolTip(QString(p == 'A'   ? "coordinated: both arms along the direction, holding f_d between them"
+                          : p == 'B' ? "one arm along the direction, the other holding f_d"
+                          : p == 'C' ? "one arm circles the target contact by the angle, holding f_d"
+                          : p == 'D' ? "the leader circles the fixture by the angle, the other following"
+                                     : "turn the arm's gripper y axis to the target contact") +
+                  " (values: the Parameters panel)");
     connect(b, &QPushButton::clicked, this, [this, p] { startPrimitive(p); });
     tools->addWidget(b);
   }
+  auto* params = new QPushButton("Parameters");
+  params->setObjectName("primitiveParameters");
+  params->setCheckable(true);
+  params->setToolTip("the primitives' parameters: arm, direction, distance, angle, desired force, target point");
+  tools->addWidget(params);
   tools->addSeparator();
   tools->addWidget(new QLabel(" speed "));
   auto* speed = new QDoubleSpinBox;
@@ -105,6 +115,12 @@ void MainWindow::buildUi() {
   window_->addItems({"10 s", "30 s", "60 s"});
   window_->setCurrentIndex(1);
   tools->addWidget(window_);
+  buildPrimitivePanel();
+  connect(params, &QPushButton::toggled, primitive_dock_, &QDockWidget::setVisible);
+  connect(primitive_dock_, &QDockWidget::visibilityChanged, params, [params](bool on) {
+    const QSignalBlocker block(params);
+    params->setChecked(on);
+  });
   auto* pause = new QPushButton("Pause plots");
   pause->setCheckable(true);
   connect(pause, &QPushButton::toggled, this, [this](bool on) {
@@ -252,6 +268,78 @@ void MainWindow::message(const QString& text) {
   events_->scrollToBottom();
 }
 
+void MainWindow::buildPrimitivePanel() {
+  // What the A-E buttons run with; the defaults are small, safe moves.
+  auto* panel = new QWidget;
+  auto* form = new QFormLayout(panel);
+  auto spin = [&](const char* name, double lo, double hi, double value, double step, int decimals, const char* suffix) {
+    auto* b = new QDoubleSpinBox;
+    b->setObjectName(name);
+    b->setRange(lo, hi);
+    b->setDecimals(decimals);
+    b->setSingleStep(step);
+    b->setValue(value);
+    b->setSuffix(suffix);
+    return b;
+  };
+  prim_arm_ = new QComboBox;
+  prim_arm_->setObjectName("primArm");
+  prim_arm_->addItems({"left", "right"});
+  form->addRow("arm (B, C, D leader, E)", prim_arm_);
+  auto* dir = new QWidget;
+  auto* dir_row = new QHBoxLayout(dir);
+  dir_row->setContentsMargins(0, 0, 0, 0);
+  const double dir0[3] = {0.0, 0.0, -1.0};
+  for (int k = 0; k < 3; ++k) {
+    prim_dir_[k] = spin(k == 0 ? "primDirX" : k == 1 ? "primDirY" : "primDirZ", -1.0, 1.0, dir0[k], 0.1, 2, "");
+    dir_row->addWidget(prim_dir_[k]);
+  }
+  form->addRow("direction in {B} (A, B)", dir);
+  // Wider than the factory's bounds on purpose: out-of-range values are
+  // refused with a message, not clamped by the widget.
+  prim_distance_mm_ = spin("primDistance", 0.0, 1000.0, 30.0, 5.0, 1, " mm");
+  form->addRow("distance (A, B)", prim_distance_mm_);
+  prim_speed_mm_s_ = spin("primSpeed", 0.0, 500.0, 20.0, 5.0, 1, " mm/s");
+  form->addRow("speed (A, B)", prim_speed_mm_s_);
+  prim_back_and_forth_ = new QCheckBox("back and forth");
+  prim_back_and_forth_->setObjectName("primBackAndForth");
+  form->addRow("", prim_back_and_forth_);
+  prim_angle_deg_ = spin("primAngle", -360.0, 360.0, -30.0, 5.0, 1, " deg");
+  form->addRow("angle (C, D; + counterclockwise)", prim_angle_deg_);
+  prim_speed_deg_s_ = spin("primAngularSpeed", 0.0, 180.0, 14.0, 1.0, 1, " deg/s");
+  form->addRow("angular speed (C, D)", prim_speed_deg_s_);
+  prim_tension_N_ = spin("primTension", 0.0, 100.0, 2.0, 0.5, 2, " N");
+  form->addRow("desired force f_d", prim_tension_N_);
+  prim_target_ = new QSpinBox;
+  prim_target_->setObjectName("primTarget");
+  prim_target_->setRange(-1, 99);
+  prim_target_->setValue(-1);
+  prim_target_->setSpecialValueText("last contact / fixture");
+  form->addRow("target point (table index; C, D, E)", prim_target_);
+  primitive_dock_ = new QDockWidget("Primitive parameters", this);
+  primitive_dock_->setObjectName("primitiveDock");
+  primitive_dock_->setWidget(panel);
+  addDockWidget(Qt::LeftDockWidgetArea, primitive_dock_);
+  primitive_dock_->setVisible(false);
+}
+
+std::map<std::string, double> MainWindow::primitiveValues(char which) const {
+  std::map<std::string, double> v;
+  v["arm_left"] = prim_arm_->currentIndex() == 0 ? 1.0 : 0.0;
+  v["tension_N"] = prim_tension_N_->value();
+  if (prim_target_->value() >= 0) v["target"] = prim_target_->value();
+  if (which == 'A' || which == 'B') {
+    for (int k = 0; k < 3; ++k) v["direction" + std::to_string(k)] = prim_dir_[k]->value();
+    v["distance_m"] = prim_distance_mm_->value() * 1e-3;
+    v["speed_m_s"] = prim_speed_mm_s_->value() * 1e-3;
+    v["back_and_forth"] = prim_back_and_forth_->isChecked() ? 1.0 : 0.0;
+  } else if (which == 'C' || which == 'D') {
+    v["angle_deg"] = prim_angle_deg_->value();
+    v["speed_deg_s"] = prim_speed_deg_s_->value();
+  }
+  return v;
+}
+
 void MainWindow::setEnginePaused(bool paused) {
   bridge_.setPaused(paused);
   // The toolbar's and the timeline's buttons show the same state.
@@ -295,20 +383,12 @@ void MainWindow::startPrimitive(char which) {
     message("refused: the wrist force is above the safety limit");
     return;
   }
-  // The buttons' primitives: small, safe moves, built on the engine thread
-  // from plain values (the same factory the scripted sessions use).
-  constexpr double kPerRad = 180.0 / 3.14159265358979323846;
-  std::map<std::string, double> v;
-  switch (which) {
-    case 'A': v = {{"distance_m", 0.03}, {"speed_m_s", 0.02}}; break;
-    case 'B': v = {{"direction0", 1.0}, {"direction2", 0.0}, {"distance_m", 0.03}, {"speed_m_s", 0.02}, {"back_and_forth", 1}}; break;
-    case 'C': v = {{"angle_deg", -0.52 * kPerRad}, {"speed_deg_s", 0.25 * kPerRad}}; break;
-    case 'D': v = {{"angle_deg", 0.52 * kPerRad}, {"speed_deg_s", 0.2 * kPerRad}}; break;
-    default: break;
-  }
+  // The panel's values, built into the primitive on the engine thread (the
+  // same factory the scripted sessions use).
+  const std::map<std::string, double> v = primitiveValues(which);
   // Check against the graph the window shows, so a refusal is immediate.
   std::string why;
-  if (have_state_ && !engine::makePrimitive(which, v, state_.graph, 2.0, max_tension_N_, &why)) {
+  if (have_state_ && !engine::makePrimitive(which, v, state_.graph, prim_tension_N_->value(), max_tension_N_, &why)) {
     message(QString("refused: %1").arg(QString::fromStdString(why)));
     return;
   }

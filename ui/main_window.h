@@ -6,6 +6,9 @@
 
 #include <QMainWindow>
 
+#include <map>
+#include <string>
+
 QT_BEGIN_NAMESPACE
 class QLabel;
 class QListWidget;
@@ -13,6 +16,10 @@ class QSplitter;
 class QTableWidget;
 class QTimer;
 class QComboBox;
+class QCheckBox;
+class QDockWidget;
+class QDoubleSpinBox;
+class QSpinBox;
 class QTabWidget;
 class QSlider;
 class QToolBar;
@@ -60,6 +67,8 @@ class MainWindow : public QMainWindow {
  private:
   void buildUi();
   void startPrimitive(char which);
+  /// The primitive panel's values for primitive `which` (the factory's keys).
+  std::map<std::string, double> primitiveValues(char which) const;
   void updateScene(const ConsoleState& s);
   void updateTable(const engine::DloGraph& g);
   void message(const QString& text);
@@ -95,7 +104,19 @@ class MainWindow : public QMainWindow {
   QPushButton* pause_engine_ = nullptr;  // the operator's pause (sim and replay; not the real cell)
   QPushButton* step_engine_ = nullptr;
   bool engine_paused_ = false;
+  // The primitive panel (a dock, hidden until "Parameters" is checked).
+  QDockWidget* primitive_dock_ = nullptr;
+  QComboBox* prim_arm_ = nullptr;
+  QDoubleSpinBox* prim_dir_[3] = {nullptr, nullptr, nullptr};
+  QDoubleSpinBox* prim_distance_mm_ = nullptr;
+  QDoubleSpinBox* prim_speed_mm_s_ = nullptr;
+  QCheckBox* prim_back_and_forth_ = nullptr;
+  QDoubleSpinBox* prim_angle_deg_ = nullptr;
+  QDoubleSpinBox* prim_speed_deg_s_ = nullptr;
+  QDoubleSpinBox* prim_tension_N_ = nullptr;
+  QSpinBox* prim_target_ = nullptr;
   void setEnginePaused(bool paused);
+  void buildPrimitivePanel();
   QToolBar* hardware_bar_ = nullptr;   // hardware: bias, reset fault
   long timeline_epoch_ = 0;
   bool had_estimate_ = false;          // the last state shown had an estimate

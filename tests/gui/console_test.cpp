@@ -25,6 +25,10 @@
 #include <QChartView>
 #include <QImage>
 #include <QPushButton>
+#include <QDoubleSpinBox>
+#include <QSpinBox>
+#include <QListWidget>
+#include <QDockWidget>
 #include <QSettings>
 #include <QStandardPaths>
 #include <QTest>
@@ -149,6 +153,41 @@ TEST(Console, PauseFreezesTheEngineAndStepTicksItOnce) {
   QTest::mouseClick(pause, Qt::LeftButton);
   EXPECT_FALSE(step->isEnabled());
   ASSERT_TRUE(c.waitFor([&] { return c.eng.snapshot().tick > frozen + 20; }, 5.0)) << "unpaused, the engine did not go on";
+}
+
+// Bad operator input is refused with a message, never run: a target point
+// that does not exist, a force above the safety limit.
+TEST(Console, ThePrimitivePanelRefusesBadTargetsAndForces) {
+  Console c;
+  auto* params = c.window.findChild<QPushButton*>("primitiveParameters");
+  ASSERT_NE(params, nullptr);
+  QTest::mouseClick(params, Qt::LeftButton);
+  auto* dock = c.window.findChild<QDockWidget*>("primitiveDock");
+  ASSERT_NE(dock, nullptr);
+  EXPECT_TRUE(dock->isVisible());
+  QPushButton* prim_c = nullptr;
+  QPushButton* prim_a = nullptr;
+  for (auto* b : c.window.findChildren<QPushButton*>()) {
+    if (b->text() == "Primitive C") prim_c = b;
+    if (b->text() == "Primitive A") prim_a = b;
+  }
+  ASSERT_NE(prim_c, nullptr);
+  ASSERT_NE(prim_a, nullptr);
+  auto* log = c.window.findChild<QListWidget*>();
+  ASSERT_NE(log, nullptr);
+  ASSERT_TRUE(c.waitFor([&] { return c.window.refreshes() > 2; }, 5.0));
+  auto last = [&] { return log->count() ? log->item(log->count() - 1)->text().toStdString() : std::string(); };
+  c.window.findChild<QSpinBox*>("primTarget")->setValue(7);
+  QTest::mouseClick(prim_c, Qt::LeftButton);
+  EXPECT_NE(last().find("refused"), std::string::npos) << last();
+  EXPECT_NE(last().find("does not exist"), std::string::npos) << last();
+  c.window.findChild<QSpinBox*>("primTarget")->setValue(-1);
+  c.window.findChild<QDoubleSpinBox*>("primTension")->setValue(50.0);
+  const std::string primitive_before = c.eng.snapshot().primitive;
+  QTest::mouseClick(prim_a, Qt::LeftButton);
+  EXPECT_NE(last().find("above the safety limit"), std::string::npos) << last();
+  c.waitFor([] { return false; }, 0.3);
+  EXPECT_EQ(c.eng.snapshot().primitive, primitive_before) << "a refused primitive ran";
 }
 
 // A bridge with one fixed state: the engine ticked a fixed number of times.
