@@ -7,6 +7,7 @@
 #include "engine/primitives/single_arm_move.h"
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <optional>
 
@@ -70,8 +71,10 @@ std::unique_ptr<Primitive> makePrimitive(char type, const std::map<std::string, 
     const double t = values.at("target");
     const int n = static_cast<int>(graph.points().size());
     if (t != std::floor(t) || t < 0 || t >= n) {
-      return refuse("target feature point " + std::to_string(t).substr(0, std::to_string(t).find('.')) +
-                    " does not exist (the graph has points 0 to " + std::to_string(n - 1) + ")");
+      char shown[32];
+      std::snprintf(shown, sizeof shown, "%g", t);
+      return refuse(std::string("target feature point ") + shown + " does not exist (the graph has points 0 to " +
+                    std::to_string(n - 1) + ")");
     }
     const FeaturePoint& fp = graph.points()[static_cast<std::size_t>(t)];
     const bool want_fixture = type == 'D';
