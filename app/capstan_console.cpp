@@ -129,7 +129,8 @@ int runScript(QApplication& app, const std::string& script_file, const std::stri
   app.exec();
   worker.join();
   std::printf("%s", result.log.c_str());
-  std::printf("%s; screenshots, log and graph in %s\n", result.ok ? "session passed" : ("session FAILED: " + result.failure).c_str(),
+  std::printf("%s; %s in %s\n", result.ok ? "session passed" : ("session FAILED: " + result.failure).c_str(),
+              result.wrote_graph ? "screenshots, session.log, graph.json and the run log" : "session.log",
               out.c_str());
   return result.ok ? 0 : 1;
 }

@@ -559,7 +559,8 @@ int main(int argc, char** argv) {
 #endif
       const sim::SessionResult r = sim::runSession(script, o.params, o.out, hooks);
       std::printf("%s", r.log.c_str());
-      std::printf("%s; log, graph in %s\n", r.ok ? "session passed" : ("session FAILED: " + r.failure).c_str(), o.out.c_str());
+      std::printf("%s; %s in %s\n", r.ok ? "session passed" : ("session FAILED: " + r.failure).c_str(),
+                  r.wrote_graph ? "session.log, graph.json and the run log" : "session.log", o.out.c_str());
       return r.ok ? 0 : 1;
     }
     usage("unknown command '" + o.command + "'");

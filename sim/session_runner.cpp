@@ -161,7 +161,14 @@ SessionResult runSession(const engine::SessionScript& script, const std::string&
       }
     }
   }
-  if (s.engine) std::ofstream(out_dir + "/graph.json") << s.engine->graph().toJsonString() << "\n";
+  // No stale graph of an earlier session left beside this one's log.
+  std::error_code ignored;
+  if (s.engine) {
+    std::ofstream(out_dir + "/graph.json") << s.engine->graph().toJsonString() << "\n";
+    res.wrote_graph = true;
+  } else {
+    std::filesystem::remove(out_dir + "/graph.json", ignored);
+  }
   res.log = log.str();
   std::ofstream(out_dir + "/session.log") << res.log;
   return res;

@@ -22,6 +22,7 @@ struct SessionResult {
   bool ok = true;
   std::string failure;   ///< "file:line: why" of the first failed step.
   std::string log;       ///< one line per step and per pipeline event.
+  bool wrote_graph = false;  ///< graph.json written (a scenario was loaded).
 };
 
 /// Plays a scripted session on the simulated cell through the engine tick
