@@ -1,15 +1,13 @@
 #include "app/engine_runner.h"
 
+#include "app/realtime.h"
+
 #include "engine/hardware/hardware_backend.h"
 #include "engine/pipeline/pipeline.h"
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <malloc.h>
-#include <pthread.h>
-#include <sys/mman.h>
-#include <sched.h>
 #include <cmath>
 
 namespace capstan::app {
@@ -74,20 +72,11 @@ void EngineRunner::start() {
   // when the process may have it (root, or CAP_SYS_NICE; RLIMIT_RTPRIO);
   // otherwise it runs at normal priority and the status bar counts the
   // deadlines it misses.
-  sched_param sp{};
-  sp.sched_priority = 20;
-  realtime_ = pthread_setschedparam(thread_.native_handle(), SCHED_FIFO, &sp) == 0;
-  if (realtime_ && may_lock) {
-    // A real-time thread must not page-fault, or wait in the kernel for the
-    // address space while another thread (the software renderer's) maps and
-    // unmaps: lock the process's memory, and keep malloc from returning it
-    // to the system or serving large blocks by mmap (with them, ticks of 5
-    // to 27 ms, 2 to 6 a run of configuration 1 in the console; without,
-    // none). Best effort: CAPSTAN_NO_MLOCK=1 turns it off.
-    mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
-    mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
-    memory_locked_ = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
-  }
+  realtime_ = makeRealtime(thread_.native_handle());
+  // The software renderer's threads map and unmap all the time (ticks of 5
+  // to 27 ms, 2 to 6 a run of configuration 1 in the console without the
+  // lock). CAPSTAN_NO_MLOCK=1 turns it off.
+  if (realtime_ && may_lock) memory_locked_ = lockMemory();
   released_ = true;
 }
 

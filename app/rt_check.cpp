@@ -1,10 +1,10 @@
 #include "app/rt_check.h"
 
+#include "app/realtime.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <pthread.h>
-#include <sched.h>
 #include <sys/mman.h>
 #include <thread>
 #include <vector>
@@ -44,10 +44,8 @@ RtCheckResult runRtCheck(double duration_s, double rate_hz, double work_ms) {
   std::vector<double> work;
   work.reserve(static_cast<std::size_t>(duration_s * rate_hz) + 16);
   std::thread t([&] {
-    sched_param sp{};
-    sp.sched_priority = 20;
-    r.realtime = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
-    r.memory_locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+    r.realtime = makeRealtime(pthread_self());  // as the console's engine thread
+    r.memory_locked = lockMemory();
     const long iterations = calibrate(work_ms);
     const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::milli>(period_ms));
     const auto start = Clock::now();

@@ -18,44 +18,32 @@ EgmClient::EgmClient(EgmConfig config) : config_(std::move(config)) { stats_.nam
 EgmClient::~EgmClient() { stop(); }
 
 bool EgmClient::start(std::string& error) {
-  if (running_) return true;
-  if (!socket_.open(config_.local, error)) {
-    error = config_.name + ": " + error;
-    return false;
-  }
-  running_ = true;
-  thread_ = std::thread([this] { run(); });
-  return true;
+  return receiver_.start(config_.local, config_.name,
+                         [this](const std::vector<std::uint8_t>& buf, const Endpoint& from) { onDatagram(buf, from); }, error);
 }
 
 void EgmClient::stop() {
-  if (!running_.exchange(false)) return;
-  if (thread_.joinable()) thread_.join();
-  socket_.close();
-  cv_.notify_all();
+  if (receiver_.stop()) cv_.notify_all();
 }
 
-void EgmClient::run() {
-  std::vector<std::uint8_t> buf;
-  Endpoint from;
+void EgmClient::onDatagram(const std::vector<std::uint8_t>& buf, const Endpoint& from) {
+  const auto now = SteadyClock::now();
   EgmRobotMessage msg;
   std::string error;
-  while (running_) {
-    if (!socket_.receive(buf, from, 5)) continue;
-    const auto now = SteadyClock::now();
+  {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!from.sameAddress(config_.controller)) {
       ++stats_.foreign;
-      continue;
+      return;
     }
     Eigen::VectorXd q;
     if (!decodeEgmRobot(buf.data(), buf.size(), msg, error) || !msg.has_header ||
         !YumiJointMap::toUrdf(msg.feedback_joints_deg, msg.feedback_external_deg, q) ||
         !allFinite(msg.feedback_joints_deg) || !allFinite(msg.feedback_external_deg)) {
       ++stats_.malformed;  // incomplete counts as malformed: a YuMi arm always sends 6 + 1 joints
-      continue;
+      return;
     }
-    if (!sequence_.accept(msg.seqno, stats_, now)) continue;
+    if (!sequence_.accept(msg.seqno, stats_, now)) return;
     ++stats_.received;
     rate_.tick(now);
     state_.valid = true;
@@ -72,8 +60,8 @@ void EgmClient::run() {
     state_.received = now;
     reply_to_ = from;
     have_peer_ = true;
-    cv_.notify_all();
   }
+  cv_.notify_all();
 }
 
 EgmState EgmClient::latest() const {
@@ -83,7 +71,7 @@ EgmState EgmClient::latest() const {
 
 bool EgmClient::waitNewer(std::uint64_t after_count, SteadyClock::time_point deadline) const {
   std::unique_lock<std::mutex> lock(mutex_);
-  return cv_.wait_until(lock, deadline, [&] { return state_.count > after_count || !running_; }) &&
+  return cv_.wait_until(lock, deadline, [&] { return state_.count > after_count || !receiver_.running(); }) &&
          state_.count > after_count;
 }
 
@@ -100,7 +88,7 @@ bool EgmClient::sendJoints(const Eigen::VectorXd& q_ref_rad, const Eigen::Vector
   YumiJointMap::fromUrdf(q_ref_rad, m.planned_joints_deg, m.planned_external_deg);
   YumiJointMap::fromUrdf(qdot_ref_rad_s, m.speed_joints_deg_s, m.speed_external_deg_s);
   const auto bytes = encodeEgmSensor(m);
-  return socket_.sendTo(to, bytes.data(), bytes.size());
+  return receiver_.sendTo(to, bytes.data(), bytes.size());
 }
 
 StreamStats EgmClient::stats() const {

@@ -6,11 +6,9 @@
 
 #include <Eigen/Core>
 
-#include <atomic>
 #include <condition_variable>
 #include <mutex>
 #include <string>
-#include <thread>
 
 namespace capstan::hardware {
 
@@ -56,15 +54,12 @@ class EgmClient {
   StreamStats stats() const;
   const EgmConfig& config() const { return config_; }
   /// The port bound (the configured one, or the ephemeral one when it was 0).
-  std::uint16_t localPort() const { return socket_.localPort(); }
+  std::uint16_t localPort() const { return receiver_.localPort(); }
 
  private:
-  void run();
+  void onDatagram(const std::vector<std::uint8_t>& buf, const Endpoint& from);  // the receiver's thread
 
   EgmConfig config_;
-  UdpSocket socket_;
-  std::thread thread_;
-  std::atomic<bool> running_{false};
   mutable std::mutex mutex_;
   mutable std::condition_variable cv_;
   StreamStats stats_;
@@ -74,6 +69,7 @@ class EgmClient {
   Endpoint reply_to_;
   bool have_peer_ = false;
   std::uint32_t out_seq_ = 0;
+  UdpReceiver receiver_;  // last: its thread is joined before the state above goes
 };
 
 }  // namespace capstan::hardware

@@ -10,17 +10,16 @@ NetFtClient::~NetFtClient() { stop(); }
 
 bool NetFtClient::sendCommand(std::uint16_t command, std::uint32_t count) {
   const auto req = encodeRdtRequest(RdtRequest{rdt::kHeader, command, count});
-  return socket_.sendTo(config_.sensor, req.data(), req.size());
+  return receiver_.sendTo(config_.sensor, req.data(), req.size());
 }
 
 bool NetFtClient::start(std::string& error) {
-  if (running_) return true;
-  if (!socket_.open(config_.local, error)) {
-    error = config_.name + ": " + error;
+  if (receiver_.running()) return true;
+  if (!receiver_.start(config_.local, config_.name,
+                       [this](const std::vector<std::uint8_t>& buf, const Endpoint& from) { onDatagram(buf, from); },
+                       error)) {
     return false;
   }
-  running_ = true;
-  thread_ = std::thread([this] { run(); });
   if (!sendCommand(rdt::kStartRealtime, 0)) {
     error = config_.name + ": cannot send the start request to " + config_.sensor.toString();
     stop();
@@ -30,50 +29,44 @@ bool NetFtClient::start(std::string& error) {
 }
 
 void NetFtClient::stop() {
-  if (!running_.exchange(false)) return;
+  if (!receiver_.running()) return;
   sendCommand(rdt::kStopStreaming, 0);
-  if (thread_.joinable()) thread_.join();
-  socket_.close();
+  receiver_.stop();
 }
 
-bool NetFtClient::bias() { return running_ && sendCommand(rdt::kSetSoftwareBias, 0); }
+bool NetFtClient::bias() { return receiver_.running() && sendCommand(rdt::kSetSoftwareBias, 0); }
 
-void NetFtClient::run() {
-  std::vector<std::uint8_t> buf;
-  Endpoint from;
-  while (running_) {
-    if (!socket_.receive(buf, from, 5)) continue;
-    const auto now = SteadyClock::now();
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (!from.sameAddress(config_.sensor) || from.port != config_.sensor.port) {
-      ++stats_.foreign;
-      continue;
+void NetFtClient::onDatagram(const std::vector<std::uint8_t>& buf, const Endpoint& from) {
+  const auto now = SteadyClock::now();
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!from.sameAddress(config_.sensor) || from.port != config_.sensor.port) {
+    ++stats_.foreign;
+    return;
+  }
+  const std::size_t n = rdtRecordCount(buf.size());
+  if (n == 0) {
+    ++stats_.malformed;
+    return;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const RdtRecord r = decodeRdtRecord(buf.data() + i * rdt::kRecordSize);
+    if (!sequence_.accept(r.rdt_sequence, stats_, now)) continue;
+    ++stats_.received;
+    rate_.tick(now);
+    if (r.status != 0) {
+      ++stats_.status_errors;
+      status_ = r.status;
     }
-    const std::size_t n = rdtRecordCount(buf.size());
-    if (n == 0) {
-      ++stats_.malformed;
-      continue;
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      const RdtRecord r = decodeRdtRecord(buf.data() + i * rdt::kRecordSize);
-      if (!sequence_.accept(r.rdt_sequence, stats_, now)) continue;
-      ++stats_.received;
-      rate_.tick(now);
-      if (r.status != 0) {
-        ++stats_.status_errors;
-        status_ = r.status;
-      }
-      Eigen::Matrix<double, 6, 1> w;
-      for (int k = 0; k < 3; ++k) w[k] = r.counts[k] / config_.counts_per_force;
-      for (int k = 3; k < 6; ++k) w[k] = r.counts[k] / config_.counts_per_torque;
-      latest_.force_N = w.head<3>();
-      latest_.torque_Nm = w.tail<3>();
-      sum_ += w;
-      ++pending_;
-      have_any_ = true;
-      latest_seq_ = r.rdt_sequence;
-      last_rx_ = now;
-    }
+    Eigen::Matrix<double, 6, 1> w;
+    for (int k = 0; k < 3; ++k) w[k] = r.counts[k] / config_.counts_per_force;
+    for (int k = 3; k < 6; ++k) w[k] = r.counts[k] / config_.counts_per_torque;
+    latest_.force_N = w.head<3>();
+    latest_.torque_Nm = w.tail<3>();
+    sum_ += w;
+    ++pending_;
+    have_any_ = true;
+    latest_seq_ = r.rdt_sequence;
+    last_rx_ = now;
   }
 }
 

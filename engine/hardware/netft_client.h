@@ -4,10 +4,8 @@
 #include "engine/hardware/stream_stats.h"
 #include "engine/hardware/udp_socket.h"
 
-#include <atomic>
 #include <mutex>
 #include <string>
-#include <thread>
 
 namespace capstan::hardware {
 
@@ -53,16 +51,13 @@ class NetFtClient {
   FtSample take();
   StreamStats stats() const;
   const NetFtConfig& config() const { return config_; }
-  std::uint16_t localPort() const { return socket_.localPort(); }
+  std::uint16_t localPort() const { return receiver_.localPort(); }
 
  private:
-  void run();
+  void onDatagram(const std::vector<std::uint8_t>& buf, const Endpoint& from);  // the receiver's thread
   bool sendCommand(std::uint16_t command, std::uint32_t count);
 
   NetFtConfig config_;
-  UdpSocket socket_;
-  std::thread thread_;
-  std::atomic<bool> running_{false};
   mutable std::mutex mutex_;
   StreamStats stats_;
   SequenceTracker sequence_;
@@ -74,6 +69,7 @@ class NetFtClient {
   std::uint32_t latest_seq_ = 0;
   std::uint32_t status_ = 0;
   SteadyClock::time_point last_rx_{};
+  UdpReceiver receiver_;  // last: its thread is joined before the state above goes
 };
 
 }  // namespace capstan::hardware

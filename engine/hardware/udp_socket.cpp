@@ -101,4 +101,28 @@ bool UdpSocket::sendTo(const Endpoint& to, const std::uint8_t* data, std::size_t
   return ::sendto(fd_, data, size, 0, reinterpret_cast<sockaddr*>(&sa), sizeof(sa)) == static_cast<ssize_t>(size);
 }
 
+bool UdpReceiver::start(const Endpoint& local, const std::string& name, Handler handler, std::string& error) {
+  if (running_) return true;
+  if (!socket_.open(local, error)) {
+    error = name + ": " + error;
+    return false;
+  }
+  running_ = true;
+  thread_ = std::thread([this, handler = std::move(handler)] {
+    std::vector<std::uint8_t> buf;
+    Endpoint from;
+    while (running_) {
+      if (socket_.receive(buf, from, 5)) handler(buf, from);  // 5 ms: stop() is seen within it
+    }
+  });
+  return true;
+}
+
+bool UdpReceiver::stop() {
+  if (!running_.exchange(false)) return false;
+  if (thread_.joinable()) thread_.join();
+  socket_.close();
+  return true;
+}
+
 }  // namespace capstan::hardware

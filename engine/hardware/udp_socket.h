@@ -2,9 +2,12 @@
 
 #include <netinet/in.h>
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace capstan::hardware {
@@ -44,6 +47,30 @@ class UdpSocket {
 
  private:
   int fd_ = -1;
+};
+
+/// A UDP socket with a receiving thread of its own that hands every
+/// datagram to a handler (the EGM and the Net F/T clients).
+class UdpReceiver {
+ public:
+  using Handler = std::function<void(const std::vector<std::uint8_t>& datagram, const Endpoint& from)>;
+  UdpReceiver() = default;
+  UdpReceiver(const UdpReceiver&) = delete;
+  UdpReceiver& operator=(const UdpReceiver&) = delete;
+  ~UdpReceiver() { stop(); }
+  /// Binds `local` and starts the thread; true when already running. On
+  /// failure, error is "name: why".
+  bool start(const Endpoint& local, const std::string& name, Handler handler, std::string& error);
+  /// Joins the thread and closes the socket; false when it was not running.
+  bool stop();
+  bool running() const { return running_; }
+  bool sendTo(const Endpoint& to, const std::uint8_t* data, std::size_t size) { return socket_.sendTo(to, data, size); }
+  std::uint16_t localPort() const { return socket_.localPort(); }
+
+ private:
+  UdpSocket socket_;
+  std::thread thread_;
+  std::atomic<bool> running_{false};
 };
 
 }  // namespace capstan::hardware
