@@ -68,6 +68,7 @@ struct Options {
   int experiments = 5;
   int jobs = 2;
   std::string estimator = "two-sensor";
+  std::string motion;  // --motion search|route: overrides the params file's pipeline.motion
   std::string positional;  // script FILE
   std::optional<unsigned> seed;  // overrides the scenario seed
   std::string out;  // per command when not given (parse)
@@ -82,7 +83,7 @@ struct Options {
 
 void printUsage(std::ostream& os) {
   os << "usage: capstan-run demo [--scenario FILE] [--params FILE] [--seed N] [--out DIR]\n"
-            << "       capstan-run pipeline [--scenario FILE] [--params FILE] [--seed N] [--out DIR] [--estimator KIND]\n"
+            << "       capstan-run pipeline [--scenario FILE] [--params FILE] [--seed N] [--out DIR] [--estimator KIND] [--motion search|route]\n"
             << "       capstan-run pipeline --backend hardware --hw-config FILE [--params FILE] [--out DIR]\n"
             << "       capstan-run pipeline --backend replay --log FILE.csv [--params FILE] [--scenario FILE] [--out DIR]\n"
             << "       capstan-run hw-check --hw-config FILE [--duration-s T]\n"
@@ -91,6 +92,7 @@ void printUsage(std::ostream& os) {
             << "       capstan-run script FILE [--out DIR] [--params FILE]\n"
             << "       capstan-run eval --scenario FILE [--scenario FILE ...] [--experiments N] [--seed S]\n"
             << "                        [--out DIR] [--estimator two-sensor|one-sensor|two-sensor-triangulated] [--jobs J] [--params FILE]\n"
+            << "                        [--motion search|route]\n"
             << "defaults: --scenario config1 (demo: config2); --out out/pipeline, out/replay, out/cell, out/eval,\n"
             << "          out/session (script), out/demo, out/calibration.yaml (hw-calibrate); --params default.yaml\n";
 }
@@ -148,6 +150,9 @@ Options parse(int argc, char** argv) {
       const long n = std::strtol(v.c_str(), &end, 10);
       if (v.empty() || *end != '\0' || n < 1 || n > 1000) usage(a + ": '" + v + "' is not a whole number from 1 to 1000");
       (a == "--jobs" ? o.jobs : o.experiments) = static_cast<int>(n);
+    } else if (a == "--motion") {
+      o.motion = value();
+      if (o.motion != "search" && o.motion != "route") usage("--motion: '" + o.motion + "' is not search or route");
     } else if (a == "--estimator") {
       o.estimator = value();
       if (o.estimator != "two-sensor" && o.estimator != "one-sensor" && o.estimator != "two-sensor-triangulated") {
@@ -293,6 +298,20 @@ std::optional<Eigen::Vector3d> paperSim(const std::string& config, int contact) 
   return std::nullopt;
 }
 
+// The params file, with --motion over its pipeline.motion.
+engine::Params loadRunParams(const Options& o) {
+  engine::Params params = engine::loadParams(o.params);
+  if (!o.motion.empty()) {
+    params.pipeline.motion = o.motion == "route" ? engine::PipelineParams::Motion::kRoute
+                                                 : engine::PipelineParams::Motion::kSearch;
+  }
+  return params;
+}
+
+const char* motionName(const engine::Params& p) {
+  return p.pipeline.motion == engine::PipelineParams::Motion::kRoute ? "route" : "search";
+}
+
 engine::EstimatorKind estimatorKind(const Options& o) {
   if (o.estimator == "one-sensor") return engine::EstimatorKind::kOneSensor;
   if (o.estimator == "two-sensor-triangulated") return engine::EstimatorKind::kTwoSensorTriangulated;
@@ -302,7 +321,7 @@ engine::EstimatorKind estimatorKind(const Options& o) {
 // capstan-run eval: N runs per scenario on J threads, summary.json / .md.
 int eval(const Options& o) {
   if (o.scenarios.empty()) usage("eval needs at least one --scenario");
-  const engine::Params params = engine::loadParams(o.params);
+  const engine::Params params = loadRunParams(o);
   std::vector<sim::Scenario> scenarios;
   for (const auto& f : o.scenarios) scenarios.push_back(sim::loadScenario(f));
   const auto kind = estimatorKind(o);
@@ -334,7 +353,7 @@ int eval(const Options& o) {
   bool all_ok = true;
   YAML::Node root;
   std::ostringstream md;
-  md << "# Capstan evaluation\n\nEstimator: " << o.estimator << "; " << o.experiments
+  md << "# Capstan evaluation\n\nEstimator: " << o.estimator << "; motion: " << motionName(params) << "; " << o.experiments
      << " experiments per scenario (seeds " << seed0 << ".." << seed0 + o.experiments - 1 << "); wall " << wall
      << " s.\nError: mean |p_hat - p_true| per axis from convergence until the contact is fixed, then the mean over "
         "the experiments that converged [mm]; the truth is the mean of the DLO's point at the contact over that same "
@@ -388,19 +407,27 @@ int eval(const Options& o) {
       sn["contacts"].push_back(cn);
       const bool within = paper && converged > 0 && ((err * 1e3).array() <= paper->array()).all();
       all_ok = all_ok && right == static_cast<int>(runs.size()) && converged == static_cast<int>(runs.size());
+      // Three figures, or "never converged" where no experiment converged.
+      const auto mm3 = [converged](const Eigen::Vector3d& e_m) {
+        if (converged == 0) return std::string("never converged");
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.1f %.1f %.1f", e_m.x() * 1e3, e_m.y() * 1e3, e_m.z() * 1e3);
+        return std::string(buf);
+      };
       char row[400];
-      std::snprintf(row, sizeof row, "| %s | %zu (%s) | %s | %s | %d/%zu | %.1f %.1f %.1f | %s | %s | %.1f %.1f %.1f |\n",
+      std::snprintf(row, sizeof row, "| %s | %zu (%s) | %s | %s | %d/%zu | %s | %s | %s | %s |\n",
                     scenarios[s].name.c_str(), c + 1, cn["obstacle"].as<std::string>().c_str(), truth_class.c_str(),
-                    classes.c_str(), converged, runs.size(), err.x() * 1e3, err.y() * 1e3, err.z() * 1e3,
+                    classes.c_str(), converged, runs.size(), mm3(err).c_str(),
                     paper ? (std::to_string(paper->x()).substr(0, 3) + " " + std::to_string(paper->y()).substr(0, 3) +
                              " " + std::to_string(paper->z()).substr(0, 3)).c_str()
                           : "-",
-                    within ? "yes" : "no", err_running.x() * 1e3, err_running.y() * 1e3, err_running.z() * 1e3);
+                    within ? "yes" : "no", mm3(err_running).c_str());
       md << row;
     }
     root["scenarios"].push_back(sn);
   }
   root["estimator"] = o.estimator;
+  root["motion"] = motionName(params);
   root["experiments"] = o.experiments;
   root["wall_s"] = wall;
   std::filesystem::create_directories(o.out);
@@ -466,7 +493,7 @@ sim::RunResult hardwareRun(const Options& o, const engine::Params& params) {
 
 // One pipeline run, events printed as they come (capstan-run pipeline).
 int pipeline(const Options& o) {
-  const engine::Params params = engine::loadParams(o.params);
+  const engine::Params params = loadRunParams(o);
   sim::RunResult r;
   if (o.backend == "replay") {
     r = replayRun(o, params);

@@ -53,7 +53,16 @@ struct PipelineParams {
   double fixture_check_m = 0.10;     ///< how far B moves each arm to look for a fixture [m].
   double extra_force_N = 0.5;        ///< extra force that reveals a fixture [N].
   double fixture_guess_m = 0.30;     ///< initial distance of a fixture along its span [m].
-  double circle_speed_rad_s = 0.2;   ///< angular speed of D [rad/s].
+  double circle_speed_rad_s = 0.2;   ///< angular speed of C and D [rad/s].
+  /// How the arms move once a unilateral or bilateral contact converged
+  /// (README "The pipeline" measures both):
+  /// kSearch (ours, the default): the back-and-forth search of A goes on and
+  /// meets the next contact itself;
+  /// kRoute: Algorithm 3 about every contact (lines 2-4 and 14-22): E and B
+  /// towards p_i, C around p_i up to theta_max, back to the recovery pose.
+  enum class Motion { kSearch, kRoute };
+  Motion motion = Motion::kSearch;
+  double route_approach_m = 0.05;    ///< how far B brings the leader towards p_i before C [m].
 };
 
 }  // namespace capstan::engine

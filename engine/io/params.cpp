@@ -53,6 +53,9 @@ Params readParams(YamlMap& root) {
     p.pipeline.extra_force_N = m.positive("extra_force_N");
     p.pipeline.fixture_guess_m = m.positive("fixture_guess_m");
     p.pipeline.circle_speed_rad_s = m.positive("circle_speed_rad_s");
+    p.pipeline.motion = m.choice("motion", {"search", "route"}) == "route" ? PipelineParams::Motion::kRoute
+                                                                           : PipelineParams::Motion::kSearch;
+    p.pipeline.route_approach_m = m.numberIn("route_approach_m", 0.0, 0.15);
     m.done();
   }
   {
@@ -130,6 +133,9 @@ std::string toYamlString(const Params& p) {
   out << YAML::Key << "extra_force_N" << YAML::Value << p.pipeline.extra_force_N;
   out << YAML::Key << "fixture_guess_m" << YAML::Value << p.pipeline.fixture_guess_m;
   out << YAML::Key << "circle_speed_rad_s" << YAML::Value << p.pipeline.circle_speed_rad_s;
+  out << YAML::Key << "motion" << YAML::Value
+      << (p.pipeline.motion == PipelineParams::Motion::kRoute ? "route" : "search");
+  out << YAML::Key << "route_approach_m" << YAML::Value << p.pipeline.route_approach_m;
   out << YAML::EndMap;
   out << YAML::Key << "controller" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "k_p_per_s" << YAML::Value << p.controller.k_p_per_s;

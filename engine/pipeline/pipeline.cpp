@@ -2,6 +2,7 @@
 
 #include "engine/engine.h"
 #include "engine/model/frames.h"
+#include "engine/primitives/align_to_point.h"
 #include "engine/primitives/circle_around.h"
 #include "engine/primitives/circle_fixture.h"
 #include "engine/primitives/coordinated_move.h"
@@ -95,6 +96,14 @@ std::string Pipeline::stateName() const {
       return std::string("two pegs: ") + (*st.arm == Arm::kRight ? "right" : "left") + " arm " +
              (st.turns > 0 ? "forwards" : "backwards") + " (C)";
     }
+    case State::kRoute:
+      switch (route_phase_) {
+        case RoutePhase::kAlign: return "route: align with p_i (E)";
+        case RoutePhase::kApproach: return "route: towards p_i (B)";
+        case RoutePhase::kCircle: return "route: around p_i (C)";
+        case RoutePhase::kReturn: return "route: back to the recovery pose (C)";
+      }
+      return "route";
     case State::kCircleCcw: return "circle the fixture counterclockwise (D)";
     case State::kCircleCw: return "circle the fixture clockwise (D)";
     case State::kDone: return "done";
@@ -198,7 +207,9 @@ void Pipeline::step(const TickContext& ctx, const GroundTruth* truth, Engine& en
   }
   if (done()) return;
   Primitive* p = engine.active();
-  if (p && p->status().state == PrimitiveState::kFailed && state_ != State::kCircleCcw && state_ != State::kCircleCw) {
+  // D and the route's motions end on a failure of their own (stepFixture, stepRoute).
+  if (p && p->status().state == PrimitiveState::kFailed && state_ != State::kCircleCcw && state_ != State::kCircleCw &&
+      state_ != State::kRoute) {
     fail(ctx, "primitive " + p->name() + " failed: " + p->status().reason);
     return;
   }
@@ -249,6 +260,9 @@ void Pipeline::step(const TickContext& ctx, const GroundTruth* truth, Engine& en
       break;
     case State::kTwoPegs:
       stepTwoPegs(ctx, truth, engine);
+      break;
+    case State::kRoute:
+      stepRoute(ctx, truth, engine);
       break;
     case State::kCircleCcw:
     case State::kCircleCw:
@@ -359,6 +373,16 @@ void Pipeline::stepSweep(const TickContext& ctx, const GroundTruth* truth, Engin
   if (two_pegs_pending_) {
     startTwoPegs(ctx, engine);
     return;
+  }
+  // motion: route. Algorithm 3 once a contact converged: for the first of a
+  // leg once W has passed (the two-peg test above ran its course while A went
+  // on), for a chained one at once.
+  if (params_.pipeline.motion == PipelineParams::Motion::kRoute && active_ >= 0 && in_contact_) {
+    const ContactRecord& rec = contacts_[active_];
+    if (rec.converged && !rec.routed && (last_fixed_ || ctx.t_s - rec.converged_s >= params_.estimator.W_s)) {
+      startRoute(ctx, engine);
+      return;
+    }
   }
   // Ours: a leg turns back before the tension limit would stop A. With the
   // DLO wrapped on two posts of a two-peg hook the spans shorten faster than
@@ -478,6 +502,140 @@ void Pipeline::stepTwoPegs(const TickContext& ctx, const GroundTruth* truth, Eng
     in_contact_ = false;
     ++two_peg_step_;
     startTwoPegStep(ctx, engine);
+  }
+}
+
+void Pipeline::startRoute(const TickContext& ctx, Engine& engine) {
+  ContactRecord& rec = contacts_[active_];
+  rec.routed = true;
+  route_pivot_B_ = mon_.accepted().value_or(rec.estimate_B);
+  // Algorithm 3's L, the gripper beyond p_i along the chain: the left one for
+  // the first contact, the one whose span a chained contact bent after it.
+  route_leader_ = last_fixed_ ? chain_side_ : Arm::kLeft;
+  route_start_B_ = ctx.pose(route_leader_).translation();
+  route_new_contact_ = false;
+  route_leg_ = rec.sweep_leg;
+  engine.abortPrimitive("route about p_i");
+  state_ = State::kRoute;
+  state_t0_ = ctx.t_s;
+  startRoutePhase(RoutePhase::kAlign, ctx, engine);
+}
+
+void Pipeline::startRoutePhase(RoutePhase phase, const TickContext& ctx, Engine& engine) {
+  route_phase_ = phase;
+  const PipelineParams& pp = params_.pipeline;
+  const Eigen::Vector3d p = ctx.pose(route_leader_).translation();
+  switch (phase) {
+    case RoutePhase::kAlign: {  // line 2: E towards p_i
+      AlignToPointParams e;
+      e.arm = route_leader_;
+      e.target_B = route_pivot_B_;
+      e.tolerance_rad = 0.01;
+      e.timeout_s = 5.0;
+      engine.run(std::make_unique<AlignToPoint>(e));
+      break;
+    }
+    case RoutePhase::kApproach: {  // line 2: B towards p_i, the other arm holding the DLO taut
+      // Never closer than 6 cm to p_i (ours: C needs a radius to circle on).
+      const double room = (p - route_pivot_B_).head<2>().norm() - 0.06;
+      const double d = std::min(pp.route_approach_m, room);
+      if (d < 0.005) {
+        startRoutePhase(RoutePhase::kCircle, ctx, engine);
+        return;
+      }
+      SingleArmMoveParams b;
+      b.mover = route_leader_;
+      b.target_B = route_pivot_B_;
+      b.distance_m = d;
+      b.speed_m_s = 0.01;
+      b.tension_N = pp.tension_N;
+      b.stop_on_extra_force = false;
+      engine.run(std::make_unique<SingleArmMove>(b));
+      break;
+    }
+    case RoutePhase::kCircle: {  // lines 3-4: C around p_i up to theta_max, the way A pushed the DLO
+      route_start_B_ = p;        // starting-pose(L): where we come back to
+      CircleAroundParams c;
+      c.mover = route_leader_;
+      c.center_B = route_pivot_B_;
+      const Eigen::Vector3d r = p - route_pivot_B_;
+      const double ccw_x = -r.y();  // x of z_B x r: where the counterclockwise tangent points
+      c.angle_rad = (ccw_x >= 0.0 ? 1.0 : -1.0) * (leg_ > 0 ? 1.0 : -1.0) * pp.theta_max_rad;
+      c.angular_speed_rad_s = pp.circle_speed_rad_s;
+      c.tension_N = pp.tension_N;
+      engine.run(std::make_unique<CircleAround>(c));
+      break;
+    }
+    case RoutePhase::kReturn: {  // line 19: C back to the recovery pose
+      const double back = angleAboutZ(route_pivot_B_, p, route_start_B_);
+      if (std::abs(back) < 0.01) {
+        endRoute(ctx, engine, "at the recovery pose");
+        return;
+      }
+      CircleAroundParams c;
+      c.mover = route_leader_;
+      c.center_B = route_pivot_B_;
+      c.angle_rad = back;
+      c.angular_speed_rad_s = pp.circle_speed_rad_s;
+      c.tension_N = pp.tension_N;
+      engine.run(std::make_unique<CircleAround>(c));
+      break;
+    }
+  }
+}
+
+void Pipeline::endRoute(const TickContext& ctx, Engine& engine, const std::string& why) {
+  (void)why;
+  state_ = State::kSweep;
+  state_t0_ = ctx.t_s;
+  // Algorithm 2, line 14: i <- i + 1, the next contact from the propagated
+  // force, once the search meets it again (the DLO still lies on p_i).
+  if (route_new_contact_ && in_contact_ && last_fixed_ && active_ < 0) {
+    startContact(ctx, engine, leg_);
+    contacts_[active_].sweep_leg = route_leg_;
+  }
+  route_new_contact_ = false;
+  startSweepLeg(ctx, engine);
+}
+
+void Pipeline::stepRoute(const TickContext& ctx, const GroundTruth* truth, Engine& engine) {
+  stepContact(ctx, truth, engine);
+  if (done()) return;
+  Primitive* p = engine.active();
+  if (route_new_contact_ && route_phase_ != RoutePhase::kReturn) {
+    engine.abortPrimitive("new contact");
+    event(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, "new contact while routing: back to the recovery pose");
+    startRoutePhase(RoutePhase::kReturn, ctx, engine);
+    return;
+  }
+  if (p && p->status().state == PrimitiveState::kFailed) {
+    if (route_phase_ == RoutePhase::kReturn) {
+      fail(ctx, "the return to the recovery pose failed: " + p->status().reason);
+      return;
+    }
+    event(PipelineEvent::Kind::kRecovery, ctx.t_s, -1,
+          p->name() + " stopped (" + p->status().reason + "): back to the recovery pose");
+    startRoutePhase(RoutePhase::kReturn, ctx, engine);
+    return;
+  }
+  // As a search leg does (ours): C stops before the tension limit would.
+  const double limit_N = ctx.safety ? ctx.safety->max_tension_N : 0.0;
+  if (route_phase_ == RoutePhase::kCircle && limit_N > 0.0 && p && p->running() &&
+      std::max(ctx.f_R_B.norm(), ctx.f_L_B.norm()) > kTurnBackFraction * limit_N) {
+    engine.abortPrimitive("tension near the limit");
+    event(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, "tension near the limit while circling: back to the recovery pose");
+    startRoutePhase(RoutePhase::kReturn, ctx, engine);
+    return;
+  }
+  if (!primitiveEnded(engine)) return;
+  switch (route_phase_) {
+    case RoutePhase::kAlign: startRoutePhase(RoutePhase::kApproach, ctx, engine); break;
+    case RoutePhase::kApproach: startRoutePhase(RoutePhase::kCircle, ctx, engine); break;
+    case RoutePhase::kCircle:
+      event(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, "theta_max circled: back to the recovery pose");
+      startRoutePhase(RoutePhase::kReturn, ctx, engine);
+      break;
+    case RoutePhase::kReturn: endRoute(ctx, engine, "at the recovery pose"); break;
   }
 }
 
@@ -653,8 +811,14 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
             if (first) chain_side_ = off_R > off_L ? Arm::kRight : Arm::kLeft;
             const int leg = rec.sweep_leg;
             fixActive(ctx, engine, "new contact");
-            startContact(ctx, engine, leg_);
-            contacts_[active_].sweep_leg = leg;
+            if (state_ == State::kRoute) {
+              // Algorithm 3, lines 18-21: back to the recovery pose first;
+              // the next contact is estimated when the search meets it again.
+              route_new_contact_ = true;
+            } else {
+              startContact(ctx, engine, leg_);
+              contacts_[active_].sweep_leg = leg;
+            }
           }
         }
       }

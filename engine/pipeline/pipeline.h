@@ -48,6 +48,7 @@ struct ContactRecord {
   Eigen::Matrix3d covariance_m2 = Eigen::Matrix3d::Zero();
   bool converged = false;
   bool fixed = false;
+  bool routed = false;                     ///< Algorithm 3's E, B, C made about it (motion: route).
   double detected_s = -1.0, converged_s = -1.0, fixed_s = -1.0;
   // Ground-truth association (sim only): the element nearest at convergence.
   int truth_index = -1;
@@ -113,8 +114,12 @@ class Pipeline {
   std::vector<PipelineEvent> takeNewEvents();
 
  private:
-  enum class State { kIdle, kTension, kFixtureCheckLeft, kFixtureCheckRight, kLower, kSweep, kTwoPegs, kCircleCcw,
-                     kCircleCw, kDone, kFailed };
+  enum class State { kIdle, kTension, kFixtureCheckLeft, kFixtureCheckRight, kLower, kSweep, kTwoPegs, kRoute,
+                     kCircleCcw, kCircleCw, kDone, kFailed };
+  /// Algorithm 3 about a converged p_i (motion: route): the leader aligns
+  /// with it (E), moves towards it (B), circles it up to theta_max (C), and
+  /// circles back to the recovery pose.
+  enum class RoutePhase { kAlign, kApproach, kCircle, kReturn };
   /// One step of the two-peg manoeuvre: an arm circling p_i (C) by a
   /// multiple of theta_d, forwards (+x_B) when positive; or, with no arm,
   /// estimating the one peg the DLO is left on.
@@ -131,6 +136,10 @@ class Pipeline {
   void stepTwoPegs(const TickContext& ctx, const GroundTruth* truth, Engine& engine);
   void startTwoPegs(const TickContext& ctx, Engine& engine);
   void startTwoPegStep(const TickContext& ctx, Engine& engine);
+  void startRoute(const TickContext& ctx, Engine& engine);
+  void startRoutePhase(RoutePhase phase, const TickContext& ctx, Engine& engine);
+  void stepRoute(const TickContext& ctx, const GroundTruth* truth, Engine& engine);
+  void endRoute(const TickContext& ctx, Engine& engine, const std::string& why);
   void insertContactPoint(const TickContext& ctx, Engine& engine, ContactRecord& rec);
   void startSweepLeg(const TickContext& ctx, Engine& engine);
   void stepFixture(const TickContext& ctx, const GroundTruth* truth, Engine& engine);
@@ -170,6 +179,13 @@ class Pipeline {
   size_t two_peg_step_ = 0;
   int two_pegs_done_leg_ = 0;
   Arm chain_side_ = Arm::kLeft;           // the span a new contact after p_i bent
+  // Algorithm 3's motion about p_i (motion: route).
+  RoutePhase route_phase_ = RoutePhase::kAlign;
+  Arm route_leader_ = Arm::kLeft;
+  Eigen::Vector3d route_pivot_B_ = Eigen::Vector3d::Zero();   // p_i circled [m]
+  Eigen::Vector3d route_start_B_ = Eigen::Vector3d::Zero();   // the leader where C began: the recovery pose [m]
+  bool route_new_contact_ = false;        // C met the next contact: p_i fixed, the next one estimated after
+  int route_leg_ = 1;                     // the sweep_leg of the contact routed
   // The mean of the first T_n accepted estimates of the contact: the two-peg
   // test within W measures the estimate's drift from it (not from the running
   // p_i, which follows half of a drift).

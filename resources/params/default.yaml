@@ -35,7 +35,10 @@ pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
   fixture_check_m: 0.15             # how far B moves each arm looking for a fixture [m]
   extra_force_N: 0.5                # extra force on the mover that reveals a fixture [N]
   fixture_guess_m: 0.30             # initial distance of a fixture along its span [m]
-  circle_speed_rad_s: 0.2           # angular speed of primitive D around a fixture
+  circle_speed_rad_s: 0.2           # angular speed of primitives C and D [rad/s]
+  motion: search                    # after a contact converged: search (A goes on) or route (Algorithm 3:
+                                    # E, B towards p_i, C around it, back to the recovery pose)
+  route_approach_m: 0.05            # route: how far B brings the leader towards p_i before C [m]
 
 controller:                         # hybrid force-position control (paper eq. 8-11)
   k_p_per_s: 4.0                    # position gain k_p [1/s]

@@ -88,6 +88,44 @@ TEST(PipelineEndToEnd, TriangulatedPropagationPlacesTheChainedPegAlongX) {
   }
 }
 
+// Configuration 1 with Algorithm 3's motion (pipeline.motion: route): the
+// left arm aligns with peg 1 (E), moves towards it (B) and circles it (C)
+// until the DLO meets peg 2; back to the recovery pose, peg 1 fixed, and peg 2
+// estimated through the propagated force when the search meets it again, then
+// circled up to theta_max and back. Peg 2 meets 1.5 times the paper's 2.1 and
+// 2.3 mm in x and y (we measure about 2.4 and 3.2, against 5.7 and 5.9 with
+// motion: search); peg 1 is worse than with search in x (about 1.3 mm,
+// against 1.0): C wraps the DLO further round it (README "The pipeline").
+TEST(PipelineEndToEnd, RoutingAroundPegOneMeetsPegTwoAndLocatesIt) {
+  const Scenario sc = loadScenario(scenarioPath("config1"));
+  engine::Params params = engine::loadParams(engine::defaultParamsPath());
+  params.pipeline.motion = engine::PipelineParams::Motion::kRoute;
+  for (unsigned seed : {1u, 2u}) {
+    const RunResult r = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensor, "");
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    ASSERT_TRUE(r.pipeline_ok) << r.failure;
+    ASSERT_EQ(r.contacts.size(), 2u);
+    const auto has = [&](engine::PipelineEvent::Kind k, const std::string& text) {
+      return std::any_of(r.events.begin(), r.events.end(),
+                         [&](const auto& e) { return e.kind == k && e.text.find(text) != std::string::npos; });
+    };
+    using K = engine::PipelineEvent::Kind;
+    EXPECT_TRUE(has(K::kRecovery, "new contact while routing"));
+    EXPECT_TRUE(has(K::kRecovery, "theta_max circled"));
+    EXPECT_TRUE(has(K::kFixed, "(new contact)"));
+    const std::vector<Eigen::Vector3d> bound_mm = {Eigen::Vector3d(2.0, 2.0, 1.0),
+                                                   Eigen::Vector3d(1.5 * 2.1, 1.5 * 2.3, 0.5)};
+    for (size_t k = 0; k < 2; ++k) {
+      const ScoredContact& c = r.contacts[k];
+      SCOPED_TRACE(c.obstacle);
+      EXPECT_EQ(c.classified, "U");
+      EXPECT_TRUE(c.converged);
+      const Eigen::Vector3d err_mm = c.mean_abs_error_m * 1e3;
+      for (int a = 0; a < 3; ++a) EXPECT_LE(err_mm[a], bound_mm[k][a]) << "axis " << a;
+    }
+  }
+}
+
 // Configuration 3 meets the front (back) posts of both slots at once: the
 // two-peg check fires on each leg, the manoeuvre moves the arms, and the graph
 // ends with the hook's four B points, each with its thickness and width.

@@ -64,6 +64,16 @@ TEST(Params, NegativeSigmaIsRejectedNamingFileFieldAndValue) {
   expectError(withLine(defaultText(), "sigma_N2mm", "sigma_N2mm: -0.05"), {"bad.yaml", "estimator.sigma_N2mm", "-0.05", "line"});
 }
 
+TEST(Params, MotionIsSearchOrRouteAndRoundTrips) {
+  EXPECT_EQ(loadParams(defaultParamsPath()).pipeline.motion, PipelineParams::Motion::kSearch);
+  const Params r = parseParams(withLine(defaultText(), "motion", "motion: route"), "route.yaml");
+  EXPECT_EQ(r.pipeline.motion, PipelineParams::Motion::kRoute);
+  EXPECT_EQ(parseParams(toYamlString(r), "roundtrip").pipeline.motion, PipelineParams::Motion::kRoute);
+  expectError(withLine(defaultText(), "motion", "motion: wander"), {"bad.yaml", "pipeline.motion", "wander"});
+  expectError(withLine(defaultText(), "route_approach_m", "route_approach_m: 0.5"),
+              {"bad.yaml", "pipeline.route_approach_m", "0.5"});
+}
+
 TEST(Params, ZeroTnIsRejected) {
   expectError(withLine(defaultText(), "T_n", "T_n: 0"), {"bad.yaml", "estimator.T_n", "0"});
 }
