@@ -786,8 +786,12 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
         const double off_R = first ? angleBetween(fR, *mon_.accepted() - p_R) : 0.0;
         // Only the left span's (ours, where the paper's chain goes on): the
         // right span's line drifts by more while the DLO wraps on p_i, and a
-        // contact there is left to the paper's T_c1 jump.
-        const bool bent = off_L > kNewContactAngle_rad;
+        // contact there is left to the paper's T_c1 jump. Not while routing:
+        // C wraps the DLO round p_i, the point it leaves the peg moves round
+        // with the leader, and the left line passes beside p_i with no new
+        // contact; there the paper's T_c1 jump alone decides (Algorithm 3,
+        // line 18).
+        const bool bent = state_ != State::kRoute && off_L > kNewContactAngle_rad;
         // The baseline's one force line sweeps with the DLO and its estimate
         // jumps by construction: the two-peg test is eq. (5)'s.
         const bool in_window = first && kind_ == EstimatorKind::kTwoSensor &&

@@ -126,6 +126,27 @@ TEST(PipelineEndToEnd, RoutingAroundPegOneMeetsPegTwoAndLocatesIt) {
   }
 }
 
+// Routing about a post of a slot wraps the DLO round it without a new
+// contact: the left wrist's force turns off p_i, and only the T_c1 jump may
+// call it new (Algorithm 3, line 18). With our turned-force test on, the
+// wrap gave extra points and post 2 was classified U in 4 of 5 runs.
+TEST(PipelineEndToEnd, RoutingInASlotKeepsItsTwoBilateralPoints) {
+  const Scenario sc = loadScenario(scenarioPath("config2"));
+  engine::Params params = engine::loadParams(engine::defaultParamsPath());
+  params.pipeline.motion = engine::PipelineParams::Motion::kRoute;
+  const RunResult r = runPipeline(sc, params, 2u, engine::EstimatorKind::kTwoSensor, "");
+  ASSERT_TRUE(r.pipeline_ok) << r.failure;
+  ASSERT_EQ(r.contacts.size(), 2u);
+  for (const ScoredContact& c : r.contacts) {
+    SCOPED_TRACE(c.element);
+    EXPECT_EQ(c.classified, "B");
+    EXPECT_TRUE(c.converged);
+  }
+  EXPECT_TRUE(std::any_of(r.events.begin(), r.events.end(), [](const auto& e) {
+    return e.kind == engine::PipelineEvent::Kind::kRecovery && e.text.find("theta_max circled") != std::string::npos;
+  }));
+}
+
 // Configuration 3 meets the front (back) posts of both slots at once: the
 // two-peg check fires on each leg, the manoeuvre moves the arms, and the graph
 // ends with the hook's four B points, each with its thickness and width.
