@@ -91,7 +91,7 @@ void printUsage(std::ostream& os) {
             << "       capstan-run hw-calibrate --hw-config FILE [--poses N] [--duration-s TIMEOUT] [--out FILE.yaml]\n"
             << "       capstan-run script FILE [--out DIR] [--params FILE]\n"
             << "       capstan-run eval --scenario FILE [--scenario FILE ...] [--experiments N] [--seed S]\n"
-            << "                        [--out DIR] [--estimator two-sensor|one-sensor|two-sensor-triangulated] [--jobs J] [--params FILE]\n"
+            << "                        [--out DIR] [--estimator two-sensor|one-sensor|two-sensor-length] [--jobs J] [--params FILE]\n"
             << "                        [--motion search|route]\n"
             << "defaults: --scenario config1 (demo: config2); --out out/pipeline, out/replay, out/cell, out/eval,\n"
             << "          out/session (script), out/demo, out/calibration.yaml (hw-calibrate); --params default.yaml\n";
@@ -155,8 +155,8 @@ Options parse(int argc, char** argv) {
       if (o.motion != "search" && o.motion != "route") usage("--motion: '" + o.motion + "' is not search or route");
     } else if (a == "--estimator") {
       o.estimator = value();
-      if (o.estimator != "two-sensor" && o.estimator != "one-sensor" && o.estimator != "two-sensor-triangulated") {
-        usage("--estimator: '" + o.estimator + "' is not two-sensor, one-sensor or two-sensor-triangulated");
+      if (o.estimator != "two-sensor" && o.estimator != "one-sensor" && o.estimator != "two-sensor-length") {
+        usage("--estimator: '" + o.estimator + "' is not two-sensor, one-sensor or two-sensor-length");
       }
     }
     else if (a == "--seed") {
@@ -314,7 +314,7 @@ const char* motionName(const engine::Params& p) {
 
 engine::EstimatorKind estimatorKind(const Options& o) {
   if (o.estimator == "one-sensor") return engine::EstimatorKind::kOneSensor;
-  if (o.estimator == "two-sensor-triangulated") return engine::EstimatorKind::kTwoSensorTriangulated;
+  if (o.estimator == "two-sensor-length") return engine::EstimatorKind::kTwoSensorLength;
   return engine::EstimatorKind::kTwoSensor;
 }
 

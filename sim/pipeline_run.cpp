@@ -52,7 +52,7 @@ RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& co
     std::filesystem::create_directories(setup.out_dir);
     base = setup.out_dir + "/" + res.scenario + "_seed" + std::to_string(res.seed) +
            (estimator == engine::EstimatorKind::kOneSensor                ? "_one-sensor"
-            : estimator == engine::EstimatorKind::kTwoSensorTriangulated ? "_triangulated"
+            : estimator == engine::EstimatorKind::kTwoSensorLength ? "_length"
                                                                          : "") + setup.suffix;
     std::string error;
     if (!log.open(base, setup.meta, error)) res.failure = error;
@@ -120,7 +120,7 @@ RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& co
     n["backend"] = setup.meta.backend;
     n["seed"] = res.seed;
     n["estimator"] = estimator == engine::EstimatorKind::kOneSensor                ? "one-sensor"
-                     : estimator == engine::EstimatorKind::kTwoSensorTriangulated ? "two-sensor-triangulated"
+                     : estimator == engine::EstimatorKind::kTwoSensorLength ? "two-sensor-length"
                                                                                   : "two-sensor";
     n["pipeline_ok"] = res.pipeline_ok;
     n["failure"] = res.failure;

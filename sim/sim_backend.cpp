@@ -54,7 +54,7 @@ engine::BackendCapabilities SimBackend::capabilities() const {
   return c;
 }
 
-void SimBackend::fillArm(Arm arm, engine::ArmMeasurement* out) const {
+void SimBackend::fillArm(Arm arm, engine::ArmMeasurement* out) {
   const int a = arm == Arm::kLeft ? 1 : 0;
   const auto& k = kin(robot_, a);
   out->q_rad = arm_[a].q;
@@ -62,7 +62,14 @@ void SimBackend::fillArm(Arm arm, engine::ArmMeasurement* out) const {
   out->X_BT = k.tcpPose(arm_[a].q);
   out->X_BS = k.sensorPose(arm_[a].q);
   out->V_BT = k.jacobian(arm_[a].q) * arm_[a].qdot;
-  out->wrench_S = cell_->sensorWrench(arm);
+  // The mean of the samples since the previous read that had new ones, as
+  // the Net F/T client gives a tick; reading again without a physics step
+  // (for the time, say) gives the same.
+  if (cell_->sensorSequence(arm) != wrench_seq_[a]) {
+    wrench_[a] = cell_->takeSensorMean(arm);
+    wrench_seq_[a] = cell_->sensorSequence(arm);
+  }
+  out->wrench_S = wrench_[a];
   out->wrench_time_s = cell_->sensorTime_s(arm);
   out->wrench_sequence = cell_->sensorSequence(arm);
 }

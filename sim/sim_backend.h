@@ -39,12 +39,14 @@ class SimBackend : public engine::Backend {
   struct ArmState {
     Eigen::VectorXd q, qdot;
   };
-  void fillArm(engine::Arm arm, engine::ArmMeasurement* out) const;
+  void fillArm(engine::Arm arm, engine::ArmMeasurement* out);  // takes the sensor mean
 
   Scenario scenario_;
   const engine::RobotModel& robot_;
   ArmState arm_[2];  // 0 right, 1 left
   std::unique_ptr<SimCell> cell_;
+  engine::Wrench wrench_[2];        // per arm (0 right, 1 left): the sensor mean the last reads gave
+  long wrench_seq_[2] = {-1, -1};   // the cell's sample sequence when it was taken
   int substeps_ = 4;
   bool stopped_ = false;
   bool fault_ = false;

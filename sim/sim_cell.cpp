@@ -108,6 +108,9 @@ struct SimCell::Impl {
     engine::Wrench sample;
     double sample_time = 0.0;
     long sequence = 0;
+    // The samples since the last takeSensorMean: their sum (force, torque) and count.
+    Eigen::Matrix<double, 6, 1> window_sum = Eigen::Matrix<double, 6, 1>::Zero();
+    int window_n = 0;
   } grip[2];  // 0 right, 1 left
 
   bool diverged = false;
@@ -524,6 +527,9 @@ void SimCell::sampleSensors(const Eigen::Isometry3d& X_BT_right, const Eigen::Is
     gr.sample.torque_Nm = R_SB * tau_S_B + ss.torque_bias_Nm + noise(ss.torque_noise_Nm);
     gr.sample_time = time_s_;
     ++gr.sequence;
+    gr.window_sum.head<3>() += gr.sample.force_N;
+    gr.window_sum.tail<3>() += gr.sample.torque_Nm;
+    ++gr.window_n;
   }
 }
 
@@ -561,9 +567,27 @@ void simCellNearCallback(void* data, dGeomID o1, dGeomID o2) {
 const engine::Wrench& SimCell::sensorWrench(Arm arm) const { return impl_->g(arm).sample; }
 double SimCell::sensorTime_s(Arm arm) const { return impl_->g(arm).sample_time; }
 long SimCell::sensorSequence(Arm arm) const { return impl_->g(arm).sequence; }
+engine::Wrench SimCell::takeSensorMean(Arm arm) {
+  auto& gr = impl_->g(arm);
+  engine::Wrench w = gr.sample;
+  if (gr.window_n > 0) {
+    w.force_N = gr.window_sum.head<3>() / gr.window_n;
+    w.torque_Nm = gr.window_sum.tail<3>() / gr.window_n;
+  }
+  gr.window_sum.setZero();
+  gr.window_n = 0;
+  return w;
+}
+
 void SimCell::setSensorOffset(Arm arm, const Eigen::Isometry3d& X_TS) {
   impl_->g(arm).X_TS = X_TS;
   sampleSensors(impl_->poseOf(0), impl_->poseOf(1));
+  // The samples taken with the old offset are not this sensor's any more.
+  for (auto& gr : impl_->grip) {
+    gr.window_sum.head<3>() = gr.sample.force_N;
+    gr.window_sum.tail<3>() = gr.sample.torque_Nm;
+    gr.window_n = 1;
+  }
 }
 
 Eigen::Vector3d SimCell::trueCableForce_B(Arm arm) const {

@@ -55,6 +55,11 @@ class SimCell {
   /// origin (tool weight, bias and noise included), given the sensor pose
   /// X_TS relative to the TCP. Samples are taken at the scenario's rate.
   const engine::Wrench& sensorWrench(engine::Arm arm) const;
+  /// The mean of the sensor's samples since the previous call (the latest
+  /// sample when none came since), what a tick reads: the hardware backend's
+  /// Net F/T client gives the mean of the records since the last tick too
+  /// (FtAlignment::kMeanSinceLastTick), 4 samples a tick at 1 kHz and 250 Hz.
+  engine::Wrench takeSensorMean(engine::Arm arm);
   double sensorTime_s(engine::Arm arm) const;
   long sensorSequence(engine::Arm arm) const;
   /// Sets the pose of the sensor frame relative to the TCP (default: identity)

@@ -31,7 +31,7 @@ constexpr double kNewContactAngle_rad = 0.026;  // 1.5 deg
 // 1 / (1 - cos angle): 17x at 20 deg.
 constexpr double kMinCrossingAngle_rad = 0.35;  // 20 deg
 
-// kTwoSensorTriangulated (ours): the near wrist's lines must have turned this
+// kTwoSensor (ours): the near wrist's lines must have turned this
 // far about a chained contact before their crossing gives the propagated
 // force its direction, and then the two lines of eq. (5) must cross at this
 // angle (an error across the propagated line moves the crossing by
@@ -76,10 +76,14 @@ std::string_view toString(PipelineEvent::Kind k) {
 
 Pipeline::Pipeline(const Params& params, EstimatorKind estimator)
     : params_(params),
-      kind_(estimator == EstimatorKind::kTwoSensorTriangulated ? EstimatorKind::kTwoSensor : estimator),
+      kind_(estimator == EstimatorKind::kTwoSensorLength ? EstimatorKind::kTwoSensor : estimator),
       est_(params.estimator),
       mon_(params.estimator),
-      triangulate_(estimator == EstimatorKind::kTwoSensorTriangulated) {}
+      // The crossing of the near lines needs them to pivot about the new
+      // contact, as the search's A makes them; routing's C wraps the DLO round
+      // it and they pass beside it (configuration 1's peg 2: 7.1 16.4 mm with
+      // the crossing, 2.4 3.2 with the length; README "The pipeline").
+      triangulate_(estimator == EstimatorKind::kTwoSensor && params.pipeline.motion == PipelineParams::Motion::kSearch) {}
 
 std::string Pipeline::stateName() const {
   switch (state_) {

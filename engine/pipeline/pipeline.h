@@ -30,12 +30,15 @@ std::string_view toString(PipelineEvent::Kind k);
 
 /// Which estimator the pipeline runs for unilateral and bilateral contacts.
 enum class EstimatorKind {
-  kTwoSensor,  ///< eq. (5): both wrists' forces (the paper).
+  /// eq. (5): both wrists' forces (the paper). A chained contact's
+  /// propagated force points where the DLO's length puts the contact on the
+  /// near wrist's line, and, once the near lines since it was detected have
+  /// turned by 10 deg, at their crossing (ours, README "The pipeline").
+  kTwoSensor,
   kOneSensor,  ///< the prior work's [7] baseline: one net force (the left wrist), eq. (3) form.
-  /// eq. (5) as kTwoSensor, but a chained contact's propagated force points
-  /// at the crossing of the near wrist's lines since it was detected rather
-  /// than where the DLO's length puts it (README "The pipeline").
-  kTwoSensorTriangulated,
+  /// eq. (5) as kTwoSensor with the DLO's length alone for a chained
+  /// contact (the default until the crossing was found the better one).
+  kTwoSensorLength,
 };
 
 /// One contact the pipeline estimated, with what the evaluation needs.
@@ -191,7 +194,7 @@ class Pipeline {
   // p_i, which follows half of a drift).
   Eigen::Vector3d window_ref_B_ = Eigen::Vector3d::Zero();
   int window_ref_n_ = 0;             // the leg the manoeuvre was last made on (one per leg)
-  // kTwoSensorTriangulated: a chained contact's near lines of eq. (4) since
+  // kTwoSensor: a chained contact's near lines of eq. (4) since
   // it was detected, as least-squares normal equations (sum of G(f)/|f|^2 and
   // of G(f)/|f|^2 p_n); their crossing is where the propagated force points.
   bool triangulate_ = false;

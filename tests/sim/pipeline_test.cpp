@@ -42,41 +42,42 @@ TEST_P(PipelineEndToEnd, ClassifiesAndLocalisesEveryContact) {
 }
 
 // Configuration 4: 1.5 times the paper's simulated error (METHOD.md 8).
-// Configuration 1: the paper's bar (1.5 x [0.6 1.0 0.4] and [2.1 2.3 0.2]) is
-// NOT met (we measure about [1.0 1.0 0.3] and [5.7 5.9 0.3]): the second peg
-// is located along the left wrist's line by the DLO's length, which is
-// ill-conditioned while the DLO bends little there, and the force lines meet
-// at the 20 mm chain's kink, not at the contact (README "The pipeline").
+// Configuration 1: peg 1 meets 1.5 times the paper's [0.6 1.0 0.4] in y and
+// z, not in x (we measure about [1.05 0.7 0.25], bound 1.5 in x); peg 2
+// meets it in x and z, not in y (about [1.25 5.7 0.24] against [2.1 2.3
+// 0.2]): the propagated force points at the crossing of the left wrist's
+// lines, which meet at the 20 mm chain's kink, 5 to 6 mm from the contact
+// along the left line (README "The pipeline").
 // These bounds hold what we measure, so a regression still fails.
 // Configuration 3: four B points found by the two-peg manoeuvre on both legs.
-// Posts 1 and 3 meet 1.5 times the paper's [1.8 3.1 0.4] and [2.0 1.8 0.3];
-// post 2 does in y and z, not quite in x (paper 0.9; we measure 1.1 to 1.4
-// on seeds 1 and 2, bound 2.0); post 4 in x and y, not in z (paper 0.2; we
-// measure 0.34 to 0.37, bound 0.6). The error is scored against the mean
-// contacted point over the scored window (README "The pipeline").
+// Posts 1, 3 and 4 meet 1.5 times the paper's [1.8 3.1 0.4], [2.0 1.8 0.3]
+// and [1.6 1.9 0.2]; post 2 does in y and z, not in x (paper 0.9; we
+// measure 1.44 to 1.47 on seeds 1 and 2, bound 2.0). The error is scored
+// against the mean contacted point over the scored window, the wrists read
+// the mean of the sensor samples since the last tick (README).
 INSTANTIATE_TEST_SUITE_P(
     Configurations, PipelineEndToEnd,
-    ::testing::Values(Case{"config1", {Eigen::Vector3d(2.0, 2.0, 1.0), Eigen::Vector3d(8.0, 8.0, 1.0)}},
+    ::testing::Values(Case{"config1", {Eigen::Vector3d(1.5, 1.5 * 1.0, 1.5 * 0.4), Eigen::Vector3d(1.5 * 2.1, 8.0, 1.5 * 0.2)}},
                       Case{"config3", {1.5 * Eigen::Vector3d(1.8, 3.1, 0.4), Eigen::Vector3d(2.0, 1.5 * 2.9, 1.5 * 0.4),
-                                       1.5 * Eigen::Vector3d(2.0, 1.8, 0.3), Eigen::Vector3d(1.5 * 1.6, 1.5 * 1.9, 0.6)}},
+                                       1.5 * Eigen::Vector3d(2.0, 1.8, 0.3), 1.5 * Eigen::Vector3d(1.6, 1.9, 0.2)}},
                       Case{"config4", {Eigen::Vector3d(1.5 * 5.1, 1.5 * 3.1, 1.5 * 2.0)}}),
     [](const auto& param_info) { return param_info.param.config; });
 
-// Configuration 1 with the chained contact's propagated force pointing at the
-// crossing of the left wrist's lines (kTwoSensorTriangulated): peg 2's x meets
-// 1.5 times the paper's 2.1 mm (we measure about 1.5, against 5.5 with the
-// DLO's length); its y does not (about 6.3): the lines meet at the chain's
-// kink, 5 to 6 mm from the contact along the left line with 20 mm segments
-// (README "The pipeline"). Peg 1 is estimated as with kTwoSensor.
-TEST(PipelineEndToEnd, TriangulatedPropagationPlacesTheChainedPegAlongX) {
+// Configuration 1 with the chained contact's propagated force from the DLO's
+// length alone (kTwoSensorLength, the default until this session): peg 2
+// lies where the length puts it on the left line, about 5.6 mm off in x
+// against 1.2 with the near lines' crossing (the default), and the same in
+// y (about 5.7: the lines meet at the chain's kink, 5 to 6 mm from the
+// contact along the left line with 20 mm segments, README "The pipeline").
+// Peg 1 is estimated as with kTwoSensor.
+TEST(PipelineEndToEnd, LengthOnlyPropagationPutsTheChainedPegOffAlongX) {
   const Scenario sc = loadScenario(scenarioPath("config1"));
   const engine::Params params = engine::loadParams(engine::defaultParamsPath());
   for (unsigned seed : {1u, 2u}) {
-    const RunResult r = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensorTriangulated, "");
+    const RunResult r = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensorLength, "");
     ASSERT_TRUE(r.pipeline_ok) << "seed " << seed << ": " << r.failure;
     ASSERT_EQ(r.contacts.size(), 2u);
-    const std::vector<Eigen::Vector3d> bound_mm = {Eigen::Vector3d(2.0, 2.0, 1.0),
-                                                   Eigen::Vector3d(1.5 * 2.1, 8.0, 1.0)};
+    const std::vector<Eigen::Vector3d> bound_mm = {Eigen::Vector3d(1.5, 1.5, 0.6), Eigen::Vector3d(8.0, 8.0, 0.3)};
     for (size_t k = 0; k < 2; ++k) {
       const ScoredContact& c = r.contacts[k];
       SCOPED_TRACE("seed " + std::to_string(seed) + " " + c.obstacle);
@@ -85,6 +86,8 @@ TEST(PipelineEndToEnd, TriangulatedPropagationPlacesTheChainedPegAlongX) {
       const Eigen::Vector3d err_mm = c.mean_abs_error_m * 1e3;
       for (int a = 0; a < 3; ++a) EXPECT_LE(err_mm[a], bound_mm[k][a]) << "axis " << a;
     }
+    // The length's point is off along x by more than the crossing's bound.
+    EXPECT_GT(r.contacts[1].mean_abs_error_m.x() * 1e3, 1.5 * 2.1);
   }
 }
 
@@ -93,7 +96,7 @@ TEST(PipelineEndToEnd, TriangulatedPropagationPlacesTheChainedPegAlongX) {
 // until the DLO meets peg 2; back to the recovery pose, peg 1 fixed, and peg 2
 // estimated through the propagated force when the search meets it again, then
 // circled up to theta_max and back. Peg 2 meets 1.5 times the paper's 2.1 and
-// 2.3 mm in x and y (we measure about 2.4 and 3.2, against 5.7 and 5.9 with
+// 2.3 mm in x and y (we measure about 2.4 and 3.2, against 1.2 and 5.6 with
 // motion: search); peg 1 is worse than with search in x (about 1.3 mm,
 // against 1.0): C wraps the DLO further round it (README "The pipeline").
 TEST(PipelineEndToEnd, RoutingAroundPegOneMeetsPegTwoAndLocatesIt) {
@@ -101,6 +104,8 @@ TEST(PipelineEndToEnd, RoutingAroundPegOneMeetsPegTwoAndLocatesIt) {
   engine::Params params = engine::loadParams(engine::defaultParamsPath());
   params.pipeline.motion = engine::PipelineParams::Motion::kRoute;
   for (unsigned seed : {1u, 2u}) {
+    // With route the pipeline propagates by the DLO's length (the near lines
+    // pass beside a contact C wraps the DLO round): either kind is the same.
     const RunResult r = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensor, "");
     SCOPED_TRACE("seed " + std::to_string(seed));
     ASSERT_TRUE(r.pipeline_ok) << r.failure;

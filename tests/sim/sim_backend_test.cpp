@@ -262,6 +262,37 @@ TEST(SimBackend, SamplesTheSensorsAtTheScenarioRate) {
   }
 }
 
+// A tick reads the mean of the sensor's samples since the previous tick (4 at
+// 1 kHz and 250 Hz), as the Net F/T client gives it: white noise of sigma
+// per sample is sigma / 2 per tick, and the tick-to-tick difference sigma /
+// sqrt(2) (the latest sample alone: sigma sqrt(2)). Reading again without a
+// step gives the same wrench.
+TEST(SimBackend, ATickReadsTheMeanOfTheSamplesSinceTheLastTick) {
+  Scenario sc = loadScenario(scenarioPath("config1"));
+  sc.sensor.force_noise_N = 0.2;  // well above what the settling cable moves per tick
+  SimBackend backend(sc, robot());
+  const double per_tick = sc.sensor.rate_hz / sc.sim.control_hz;
+  ASSERT_DOUBLE_EQ(per_tick, 4.0);
+  double prev_mean = 0.0, prev_latest = 0.0, ss_mean = 0.0, ss_latest = 0.0;
+  const int ticks = 1000;
+  for (int k = 0; k <= ticks; ++k) {
+    backend.write(Command::zero());
+    const Measurement m = backend.read();
+    EXPECT_TRUE(bitEqual(wrench(m.right), wrench(backend.read().right))) << "tick " << k;
+    const double mean = m.right.wrench_S.force_N.x();
+    const double latest = backend.cellConst().sensorWrench(Arm::kRight).force_N.x();
+    if (k > 0) {
+      ss_mean += (mean - prev_mean) * (mean - prev_mean);
+      ss_latest += (latest - prev_latest) * (latest - prev_latest);
+    }
+    prev_mean = mean;
+    prev_latest = latest;
+  }
+  const double sd_mean = std::sqrt(ss_mean / ticks), sd_latest = std::sqrt(ss_latest / ticks);
+  EXPECT_NEAR(sd_mean, 0.2 / std::sqrt(2.0), 0.1 * 0.2 / std::sqrt(2.0));
+  EXPECT_NEAR(sd_latest, 0.2 * std::sqrt(2.0), 0.1 * 0.2 * std::sqrt(2.0));
+}
+
 TEST(SimBackend, StopHoldsTheArmsAndReportsStopped) {
   const Scenario sc = loadScenario(scenarioPath("config1"));
   SimBackend backend(sc, robot());
