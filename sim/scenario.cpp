@@ -302,12 +302,6 @@ Scenario parseScenario(const std::string& text, const std::string& name) {
   return s;
 }
 
-Scenario loadScenario(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw ConfigError(file, "", "cannot open the file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return parseScenario(text.str(), file);
-}
+Scenario loadScenario(const std::string& file) { return parseScenario(engine::readConfigText(file), file); }
 
 }  // namespace capstan::sim

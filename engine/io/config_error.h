@@ -20,4 +20,10 @@ class ConfigError : public std::runtime_error {
   std::string field_;
 };
 
+/// Throws ConfigError unless `file` is a regular file we can open: names a
+/// missing file, a directory, or one we may not read, as such.
+void requireReadableFile(const std::string& file);
+/// The whole text of a configuration file (requireReadableFile first).
+std::string readConfigText(const std::string& file);
+
 }  // namespace capstan::engine

@@ -161,6 +161,7 @@ Eigen::Vector3d activeEstimateErrorMm(const Engine& engine) {
 RecordedRun loadRunLog(const std::string& file) {
   RecordedRun run;
   run.file = file;
+  requireReadableFile(file);
   std::ifstream in(file);
   if (!in) throw ConfigError(file, "", "cannot open the log");
   // The meta data beside it.

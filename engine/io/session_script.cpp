@@ -135,12 +135,6 @@ SessionScript parseSessionScript(const std::string& text, const std::string& nam
   return script;
 }
 
-SessionScript loadSessionScript(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw ConfigError(file, "", "cannot open the file");
-  std::stringstream t;
-  t << in.rdbuf();
-  return parseSessionScript(t.str(), file);
-}
+SessionScript loadSessionScript(const std::string& file) { return parseSessionScript(readConfigText(file), file); }
 
 }  // namespace capstan::engine

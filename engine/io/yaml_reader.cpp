@@ -37,13 +37,7 @@ YamlMap::YamlMap(YAML::Node node, std::string file, std::string path)
   }
 }
 
-YamlMap YamlMap::loadFile(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw ConfigError(file, "", "cannot open the file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return loadString(text.str(), file);
-}
+YamlMap YamlMap::loadFile(const std::string& file) { return loadString(readConfigText(file), file); }
 
 YamlMap YamlMap::loadString(const std::string& text, const std::string& name) {
   YAML::Node root;

@@ -276,7 +276,7 @@ TEST(Scenario, RejectsANonexistentFile) {
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.file(), file);
     EXPECT_NE(std::string(e.what()).find(file), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no such file"), std::string::npos) << e.what();
   }
 }
 

@@ -4,6 +4,7 @@
 #include <numbers>
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -72,6 +73,20 @@ TEST(Params, MotionIsSearchOrRouteAndRoundTrips) {
   expectError(withLine(defaultText(), "motion", "motion: wander"), {"bad.yaml", "pipeline.motion", "wander"});
   expectError(withLine(defaultText(), "route_approach_m", "route_approach_m: 0.5"),
               {"bad.yaml", "pipeline.route_approach_m", "0.5"});
+}
+
+TEST(Params, AMissingFileOrADirectoryIsNamedAsSuch) {
+  const auto message = [](const std::string& file) {
+    try {
+      loadParams(file);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(message("/nonexistent/params.yaml"), "/nonexistent/params.yaml: no such file");
+  const std::string dir = std::filesystem::path(defaultParamsPath()).parent_path().string();
+  EXPECT_EQ(message(dir), dir + ": is a directory, not a file");
 }
 
 TEST(Params, ZeroTnIsRejected) {
