@@ -32,6 +32,8 @@
 #include <QVBoxLayout>
 
 #include <QElapsedTimer>
+#include <QFile>
+#include <QFileDialog>
 #include <QGuiApplication>
 
 #include <cmath>
@@ -184,6 +186,20 @@ void MainWindow::buildUi() {
   hardware_bar_->setVisible(false);
 
   scene_ = new widgets::SceneView;
+  // File menu.
+  auto* file = menuBar()->addMenu("File");
+  QAction* shot = file->addAction("Save screenshot...", this, [this] {
+    const QString f = QFileDialog::getSaveFileName(this, "Save screenshot", "capstan.png", "PNG images (*.png)");
+    if (!f.isEmpty()) saveScreenshot(f);
+  });
+  shot->setShortcut(QKeySequence("Ctrl+Shift+S"));
+  file->addAction("Save graph (JSON)...", this, [this] {
+    const QString f = QFileDialog::getSaveFileName(this, "Save the semantic graph", "graph.json", "JSON (*.json)");
+    if (!f.isEmpty()) saveGraph(f);
+  });
+  file->addSeparator();
+  QAction* quit = file->addAction("Quit", this, [this] { close(); });
+  quit->setShortcut(QKeySequence::Quit);
   // View menu: presets and a toggle per layer.
   auto* view = menuBar()->addMenu("View");
   view->addAction("Reset view", [this] { scene_->resetView(); });
@@ -538,6 +554,21 @@ void MainWindow::updateTable(const engine::DloGraph& g) {
       item->setText(cells[c]);
     }
   }
+}
+
+bool MainWindow::saveScreenshot(const QString& file) {
+  const bool ok = widgets::SceneView::grabWithScene(*this, scene_).save(file, "PNG");
+  message(ok ? "screenshot saved to " + file : "could not write the screenshot " + file);
+  return ok;
+}
+
+bool MainWindow::saveGraph(const QString& file) {
+  QFile out(file);
+  const QByteArray json = QByteArray::fromStdString(state_.graph.toJsonString() + "\n");
+  const bool ok = out.open(QIODevice::WriteOnly | QIODevice::Truncate) && out.write(json) == json.size();
+  message(ok ? "graph (" + QString::number(state_.graph.points().size()) + " points) saved to " + file
+             : "could not write the graph " + file + ": " + out.errorString());
+  return ok;
 }
 
 void MainWindow::closeEvent(QCloseEvent* e) {

@@ -54,6 +54,11 @@ class MainWindow : public QMainWindow {
   const ConsoleState& state() const { return state_; }
   /// Feature points in the table now, by class letter.
   int tableCount(char cls) const;
+  /// File menu: the window with the 3D view as a PNG; the semantic graph of
+  /// the last state as JSON (the format of the runs' summaries). False, with
+  /// the reason in the status bar and the log, when the file cannot be written.
+  bool saveScreenshot(const QString& file);
+  bool saveGraph(const QString& file);
 
  public slots:
   void runPipeline();

@@ -37,6 +37,7 @@
 #include <QAction>
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 namespace capstan {
 namespace {
@@ -100,6 +101,21 @@ TEST(Console, RunPipelineOnConfiguration1EndsWithTwoUnilateralPoints) {
   }
   EXPECT_GT(distinct, img.width() * img.height() / 40) << "the view is blank";
   EXPECT_GT(blue, 3) << "no unilateral (blue) feature point drawn";
+  // File menu: the graph as JSON with its two U points, the window as a PNG
+  // of its size; a file that cannot be written is refused.
+  const auto dir = std::filesystem::temp_directory_path() / "capstan_console_save";
+  std::filesystem::create_directories(dir);
+  const QString graph_file = QString::fromStdString((dir / "graph.json").string());
+  ASSERT_TRUE(c.window.saveGraph(graph_file));
+  const YAML::Node graph = YAML::LoadFile(graph_file.toStdString());
+  int u = 0;
+  for (const auto& p : graph["points"]) u += p["class"].as<std::string>() == "U" ? 1 : 0;
+  EXPECT_EQ(u, 2);
+  const QString shot_file = QString::fromStdString((dir / "shot.png").string());
+  ASSERT_TRUE(c.window.saveScreenshot(shot_file));
+  EXPECT_EQ(QImage(shot_file).size(), c.window.size());
+  EXPECT_FALSE(c.window.saveGraph(QString::fromStdString((dir / "no_such_dir" / "graph.json").string())));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Console, EstopHaltsTheArmsWithinOneTick) {
