@@ -221,6 +221,11 @@ int demo(const Options& o) {
   Eigen::Vector3d err_sum = Eigen::Vector3d::Zero();
   long err_n = 0;
   Eigen::Vector3d truth = Eigen::Vector3d::Zero();
+  // What the error plot draws, as for a pipeline run (demo_error.png).
+  sim::RunResult plotted;
+  plotted.scenario = sc.name;
+  plotted.seed = sc.seed;
+  plotted.log_base = o.out + "/demo";
   for (;;) {
     const engine::Measurement m = backend.read();
     if (m.status != engine::BackendStatus::kOk) {
@@ -241,7 +246,14 @@ int demo(const Options& o) {
       }
     }
     if (m.t_s >= estimate_from_s) {
-      est.updateTwoForces(wL.force_B_N, m.left.X_BT.translation(), wR.force_B_N, m.right.X_BT.translation());
+      // Weight-compensated, as the pipeline's (Algorithm 2, line 3): the line
+      // through a gripper along its span's chord, half the span's weight up.
+      const Eigen::Vector3d p_R = m.right.X_BT.translation(), p_L = m.left.X_BT.translation();
+      const Eigen::Vector3d p_mid = contact_id >= 0 ? est.estimate() : Eigen::Vector3d(0.5 * (p_R + p_L));
+      const double rho_g = model.mass_per_length_kg_per_m * model.gravity_m_per_s2;
+      const Eigen::Vector3d fR = wR.force_B_N + Eigen::Vector3d(0, 0, 0.5 * rho_g * (p_R - p_mid).norm());
+      const Eigen::Vector3d fL = wL.force_B_N + Eigen::Vector3d(0, 0, 0.5 * rho_g * (p_L - p_mid).norm());
+      est.updateTwoForces(fL, p_L, fR, p_R);
       const auto ev = mon.step(m.t_s, est.estimate(), est.covariance(), m.left.X_BT.translation(),
                                m.right.X_BT.translation());
       if (ev == engine::EstimateEvent::kConverged) {
@@ -249,6 +261,7 @@ int demo(const Options& o) {
         c.cls = engine::FeatureClass::kUnilateral;
         c.p_B = est.estimate();
         contact_id = *graph.insertBetween(graph.points()[0].id, graph.points().back().id, c);
+        plotted.events.push_back({engine::PipelineEvent::Kind::kConverged, m.t_s, contact_id, "converged"});
         std::printf("t=%6.3f s  contact converged at [%.1f %.1f %.1f] mm (truth [%.1f %.1f %.1f] mm)\n", m.t_s,
                     c.p_B.x() * 1e3, c.p_B.y() * 1e3, c.p_B.z() * 1e3, truth.x() * 1e3, truth.y() * 1e3,
                     truth.z() * 1e3);
@@ -260,6 +273,8 @@ int demo(const Options& o) {
         c->converged = mon.converged();
         err_sum += (est.estimate() - truth).cwiseAbs();
         ++err_n;
+        const Eigen::Vector3d e_mm = (est.estimate() - truth) * 1e3;
+        plotted.error_mm.push_back({m.t_s, e_mm.x(), e_mm.y(), e_mm.z()});
       }
     }
     const Eigen::Vector3d e = (est.estimate() - truth) * 1e3;
@@ -280,6 +295,12 @@ int demo(const Options& o) {
   const std::string path = o.out + "/graph.json";
   std::ofstream(path) << graph.toJsonString() << "\n";
   std::printf("log: %s\ngraph: %s\n", csv_path.c_str(), path.c_str());
+#ifdef CAPSTAN_WITH_PLOTS
+  if (!plotted.error_mm.empty()) {
+    plotRun(plotted);
+    std::printf("error plot: %s_error.png\n", plotted.log_base.c_str());
+  }
+#endif
   return mon.converged() ? 0 : 1;
 }
 
