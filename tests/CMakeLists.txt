@@ -47,3 +47,17 @@ capstan_add_tests(hardware hardware capstan::hardware capstan_egm_fake Threads::
 target_compile_definitions(hw_check_test PRIVATE CAPSTAN_RUN="$<TARGET_FILE:capstan-run>")
 add_dependencies(hw_check_test capstan-run)
 target_sources(rt_check_test PRIVATE ${PROJECT_SOURCE_DIR}/app/rt_check.cpp)
+
+# The headless runner from the command line, as a user calls it: the demo
+# converges and writes its files; a directory given as the scenario is named
+# as such.
+if(TARGET capstan-run)
+  set(cli_out ${PROJECT_BINARY_DIR}/test_out/cli_demo)
+  add_test(NAME cli_demo COMMAND ${CMAKE_COMMAND} -DRUN=$<TARGET_FILE:capstan-run> -DOUT=${cli_out}
+                                 -DWITH_PLOT=${CAPSTAN_BUILD_GUI} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/demo_test.cmake)
+  add_test(NAME cli_directory_as_scenario
+           COMMAND capstan-run pipeline --scenario ${PROJECT_SOURCE_DIR}/resources/scenarios --out ${cli_out}_dir)
+  set_tests_properties(cli_directory_as_scenario PROPERTIES LABELS scenario
+                       PASS_REGULAR_EXPRESSION "resources/scenarios: is a directory, not a file")
+  set_tests_properties(cli_demo PROPERTIES LABELS scenario)
+endif()
