@@ -573,7 +573,7 @@ void Pipeline::startRoutePhase(RoutePhase phase, const TickContext& ctx, Engine&
     case RoutePhase::kReturn: {  // line 19: C back to the recovery pose
       const double back = angleAboutZ(route_pivot_B_, p, route_start_B_);
       if (std::abs(back) < 0.01) {
-        endRoute(ctx, engine, "at the recovery pose");
+        endRoute(ctx, engine);
         return;
       }
       CircleAroundParams c;
@@ -588,8 +588,7 @@ void Pipeline::startRoutePhase(RoutePhase phase, const TickContext& ctx, Engine&
   }
 }
 
-void Pipeline::endRoute(const TickContext& ctx, Engine& engine, const std::string& why) {
-  (void)why;
+void Pipeline::endRoute(const TickContext& ctx, Engine& engine) {
   state_ = State::kSweep;
   state_t0_ = ctx.t_s;
   // Algorithm 2, line 14: i <- i + 1, the next contact from the propagated
@@ -639,7 +638,7 @@ void Pipeline::stepRoute(const TickContext& ctx, const GroundTruth* truth, Engin
       event(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, "theta_max circled: back to the recovery pose");
       startRoutePhase(RoutePhase::kReturn, ctx, engine);
       break;
-    case RoutePhase::kReturn: endRoute(ctx, engine, "at the recovery pose"); break;
+    case RoutePhase::kReturn: endRoute(ctx, engine); break;
   }
 }
 

@@ -84,8 +84,10 @@ struct ContactRecord {
 /// of a leg) stop the search for Algorithm 3's manoeuvre: R circles p_i
 /// forwards and L backwards by theta_d (C), the peg left is estimated, then
 /// the mirror for the other, and back to the recovery pose where the search
-/// goes on. README "The pipeline" says where we read the paper and what we
-/// leave out.
+/// goes on. With pipeline.motion: route, a converged contact is routed as
+/// Algorithm 3 does (E and B towards p_i, C around it up to theta_max, back
+/// to the recovery pose, on a new contact with p_i fixed). README "The
+/// pipeline" says where we read the paper and what we leave out.
 class Pipeline {
  public:
   Pipeline(const Params& params, EstimatorKind estimator = EstimatorKind::kTwoSensor);
@@ -142,7 +144,9 @@ class Pipeline {
   void startRoute(const TickContext& ctx, Engine& engine);
   void startRoutePhase(RoutePhase phase, const TickContext& ctx, Engine& engine);
   void stepRoute(const TickContext& ctx, const GroundTruth* truth, Engine& engine);
-  void endRoute(const TickContext& ctx, Engine& engine, const std::string& why);
+  /// Back at the recovery pose: the search goes on (with the next contact
+  /// when C met one).
+  void endRoute(const TickContext& ctx, Engine& engine);
   void insertContactPoint(const TickContext& ctx, Engine& engine, ContactRecord& rec);
   void startSweepLeg(const TickContext& ctx, Engine& engine);
   void stepFixture(const TickContext& ctx, const GroundTruth* truth, Engine& engine);
