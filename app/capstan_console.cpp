@@ -11,7 +11,9 @@
 #include "engine/control/robot_model.h"
 #include "engine/io/config_error.h"
 #include "engine/io/params.h"
+#include "engine/pipeline/pipeline.h"
 #include "sim/engine_setup.h"
+#include "sim/pipeline_run.h"
 #include "sim/scenario.h"
 #include "engine/io/session_script.h"
 #include "sim/session_runner.h"
@@ -25,6 +27,7 @@
 #include <filesystem>
 #include <memory>
 #include <QElapsedTimer>
+#include <QImageWriter>
 #include <QTimer>
 
 #include <cmath>
@@ -210,6 +213,14 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (!screenshot.empty()) {
+    // Checked now, not after the whole run: the folder must exist.
+    const std::filesystem::path dir = std::filesystem::absolute(screenshot).parent_path();
+    if (!std::filesystem::is_directory(dir)) {
+      std::cerr << "capstan-console: --screenshot: the folder " << dir.string() << " does not exist\n";
+      return 2;
+    }
+  }
   if (!screenshot.empty() && quit_after <= 0.0) {
     std::cerr << "capstan-console: --screenshot is taken when --quit-after ends the run: give --quit-after SECONDS\n";
     return 2;
@@ -220,6 +231,7 @@ int main(int argc, char** argv) {
     const auto robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
     // The backend: the simulated cell, the real one, or a recording.
     std::unique_ptr<engine::Backend> backend;
+    engine::EstimatorKind replay_estimator = engine::EstimatorKind::kTwoSensor;
     engine::EngineConfig config;
     widgets::SceneData cell;
     double max_tension_N = 6.0;
@@ -253,6 +265,7 @@ int main(int argc, char** argv) {
       } else {
         config = hardware::hardwareEngineConfig(hardware::loadHardwareConfig(rec.meta.hw_config_file), params);
       }
+      replay_estimator = sim::recordedPipeline(meta, log_file, config.params);  // the pipeline the recording ran
       backend = std::make_unique<engine::ReplayBackend>(std::move(rec));
     } else {
       const sim::Scenario sc = sim::loadScenario(scenario_file);
@@ -264,7 +277,7 @@ int main(int argc, char** argv) {
     }
     engine::Engine eng(robot, config);
     app::EngineRunner runner(eng, *backend);
-    runner.setReplayPipeline(backend_name == "replay");
+    runner.setReplayPipeline(backend_name == "replay", replay_estimator);
     if (!record_dir.empty()) {
       std::filesystem::create_directories(record_dir);
       const std::string base = record_dir + "/" + (meta.scenario.empty() ? backend_name : meta.scenario) + "_console";
@@ -289,6 +302,7 @@ int main(int argc, char** argv) {
     // The rates over the session, for the README's bars.
     QElapsedTimer clock;
     clock.start();
+    bool screenshot_failed = false;
     if (quit_after > 0.0) {
       QTimer::singleShot(static_cast<int>(quit_after * 1000), &window, [&] {
         const double s = clock.elapsed() / 1000.0;
@@ -297,8 +311,15 @@ int main(int argc, char** argv) {
                     s, window.sceneView()->frames() / s, window.plotRefreshes() / s, window.state().tick_rate_hz,
                     window.state().deadline_misses, runner.realtime() ? (runner.memoryLocked() ? "SCHED_FIFO, memory locked" : "SCHED_FIFO") : "normal priority");
         if (!screenshot.empty()) {
-          const bool ok = widgets::SceneView::grabWithScene(window, window.sceneView()).save(QString::fromStdString(screenshot), "PNG");
-          std::printf("screenshot %s: %s (refreshes %ld)\n", screenshot.c_str(), ok ? "written" : "FAILED", window.refreshes());
+          QImageWriter writer(QString::fromStdString(screenshot), "PNG");
+          const bool ok = writer.write(widgets::SceneView::grabWithScene(window, window.sceneView()));
+          if (ok) {
+            std::printf("screenshot %s: written (refreshes %ld)\n", screenshot.c_str(), window.refreshes());
+          } else {
+            std::fprintf(stderr, "capstan-console: screenshot %s not written: %s\n", screenshot.c_str(),
+                         writer.errorString().toStdString().c_str());
+            screenshot_failed = true;
+          }
         }
         app.quit();
       });
@@ -306,7 +327,7 @@ int main(int argc, char** argv) {
     const int rc = app.exec();
     runner.stop();
     backend->stop();
-    return rc;
+    return rc != 0 ? rc : screenshot_failed ? 1 : 0;
   } catch (const engine::ConfigError& e) {
     std::cerr << "capstan-console: " << e.what() << "\n";
     return 2;

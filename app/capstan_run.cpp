@@ -39,6 +39,8 @@
 #include <sstream>
 #include <thread>
 #include <optional>
+#include <set>
+#include <map>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -68,6 +70,7 @@ struct Options {
   int experiments = 5;
   int jobs = 2;
   std::string estimator = "two-sensor";
+  bool estimator_given = false;
   std::string motion;  // --motion search|route: overrides the params file's pipeline.motion
   std::string positional;  // script FILE
   std::optional<unsigned> seed;  // overrides the scenario seed
@@ -83,25 +86,41 @@ struct Options {
 
 void printUsage(std::ostream& os) {
   os << "usage: capstan-run demo [--scenario FILE] [--params FILE] [--seed N] [--out DIR]\n"
-            << "       capstan-run pipeline [--scenario FILE] [--params FILE] [--seed N] [--out DIR] [--estimator KIND] [--motion search|route]\n"
+            << "       capstan-run pipeline [--scenario FILE] [--params FILE] [--seed N] [--out DIR]\n"
+            << "                        [--estimator two-sensor|one-sensor|two-sensor-length] [--motion search|route]\n"
             << "       capstan-run pipeline --backend hardware --hw-config FILE [--params FILE] [--out DIR]\n"
             << "       capstan-run pipeline --backend replay --log FILE.csv [--params FILE] [--scenario FILE] [--out DIR]\n"
+            << "                        [--estimator KIND] [--motion M]   (default: what the recording ran)\n"
             << "       capstan-run hw-check --hw-config FILE [--duration-s T]\n"
             << "       capstan-run rt-check [--duration-s T]   (can this machine keep 250 Hz deadlines?)\n"
             << "       capstan-run hw-calibrate --hw-config FILE [--poses N] [--duration-s TIMEOUT] [--out FILE.yaml]\n"
             << "       capstan-run script FILE [--out DIR] [--params FILE]\n"
-            << "       capstan-run eval --scenario FILE [--scenario FILE ...] [--experiments N] [--seed S]\n"
+            << "       capstan-run eval [--scenario FILE ...] [--experiments N] [--seed S]   (default: config1..config5)\n"
             << "                        [--out DIR] [--estimator two-sensor|one-sensor|two-sensor-length] [--jobs J] [--params FILE]\n"
             << "                        [--motion search|route]\n"
             << "defaults: --scenario config1 (demo: config2); --out out/pipeline, out/replay, out/cell, out/eval,\n"
             << "          out/session (script), out/demo, out/calibration.yaml (hw-calibrate); --params default.yaml\n";
 }
 
-// One line for what was wrong, then the usage (on stderr), exit 2.
+// One line for what was wrong and where the usage is (on stderr), exit 2.
 [[noreturn]] void usage(const std::string& why) {
-  std::cerr << "capstan-run: " << why << "\n";
-  printUsage(std::cerr);
+  std::cerr << "capstan-run: " << why << "\n(capstan-run --help for the usage)\n";
   std::exit(2);
+}
+
+// The options each command takes; anything else given to it is refused
+// rather than ignored.
+const std::map<std::string, std::set<std::string>>& commandOptions() {
+  static const std::map<std::string, std::set<std::string>> m = {
+      {"demo", {"--scenario", "--params", "--seed", "--out"}},
+      {"pipeline", {"--scenario", "--params", "--seed", "--out", "--estimator", "--motion", "--backend", "--hw-config", "--log"}},
+      {"eval", {"--scenario", "--params", "--seed", "--out", "--estimator", "--motion", "--experiments", "--jobs"}},
+      {"script", {"--params", "--out"}},
+      {"hw-check", {"--hw-config", "--duration-s"}},
+      {"rt-check", {"--duration-s"}},
+      {"hw-calibrate", {"--hw-config", "--poses", "--duration-s", "--out"}},
+  };
+  return m;
 }
 
 Options parse(int argc, char** argv) {
@@ -112,8 +131,21 @@ Options parse(int argc, char** argv) {
     printUsage(std::cout);
     std::exit(0);
   }
+  const auto cmd = commandOptions().find(o.command);
+  if (cmd == commandOptions().end()) usage("unknown command '" + o.command + "'");
+  std::set<std::string> given;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
+    if (a.size() > 2 && a.rfind("--", 0) == 0 && a != "--help") {
+      if (!cmd->second.count(a)) {
+        usage(a == "--scenario" || a == "--params" || a == "--out" || a == "--seed" || a == "--estimator" ||
+                      a == "--motion" || a == "--experiments" || a == "--jobs" || a == "--backend" ||
+                      a == "--hw-config" || a == "--log" || a == "--duration-s" || a == "--poses"
+                  ? o.command + " takes no " + a
+                  : "unknown option '" + a + "'");
+      }
+      if (!given.insert(a).second && !(a == "--scenario" && o.command == "eval")) usage(a + " is given twice");
+    }
     auto value = [&]() -> std::string {
       if (i + 1 >= argc) usage(a + " needs a value");
       return argv[++i];
@@ -152,10 +184,11 @@ Options parse(int argc, char** argv) {
       (a == "--jobs" ? o.jobs : o.experiments) = static_cast<int>(n);
     } else if (a == "--motion") {
       o.motion = value();
-      if (o.motion != "search" && o.motion != "route") usage("--motion: '" + o.motion + "' is not search or route");
+      if (!engine::parseMotion(o.motion)) usage("--motion: '" + o.motion + "' is not search or route");
     } else if (a == "--estimator") {
       o.estimator = value();
-      if (o.estimator != "two-sensor" && o.estimator != "one-sensor" && o.estimator != "two-sensor-length") {
+      o.estimator_given = true;
+      if (!engine::parseEstimatorKind(o.estimator)) {
         usage("--estimator: '" + o.estimator + "' is not two-sensor, one-sensor or two-sensor-length");
       }
     }
@@ -171,12 +204,17 @@ Options parse(int argc, char** argv) {
     else if (a == "--help" || a == "-h") {
       printUsage(std::cout);
       std::exit(0);
-    } else if (!a.empty() && a[0] != '-' && o.positional.empty()) o.positional = a;
+    } else if (!a.empty() && a[0] != '-' && o.positional.empty() && o.command == "script") o.positional = a;
+    else if (!a.empty() && a[0] != '-') usage(o.command + ": unexpected argument '" + a + "'");
     else usage("unknown option '" + a + "'");
   }
   // Defaults per command: each writes to its own folder, so a pipeline run
   // or a replay does not mix with the demo's session (scripts/run).
   if (o.scenario.empty()) o.scenario = sim::scenarioPath(o.command == "demo" ? "config2" : "config1");
+  // eval without --scenario: the paper's Fig. 6, all five configurations.
+  if (o.command == "eval" && o.scenarios.empty()) {
+    for (const char* c : {"config1", "config2", "config3", "config4", "config5"}) o.scenarios.push_back(sim::scenarioPath(c));
+  }
   if (o.out.empty()) {
     o.out = o.command == "pipeline" ? (o.backend == "replay" ? "out/replay" : o.backend == "hardware" ? "out/cell" : "out/pipeline")
             : o.command == "eval"   ? "out/eval"
@@ -322,21 +360,14 @@ std::optional<Eigen::Vector3d> paperSim(const std::string& config, int contact) 
 // The params file, with --motion over its pipeline.motion.
 engine::Params loadRunParams(const Options& o) {
   engine::Params params = engine::loadParams(o.params);
-  if (!o.motion.empty()) {
-    params.pipeline.motion = o.motion == "route" ? engine::PipelineParams::Motion::kRoute
-                                                 : engine::PipelineParams::Motion::kSearch;
-  }
+  if (!o.motion.empty()) params.pipeline.motion = *engine::parseMotion(o.motion);
   return params;
 }
 
-const char* motionName(const engine::Params& p) {
-  return p.pipeline.motion == engine::PipelineParams::Motion::kRoute ? "route" : "search";
-}
+std::string motionName(const engine::Params& p) { return std::string(engine::toString(p.pipeline.motion)); }
 
 engine::EstimatorKind estimatorKind(const Options& o) {
-  if (o.estimator == "one-sensor") return engine::EstimatorKind::kOneSensor;
-  if (o.estimator == "two-sensor-length") return engine::EstimatorKind::kTwoSensorLength;
-  return engine::EstimatorKind::kTwoSensor;
+  return engine::parseEstimatorKind(o.estimator).value_or(engine::EstimatorKind::kTwoSensor);
 }
 
 // capstan-run eval: N runs per scenario on J threads, summary.json / .md.
@@ -359,10 +390,16 @@ int eval(const Options& o) {
     for (size_t i = next++; i < jobs.size(); i = next++) {
       Job& j = jobs[i];
       j.result = sim::runPipeline(scenarios[j.scenario], params, j.seed, kind, o.out + "/runs");
+      int right = 0, converged = 0;
+      for (const auto& c : j.result.contacts) {
+        right += c.classified == engine::toString(c.true_class) ? 1 : 0;
+        converged += c.converged ? 1 : 0;
+      }
       const std::lock_guard<std::mutex> lock(print);
-      std::fprintf(stderr, "[%zu/%zu] %s seed %u: %s (%.1f s simulated, %.1f s wall)\n", ++finished, jobs.size(),
-                   j.result.scenario.c_str(), j.seed, j.result.pipeline_ok ? "ok" : j.result.failure.c_str(),
-                   j.result.sim_s, j.result.wall_s);
+      std::fprintf(stderr, "[%zu/%zu] %s seed %u: %s, %d of %zu contacts classified right, %d converged (%.1f s simulated, %.1f s wall)\n",
+                   ++finished, jobs.size(), j.result.scenario.c_str(), j.seed,
+                   j.result.pipeline_ok ? "pipeline done" : j.result.failure.c_str(), right, j.result.contacts.size(),
+                   converged, j.result.sim_s, j.result.wall_s);
     }
   };
   std::vector<std::thread> threads;
@@ -372,6 +409,7 @@ int eval(const Options& o) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   bool all_ok = true;
+  std::vector<std::string> failures;  // why the evaluation exits 1
   YAML::Node root;
   std::ostringstream md;
   md << "# Capstan evaluation\n\nEstimator: " << o.estimator << "; motion: " << motionName(params) << "; " << o.experiments
@@ -417,17 +455,29 @@ int eval(const Options& o) {
         err_running /= converged;
         conv_s /= converged;
       }
-      for (int k = 0; k < 3; ++k) cn["mean_abs_error_mm"].push_back(converged ? err[k] * 1e3 : -1.0);
-      for (int k = 0; k < 3; ++k) cn["mean_abs_error_running_truth_mm"].push_back(converged ? err_running[k] * 1e3 : -1.0);
+      // null where no experiment converged (no error to average).
+      for (int k = 0; k < 3; ++k) {
+        cn["mean_abs_error_mm"].push_back(converged ? YAML::Node(err[k] * 1e3) : YAML::Node(YAML::NodeType::Null));
+        cn["mean_abs_error_running_truth_mm"].push_back(converged ? YAML::Node(err_running[k] * 1e3)
+                                                                  : YAML::Node(YAML::NodeType::Null));
+      }
       const auto paper = paperSim(scenarios[s].name, static_cast<int>(c + 1));
       if (paper) {
         for (int k = 0; k < 3; ++k) cn["paper_sim_mm"].push_back((*paper)[k]);
       }
       cn["converged"] = converged;
-      cn["convergence_s"] = conv_s;
+      cn["convergence_s"] = converged ? YAML::Node(conv_s) : YAML::Node(YAML::NodeType::Null);
       sn["contacts"].push_back(cn);
       const bool within = paper && converged > 0 && ((err * 1e3).array() <= paper->array()).all();
       all_ok = all_ok && right == static_cast<int>(runs.size()) && converged == static_cast<int>(runs.size());
+      const std::string who = scenarios[s].name + " contact " + std::to_string(c + 1) + " (" + cn["obstacle"].as<std::string>() + ")";
+      if (right < static_cast<int>(runs.size())) {
+        failures.push_back(who + ": classified " + truth_class + " in " + std::to_string(right) + " of " +
+                           std::to_string(runs.size()) + " runs (" + classes + ")");
+      }
+      if (converged < static_cast<int>(runs.size())) {
+        failures.push_back(who + ": converged in " + std::to_string(converged) + " of " + std::to_string(runs.size()) + " runs");
+      }
       // Three figures, or "never converged" where no experiment converged.
       const auto mm3 = [converged](const Eigen::Vector3d& e_m) {
         if (converged == 0) return std::string("never converged");
@@ -450,6 +500,8 @@ int eval(const Options& o) {
   root["estimator"] = o.estimator;
   root["motion"] = motionName(params);
   root["experiments"] = o.experiments;
+  root["seeds"] = YAML::Node(YAML::NodeType::Sequence);
+  for (int k = 0; k < o.experiments; ++k) root["seeds"].push_back(seed0 + static_cast<unsigned>(k));
   root["wall_s"] = wall;
   std::filesystem::create_directories(o.out);
   std::ofstream(o.out + "/summary.json") << engine::toJson(root) << "\n";
@@ -457,16 +509,25 @@ int eval(const Options& o) {
   std::printf("%s", md.str().c_str());
   std::printf("\nsummary: %s/summary.json, %s/summary.md; per-run logs in %s/runs\n", o.out.c_str(), o.out.c_str(),
               o.out.c_str());
+  std::fflush(stdout);  // the reasons come after the table
+  for (const auto& f : failures) std::fprintf(stderr, "FAIL: %s\n", f.c_str());
   return all_ok ? 0 : 1;
 }
 
 // The pipeline on a recorded run: the engine re-run on its measurements,
 // with the recording's scenario (or --scenario) and --params.
-sim::RunResult replayRun(const Options& o, const engine::Params& params) {
+sim::RunResult replayRun(const Options& o, const engine::Params& given) {
   if (o.log.empty()) usage("--backend replay needs --log FILE.csv");
   engine::RecordedRun rec = engine::loadRunLog(o.log);
   std::fprintf(stderr, "replay: %zu ticks (%.1f s) of a %s run of '%s'\n", rec.ticks.size(),
                rec.ticks.back().t_s - rec.ticks.front().t_s, rec.meta.backend.c_str(), rec.meta.scenario.c_str());
+  // The pipeline the recording ran, unless --estimator / --motion say otherwise.
+  engine::Params params = given;
+  engine::EstimatorKind kind = sim::recordedPipeline(rec.meta, o.log, params);
+  if (!o.motion.empty()) params.pipeline.motion = given.pipeline.motion;
+  if (o.estimator_given) kind = estimatorKind(o);
+  std::fprintf(stderr, "replay: estimator %s, motion %s\n", std::string(engine::toString(kind)).c_str(),
+               std::string(engine::toString(params.pipeline.motion)).c_str());
   engine::EngineConfig config;
   if (o.scenario_given || !rec.meta.scenario_file.empty()) {
     const sim::Scenario sc = sim::loadScenario(o.scenario_given ? o.scenario : rec.meta.scenario_file);
@@ -480,6 +541,7 @@ sim::RunResult replayRun(const Options& o, const engine::Params& params) {
   setup.meta = rec.meta;
   setup.meta.backend = "replay";
   setup.params = params;
+  setup.estimator = kind;
   setup.out_dir = o.out;
   setup.suffix = "_replay";
   setup.max_s = 1e9;

@@ -33,7 +33,7 @@ void EngineRunner::seek(double t_s) {
       // Backwards: the engine starts over and re-runs up to the target.
       replay_->seek(0);
       e.reset();
-      if (replay_pipeline_) e.startPipeline(engine::EstimatorKind::kTwoSensor);
+      if (replay_pipeline_) e.startPipeline(replay_estimator_);
     }
     while (replay_->position() < target) e.tick(backend_);
     if (engine::Pipeline* p = e.pipeline()) p->takeNewEvents();  // the skipped ones are not news
@@ -59,7 +59,7 @@ EngineRunner::~EngineRunner() { stop(); }
 
 void EngineRunner::start() {
   if (replay_ && replay_pipeline_ && replay_->position() == 0 && !engine_.pipeline()) {
-    engine_.startPipeline(engine::EstimatorKind::kTwoSensor);
+    engine_.startPipeline(replay_estimator_);
   }
   const bool may_lock = !std::getenv("CAPSTAN_NO_MLOCK");
   running_ = true;

@@ -45,7 +45,11 @@ class EngineRunner : public ui::ConsoleBridge {
   /// Whether the process's memory is locked (mlockall; with real-time priority).
   bool memoryLocked() const { return memory_locked_; }
   /// Replay: start the pipeline at tick 0 and after every seek.
-  void setReplayPipeline(bool on) { replay_pipeline_ = on; }
+  /// Replay: run the pipeline (of this estimator) on the recording, again after a seek back.
+  void setReplayPipeline(bool on, engine::EstimatorKind kind = engine::EstimatorKind::kTwoSensor) {
+    replay_pipeline_ = on;
+    replay_estimator_ = kind;
+  }
 
  private:
   void loop();
@@ -63,6 +67,7 @@ class EngineRunner : public ui::ConsoleBridge {
   bool fresh_ = false;
   engine::ReplayBackend* replay_ = nullptr;  // the backend, when it is a replay
   bool replay_pipeline_ = false;
+  engine::EstimatorKind replay_estimator_ = engine::EstimatorKind::kTwoSensor;
   long epoch_ = 0;
   bool realtime_ = false;
   bool memory_locked_ = false;

@@ -1,5 +1,7 @@
 #include "sim/engine_setup.h"
 
+#include <filesystem>
+
 namespace capstan::sim {
 
 engine::EngineConfig engineConfig(const Scenario& sc, const engine::Params& params) {
@@ -34,7 +36,8 @@ engine::RunLogMeta runLogMeta(const Scenario& sc, engine::Backend& backend) {
   meta.backend = "sim";
   meta.control_rate_hz = backend.capabilities().control_rate_hz;
   meta.scenario = sc.name;
-  meta.scenario_file = sc.file;
+  // Absolute: a replay from another directory finds it.
+  meta.scenario_file = sc.file.empty() ? sc.file : std::filesystem::absolute(sc.file).lexically_normal().string();
   meta.seed = sc.seed;
   for (const auto& ex : sc.expected) meta.expected_obstacles.push_back(ex.obstacle);
   meta.truth = backend.read().truth.contacts;

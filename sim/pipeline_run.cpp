@@ -2,6 +2,7 @@
 
 #include "engine/control/robot_model.h"
 #include "engine/engine.h"
+#include "engine/io/config_error.h"
 #include "engine/io/json.h"
 #include "engine/io/run_log.h"
 #include "sim/engine_setup.h"
@@ -20,6 +21,19 @@ const engine::RobotModel& robot() {
 }
 
 }  // namespace
+
+engine::EstimatorKind recordedPipeline(const engine::RunLogMeta& meta, const std::string& log_file,
+                                       engine::Params& params) {
+  const auto motion = engine::parseMotion(meta.motion);
+  if (!motion) throw engine::ConfigError(log_file, "motion", "'" + meta.motion + "' is not search or route");
+  const auto kind = engine::parseEstimatorKind(meta.estimator);
+  if (!kind) {
+    throw engine::ConfigError(log_file, "estimator",
+                              "'" + meta.estimator + "' is not two-sensor, one-sensor or two-sensor-length");
+  }
+  params.pipeline.motion = *motion;
+  return *kind;
+}
 
 RunResult runPipeline(const Scenario& scenario_in, const engine::Params& params, unsigned seed,
                       engine::EstimatorKind estimator, const std::string& out_dir, double max_sim_s) {
@@ -50,12 +64,17 @@ RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& co
   std::string base;
   if (!setup.out_dir.empty()) {
     std::filesystem::create_directories(setup.out_dir);
+    // Runs of another estimator or motion into the same folder do not
+    // overwrite each other: config1_seed1[_one-sensor|_two-sensor-length][_route].
+    const bool route = setup.params.pipeline.motion == engine::PipelineParams::Motion::kRoute;
     base = setup.out_dir + "/" + res.scenario + "_seed" + std::to_string(res.seed) +
-           (estimator == engine::EstimatorKind::kOneSensor                ? "_one-sensor"
-            : estimator == engine::EstimatorKind::kTwoSensorLength ? "_length"
-                                                                         : "") + setup.suffix;
+           (estimator == engine::EstimatorKind::kTwoSensor ? "" : "_" + std::string(engine::toString(estimator))) +
+           (route ? "_route" : "") + setup.suffix;
+    engine::RunLogMeta meta = setup.meta;
+    meta.estimator = engine::toString(estimator);
+    meta.motion = engine::toString(setup.params.pipeline.motion);
     std::string error;
-    if (!log.open(base, setup.meta, error)) res.failure = error;
+    if (!log.open(base, meta, error)) res.failure = error;
   }
   while (backend.read().t_s < max_sim_s) {
     const engine::Snapshot& s = eng.tick(backend);
@@ -119,9 +138,8 @@ RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& co
     n["scenario"] = res.scenario;
     n["backend"] = setup.meta.backend;
     n["seed"] = res.seed;
-    n["estimator"] = estimator == engine::EstimatorKind::kOneSensor                ? "one-sensor"
-                     : estimator == engine::EstimatorKind::kTwoSensorLength ? "two-sensor-length"
-                                                                                  : "two-sensor";
+    n["estimator"] = std::string(engine::toString(estimator));
+    n["motion"] = std::string(engine::toString(setup.params.pipeline.motion));
     n["pipeline_ok"] = res.pipeline_ok;
     n["failure"] = res.failure;
     n["sim_s"] = res.sim_s;

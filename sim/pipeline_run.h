@@ -63,6 +63,13 @@ struct RunSetup {
 /// when the backend has one.
 RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& config, const RunSetup& setup);
 
+/// The pipeline a recording ran (its meta's estimator and motion), for a
+/// replay that is not told otherwise: sets params.pipeline.motion and
+/// returns the estimator. Throws ConfigError naming the log for a value it
+/// does not know.
+engine::EstimatorKind recordedPipeline(const engine::RunLogMeta& meta, const std::string& log_file,
+                                       engine::Params& params);
+
 /// Runs the whole pipeline once on a scenario (its noise seeded with `seed`),
 /// writing `<out_dir>/<scenario>_seed<seed>.csv` (one row per tick, time
 /// first: PlotJuggler opens it) and `..._summary.json` when out_dir is not

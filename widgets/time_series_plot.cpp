@@ -32,10 +32,18 @@ TimeSeriesPlot::TimeSeriesPlot(const QString& title, const std::vector<std::stri
   ay_->setTitleText(unit);
   chart_->addAxis(ax_, Qt::AlignBottom);
   chart_->addAxis(ay_, Qt::AlignLeft);
+  // Qt's light theme's first five, then three more: no two series of one
+  // plot share a colour (the theme repeats after five: Fx and Tz were alike).
+  static const QColor kPalette[] = {QColor(0x20, 0x9f, 0xdf), QColor(0x99, 0xca, 0x53), QColor(0xf6, 0xa6, 0x25),
+                                    QColor(0x6d, 0x5f, 0xd5), QColor(0xbf, 0x59, 0x3e), QColor(0x2a, 0x9d, 0x8f),
+                                    QColor(0x8c, 0x56, 0x4b), QColor(0x44, 0x44, 0x44)};
   for (const auto& n : names) {
     auto* s = new QLineSeries;
     s->setName(QString::fromStdString(n));
-    chart_->addSeries(s);
+    chart_->addSeries(s);  // the theme sets the pen here; the colour is ours
+    QPen pen = s->pen();
+    pen.setColor(kPalette[series_.size() % std::size(kPalette)]);
+    s->setPen(pen);
     s->attachAxis(ax_);
     s->attachAxis(ay_);
     series_.push_back(s);

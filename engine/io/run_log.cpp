@@ -91,6 +91,8 @@ bool RunLogWriter::open(const std::string& base, const RunLogMeta& meta, std::st
   n["scenario_file"] = meta.scenario_file;
   n["hw_config_file"] = meta.hw_config_file;
   n["seed"] = meta.seed;
+  n["estimator"] = meta.estimator;
+  n["motion"] = meta.motion;
   n["expected_obstacles"] = YAML::Node(YAML::NodeType::Sequence);
   for (const auto& e : meta.expected_obstacles) n["expected_obstacles"].push_back(e);
   n["truth"] = YAML::Node(YAML::NodeType::Sequence);
@@ -188,6 +190,8 @@ RecordedRun loadRunLog(const std::string& file) {
     run.meta.scenario_file = metaField("scenario_file").as<std::string>();
     run.meta.hw_config_file = metaField("hw_config_file").as<std::string>();
     run.meta.seed = metaField("seed").as<unsigned>();
+    if (meta["estimator"]) run.meta.estimator = meta["estimator"].as<std::string>();
+    if (meta["motion"]) run.meta.motion = meta["motion"].as<std::string>();
     for (const auto& e : metaField("expected_obstacles")) run.meta.expected_obstacles.push_back(e.as<std::string>());
     for (const auto& t : metaField("truth")) {
       ContactTruth ct;

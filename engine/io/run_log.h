@@ -21,6 +21,10 @@ struct RunLogMeta {
   std::string scenario_file;            ///< the file it came from, for replay ("" none).
   std::string hw_config_file;           ///< hardware runs: the cell's YAML.
   unsigned seed = 0;
+  /// The pipeline that ran (what a replay re-runs unless told otherwise);
+  /// logs written before these were recorded ran two-sensor and search.
+  std::string estimator = "two-sensor";
+  std::string motion = "search";
   std::vector<std::string> expected_obstacles;  ///< scored obstacles (scenario's `expected`).
   /// The static part of each ground-truth element (name, class, geometry);
   /// its per-tick part is in the CSV. Empty without truth.

@@ -195,15 +195,32 @@ void DloGraph::rebuildEdges() {
     fit.to_id = e.to_id;
     fits.push_back(fit);
   }
-  // Carry over the last computed values of surviving edges.
-  for (auto& e : edges) {
-    for (const auto& old : edges_) {
-      if (old.from_id == e.from_id && old.to_id == e.to_id) e = old;
+  // Carry over the last computed values of surviving edges; an edge split by
+  // a new point (or joined by a removed one) keeps the tension of the edge it
+  // comes from until the next update(), so nothing reads 0 N in between.
+  std::vector<Eigen::Vector3d> vectors(edges.size(), Eigen::Vector3d::Zero());
+  for (size_t k = 0; k < edges.size(); ++k) {
+    Edge& e = edges[k];
+    bool same = false;
+    for (size_t j = 0; j < edges_.size() && !same; ++j) {
+      if (edges_[j].from_id == e.from_id && edges_[j].to_id == e.to_id) {
+        e = edges_[j];
+        if (j < tension_vectors_.size()) vectors[k] = tension_vectors_[j];
+        same = true;
+      }
+    }
+    for (size_t j = 0; j < edges_.size() && !same; ++j) {
+      if (edges_[j].from_id == e.from_id || edges_[j].to_id == e.to_id) {
+        e.tension_N = edges_[j].tension_N;
+        e.taut = edges_[j].taut;
+        if (j < tension_vectors_.size()) vectors[k] = tension_vectors_[j];
+        same = true;
+      }
     }
   }
   edges_ = std::move(edges);
   fits_ = std::move(fits);
-  tension_vectors_.assign(edges_.size(), Eigen::Vector3d::Zero());
+  tension_vectors_ = std::move(vectors);
   updateMasses();
 }
 

@@ -74,6 +74,30 @@ std::string_view toString(PipelineEvent::Kind k) {
   return "?";
 }
 
+std::string_view toString(EstimatorKind k) {
+  switch (k) {
+    case EstimatorKind::kTwoSensor: return "two-sensor";
+    case EstimatorKind::kOneSensor: return "one-sensor";
+    case EstimatorKind::kTwoSensorLength: return "two-sensor-length";
+  }
+  return "?";
+}
+
+std::optional<EstimatorKind> parseEstimatorKind(std::string_view name) {
+  for (EstimatorKind k : {EstimatorKind::kTwoSensor, EstimatorKind::kOneSensor, EstimatorKind::kTwoSensorLength}) {
+    if (toString(k) == name) return k;
+  }
+  return std::nullopt;
+}
+
+std::string_view toString(PipelineParams::Motion m) { return m == PipelineParams::Motion::kRoute ? "route" : "search"; }
+
+std::optional<PipelineParams::Motion> parseMotion(std::string_view name) {
+  if (name == "search") return PipelineParams::Motion::kSearch;
+  if (name == "route") return PipelineParams::Motion::kRoute;
+  return std::nullopt;
+}
+
 Pipeline::Pipeline(const Params& params, EstimatorKind estimator)
     : params_(params),
       kind_(estimator == EstimatorKind::kTwoSensorLength ? EstimatorKind::kTwoSensor : estimator),

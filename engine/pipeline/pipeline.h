@@ -41,6 +41,13 @@ enum class EstimatorKind {
   kTwoSensorLength,
 };
 
+/// "two-sensor", "one-sensor", "two-sensor-length" (the command line's and the logs' names).
+std::string_view toString(EstimatorKind k);
+std::optional<EstimatorKind> parseEstimatorKind(std::string_view name);
+/// "search", "route".
+std::string_view toString(PipelineParams::Motion m);
+std::optional<PipelineParams::Motion> parseMotion(std::string_view name);
+
 /// One contact the pipeline estimated, with what the evaluation needs.
 struct ContactRecord {
   int point_id = -1;                       ///< in the graph.

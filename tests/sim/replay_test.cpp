@@ -65,6 +65,46 @@ TEST(Replay, ARecordedSimRunReproducesItsClassificationAndEstimates) {
   EXPECT_TRUE(std::filesystem::exists(original.log_base + "_replay.csv"));
 }
 
+// The log says which pipeline ran (estimator, motion) and where its scenario
+// is (an absolute path): a route run replayed with the default params and
+// recordedPipeline() routes again, with the same events at the same times,
+// from any working directory.
+TEST(Replay, ARouteRunReplaysAsARouteRunFromItsLog) {
+  engine::Params params = engine::loadParams(engine::defaultParamsPath());
+  params.pipeline.motion = engine::PipelineParams::Motion::kRoute;
+  const Scenario sc = loadScenario(scenarioPath("config1"));
+  const std::string dir = tempDir("replay_route");
+  const RunResult original = runPipeline(sc, params, 13, engine::EstimatorKind::kTwoSensorLength, dir);
+  ASSERT_TRUE(original.pipeline_ok) << original.failure;
+  EXPECT_NE(original.log_base.find("_two-sensor-length_route"), std::string::npos) << original.log_base;
+  engine::RecordedRun rec = engine::loadRunLog(original.log_base + ".csv");
+  EXPECT_EQ(rec.meta.motion, "route");
+  EXPECT_EQ(rec.meta.estimator, "two-sensor-length");
+  EXPECT_TRUE(std::filesystem::path(rec.meta.scenario_file).is_absolute()) << rec.meta.scenario_file;
+  engine::Params replay_params = engine::loadParams(engine::defaultParamsPath());  // search
+  const engine::EstimatorKind kind = recordedPipeline(rec.meta, original.log_base + ".csv", replay_params);
+  EXPECT_EQ(kind, engine::EstimatorKind::kTwoSensorLength);
+  EXPECT_EQ(replay_params.pipeline.motion, engine::PipelineParams::Motion::kRoute);
+  RunSetup setup;
+  setup.meta = rec.meta;
+  setup.meta.backend = "replay";
+  setup.params = replay_params;
+  setup.estimator = kind;
+  setup.max_s = 1e9;
+  engine::ReplayBackend backend(std::move(rec));
+  const RunResult again = runPipelineOn(backend, engineConfig(sc, replay_params), setup);
+  ASSERT_TRUE(again.pipeline_ok) << again.failure;
+  ASSERT_EQ(again.events.size(), original.events.size());
+  for (std::size_t i = 0; i < original.events.size(); ++i) {
+    EXPECT_EQ(again.events[i].kind, original.events[i].kind);
+    EXPECT_NEAR(again.events[i].t_s, original.events[i].t_s, 1e-9);
+  }
+  // An unknown motion in a log is refused, naming the log.
+  engine::RunLogMeta bad;
+  bad.motion = "wander";
+  EXPECT_THROW(recordedPipeline(bad, "x.csv", replay_params), engine::ConfigError);
+}
+
 TEST(Replay, OtherParamsReRunTheEstimationOffline) {
   // A much stricter convergence bound on the same recording: the estimates
   // converge later (or not at all), which is the point of replaying.

@@ -114,6 +114,22 @@ TEST(DloGraph, TensionBetweenTwoGrippersMatchesHandComputation) {
   EXPECT_TRUE(g.increaseTension());
 }
 
+// A point inserted between the grippers splits the edge: both halves keep
+// its tension until the next update (a log row at that tick reads 2 N, not 0).
+TEST(DloGraph, ASplitEdgeKeepsItsTensionUntilTheNextUpdate) {
+  ModelParams mp;
+  mp.mass_per_length_kg_per_m = 0.02;
+  auto g = DloGraph::betweenGrippers(mp, {0, 0, 0}, kI, {0.3, 0, 0}, kI);
+  const double m = 0.02 * 0.3 / 2.0;
+  g.update(Eigen::Vector3d(2.0, 0, 0) + kG * m, Eigen::Vector3d(-2.0, 0, 0) + kG * m);
+  ASSERT_NEAR(g.edges()[0].tension_N, 2.0, 1e-12);
+  ASSERT_TRUE(g.insertBetween(g.points()[0].id, g.points()[1].id,
+                              contact(FeatureClass::kUnilateral, {0.15, 0.01, 0})));
+  ASSERT_EQ(g.edges().size(), 2u);
+  for (const auto& e : g.edges()) EXPECT_NEAR(e.tension_N, 2.0, 1e-12);
+  EXPECT_NEAR(g.tensionVector(1).norm(), 2.0, 1e-12);
+}
+
 // A fixture beyond the left gripper (Fig. 3a), a hanging part before the
 // right one: both sensors give the fixture span, f_{i-1} = f_L - f_R.
 TEST(DloGraph, TwoSensorsGiveTheFixtureSpanAndCompensateTheHangingPart) {
