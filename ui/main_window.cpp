@@ -262,6 +262,9 @@ void MainWindow::buildUi() {
   table_->horizontalHeaderItem(5)->setToolTip(
       "sqrt(trace P / 3): the Kalman filter's own covariance, which does not see the model's bias; "
       "it is not the estimate's error (the error plot is, in sim)");
+  // Every column in view at the default layout: each as wide as its
+  // contents, the state column takes what is left.
+  table_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
   table_->horizontalHeader()->setStretchLastSection(true);
   table_->verticalHeader()->setVisible(false);
   events_ = new QListWidget;
