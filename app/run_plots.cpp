@@ -39,8 +39,9 @@ bool writeErrorPlot(const sim::RunResult& run, const std::string& path) {
   }
   for (const auto& e : run.events) {
     using K = engine::PipelineEvent::Kind;
-    if (e.kind == K::kContactDetected || e.kind == K::kConverged || e.kind == K::kFixed || e.kind == K::kNewContact) {
-      plot.addMarker(e.t_s);
+    if (e.kind == K::kContactDetected || e.kind == K::kConverged || e.kind == K::kFixed || e.kind == K::kNewContact ||
+        e.kind == K::kRecovery) {
+      plot.addMarker(e.t_s, std::string(engine::toString(e.kind)));
     }
   }
   plot.setWindow(std::max(1.0, t_end));

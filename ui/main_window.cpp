@@ -496,7 +496,7 @@ void MainWindow::refresh() {
                 .arg(QString::fromStdString(ev.text)));
     if (ev.kind == engine::PipelineEvent::Kind::kContactDetected || ev.kind == engine::PipelineEvent::Kind::kConverged ||
         ev.kind == engine::PipelineEvent::Kind::kClassified) {
-      for (auto* p : plots_) p->addMarker(ev.t_s);
+      for (auto* p : plots_) p->addMarker(ev.t_s, std::string(engine::toString(ev.kind)));
     }
   }
   const double window = window_->currentIndex() == 0 ? 10.0 : window_->currentIndex() == 1 ? 30.0 : 60.0;

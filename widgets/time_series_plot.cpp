@@ -73,7 +73,29 @@ void TimeSeriesPlot::add(double t, const std::vector<double>& values) {
   }
 }
 
-void TimeSeriesPlot::addMarker(double t) { marker_t_.push_back(t); }
+namespace {
+// Marker colours by kind, in the order kinds first appear.
+QColor markerColour(int kind) {
+  static const QColor kColours[] = {QColor(120, 120, 120), QColor(0x2e, 0x8b, 0x57), QColor(40, 40, 40),
+                                    QColor(0xc0, 0x39, 0x2b), QColor(0xd3, 0x84, 0x00), QColor(0x1f, 0x5f, 0xbf)};
+  return kind < 0 ? QColor(150, 150, 150) : kColours[static_cast<std::size_t>(kind) % std::size(kColours)];
+}
+}  // namespace
+
+void TimeSeriesPlot::addMarker(double t, const std::string& kind) {
+  int k = -1;
+  if (!kind.empty()) {
+    const auto it = std::find(marker_kinds_.begin(), marker_kinds_.end(), kind);
+    k = static_cast<int>(it - marker_kinds_.begin());
+    if (it == marker_kinds_.end()) {
+      marker_kinds_.push_back(kind);
+      QLineSeries* entry = addLine(markerColour(k), Qt::SolidLine);
+      entry->setName(QString::fromStdString(kind));
+      marker_legend_.push_back(entry);
+    }
+  }
+  marker_t_.emplace_back(t, k);
+}
 
 void TimeSeriesPlot::setSeriesVisible(std::size_t k, bool visible) {
   if (k >= series_.size()) return;
@@ -205,14 +227,20 @@ void TimeSeriesPlot::refresh(bool even_hidden) {
   // Event markers in the window: a pool of dashed lines, reused (removing
   // series every refresh upsets the chart's legend layout).
   std::size_t used = 0;
-  for (double tm : marker_t_) {
+  for (const auto& [tm, kind] : marker_t_) {
     if (tm < t0 || tm > t1) continue;
     if (used == markers_.size()) {
       QLineSeries* m = addLine(QColor(150, 150, 150), Qt::SolidLine);  // solid: dashed lines cost the software renderer about 4 frames/s
       chart_->legend()->markers(m).front()->setVisible(false);
       markers_.push_back(m);
     }
-    markers_[used++]->replace({QPointF(tm, lo - pad), QPointF(tm, hi + pad)});
+    QLineSeries* m = markers_[used++];
+    if (m->pen().color() != markerColour(kind)) {
+      QPen pen = m->pen();
+      pen.setColor(markerColour(kind));
+      m->setPen(pen);
+    }
+    m->replace({QPointF(tm, lo - pad), QPointF(tm, hi + pad)});
   }
   for (std::size_t i = used; i < markers_.size(); ++i) markers_[i]->clear();
 }

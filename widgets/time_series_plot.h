@@ -27,7 +27,9 @@ class TimeSeriesPlot : public QWidget {
                  QWidget* parent = nullptr);
   /// One sample of every series at time t [s] (values.size() == names).
   void add(double t_s, const std::vector<double>& values);
-  void addMarker(double t_s);
+  /// An event marker at t_s. Markers of one `kind` share a colour and one
+  /// legend entry named by it ("" : grey, no legend entry).
+  void addMarker(double t_s, const std::string& kind = {});
   /// Shows or hides series k (also by clicking its legend entry); a hidden
   /// series keeps its samples and leaves the y range alone.
   void setSeriesVisible(std::size_t k, bool visible);
@@ -85,7 +87,9 @@ class TimeSeriesPlot : public QWidget {
   QValueAxis* ay_ = nullptr;
   std::deque<double> t_;
   std::vector<std::deque<double>> y_;
-  std::deque<double> marker_t_;
+  std::deque<std::pair<double, int>> marker_t_;  // time, index into marker_kinds_ (-1: none)
+  std::vector<std::string> marker_kinds_;
+  std::vector<QLineSeries*> marker_legend_;       // one empty series per kind: its legend entry
   std::vector<std::string> names_;
   QLineSeries* reference_ = nullptr;
   double reference_value_ = 0.0;
