@@ -40,6 +40,7 @@
 #include <thread>
 #include <optional>
 #include <set>
+#include <algorithm>
 #include <map>
 #include <fstream>
 #include <iostream>
@@ -138,11 +139,9 @@ Options parse(int argc, char** argv) {
     const std::string a = argv[i];
     if (a.size() > 2 && a.rfind("--", 0) == 0 && a != "--help") {
       if (!cmd->second.count(a)) {
-        usage(a == "--scenario" || a == "--params" || a == "--out" || a == "--seed" || a == "--estimator" ||
-                      a == "--motion" || a == "--experiments" || a == "--jobs" || a == "--backend" ||
-                      a == "--hw-config" || a == "--log" || a == "--duration-s" || a == "--poses"
-                  ? o.command + " takes no " + a
-                  : "unknown option '" + a + "'");
+        const bool known = std::any_of(commandOptions().begin(), commandOptions().end(),
+                                       [&](const auto& c) { return c.second.count(a) > 0; });
+        usage(known ? o.command + " takes no " + a : "unknown option '" + a + "'");
       }
       if (!given.insert(a).second && !(a == "--scenario" && o.command == "eval")) usage(a + " is given twice");
     }
@@ -289,8 +288,8 @@ int demo(const Options& o) {
       const Eigen::Vector3d p_R = m.right.X_BT.translation(), p_L = m.left.X_BT.translation();
       const Eigen::Vector3d p_mid = contact_id >= 0 ? est.estimate() : Eigen::Vector3d(0.5 * (p_R + p_L));
       const double rho_g = model.mass_per_length_kg_per_m * model.gravity_m_per_s2;
-      const Eigen::Vector3d fR = wR.force_B_N + Eigen::Vector3d(0, 0, 0.5 * rho_g * (p_R - p_mid).norm());
-      const Eigen::Vector3d fL = wL.force_B_N + Eigen::Vector3d(0, 0, 0.5 * rho_g * (p_L - p_mid).norm());
+      const Eigen::Vector3d fR = engine::chordForce(wR.force_B_N, p_R, p_mid, rho_g);
+      const Eigen::Vector3d fL = engine::chordForce(wL.force_B_N, p_L, p_mid, rho_g);
       est.updateTwoForces(fL, p_L, fR, p_R);
       const auto ev = mon.step(m.t_s, est.estimate(), est.covariance(), m.left.X_BT.translation(),
                                m.right.X_BT.translation());

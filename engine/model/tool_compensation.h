@@ -32,4 +32,14 @@ struct CableWrench {
 CableWrench compensateTool(const Wrench& w_S, const Eigen::Isometry3d& X_BS, const Eigen::Vector3d& p_BT,
                            const ToolParams& tool, double gravity_m_per_s2 = 9.81);
 
+/// The DLO's pull on a gripper turned along its span's chord (Algorithm 2,
+/// line 3's weight compensation): the tension at the gripper tilts down from
+/// the chord to the span's other end by half the span's weight, so that is
+/// added back: f + (0, 0, rho g |p_gripper - p_end| / 2). rho_g: the DLO's
+/// weight per length [N/m]. The frictionless ideal (README "The pipeline").
+inline Eigen::Vector3d chordForce(const Eigen::Vector3d& f_B, const Eigen::Vector3d& p_gripper,
+                                  const Eigen::Vector3d& p_end, double rho_g_N_per_m) {
+  return f_B + Eigen::Vector3d(0.0, 0.0, 0.5 * rho_g_N_per_m * (p_gripper - p_end).norm());
+}
+
 }  // namespace capstan::engine

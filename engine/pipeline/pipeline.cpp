@@ -2,6 +2,7 @@
 
 #include "engine/engine.h"
 #include "engine/model/frames.h"
+#include "engine/model/tool_compensation.h"
 #include "engine/primitives/align_to_point.h"
 #include "engine/primitives/circle_around.h"
 #include "engine/primitives/circle_fixture.h"
@@ -703,8 +704,8 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
     // from it by half the span's weight.
     const double rho_g = params_.model.mass_per_length_kg_per_m * params_.model.gravity_m_per_s2;
     const Eigen::Vector3d p_mid = rec.converged ? rec.estimate_B : Eigen::Vector3d(0.5 * (p_R + p_L));
-    const Eigen::Vector3d fR = ctx.f_R_B + Eigen::Vector3d(0, 0, 0.5 * rho_g * (p_R - p_mid).norm());
-    const Eigen::Vector3d fL = ctx.f_L_B + Eigen::Vector3d(0, 0, 0.5 * rho_g * (p_L - p_mid).norm());
+    const Eigen::Vector3d fR = chordForce(ctx.f_R_B, p_R, p_mid, rho_g);
+    const Eigen::Vector3d fL = chordForce(ctx.f_L_B, p_L, p_mid, rho_g);
     bool ok = false;
     if (kind_ == EstimatorKind::kOneSensor) {
       ok = est_.updateOneForce(fL, p_L);
