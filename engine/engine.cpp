@@ -124,6 +124,8 @@ void Engine::tickUnsafe(Backend& backend) {
   ctx_.V_L = m.left.V_BT;
   ctx_.f_R_B = s.f_R_B;
   ctx_.f_L_B = s.f_L_B;
+  ctx_.tau_R_B = wR.torque_T_B_Nm;
+  ctx_.tau_L_B = wL.torque_T_B_Nm;
   ctx_.graph = &graph_;
   ctx_.safety = &config_.safety;
   ctx_.gains = &config_.params.controller;

@@ -42,4 +42,23 @@ inline Eigen::Vector3d chordForce(const Eigen::Vector3d& f_B, const Eigen::Vecto
   return f_B + Eigen::Vector3d(0.0, 0.0, 0.5 * rho_g_N_per_m * (p_gripper - p_end).norm());
 }
 
+/// Where the line along a span's chord passes the gripper: not through the
+/// TCP when the gripper holds a bending moment (the DLO is clamped in the
+/// fingers and bends as it leaves them). The span's moment balance about its
+/// far end C gives (C - p) x g = tau - M_C, with g = chordForce, tau the DLO's
+/// torque on the gripper about the TCP p and M_C the DLO's internal moment at
+/// C; C lies on the line through p + g x tau' / |g|^2 along g. We keep tau's
+/// component about the horizontal axis across the span (the vertical plane's
+/// bending, M_C has none of it: the DLO bends round a vertical post in the
+/// horizontal plane, where M_C, unknown, is much larger than the gripper's).
+/// Returns the TCP when g has no horizontal part.
+inline Eigen::Vector3d chordLineOrigin(const Eigen::Vector3d& p_gripper, const Eigen::Vector3d& g,
+                                       const Eigen::Vector3d& tau_B) {
+  Eigen::Vector3d across(-g.y(), g.x(), 0.0);
+  if (across.norm() < 1e-9 || g.squaredNorm() < 1e-12) return p_gripper;
+  across.normalize();
+  const Eigen::Vector3d tau_across = tau_B.dot(across) * across;
+  return p_gripper + g.cross(tau_across) / g.squaredNorm();
+}
+
 }  // namespace capstan::engine

@@ -706,9 +706,14 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
     const Eigen::Vector3d p_mid = rec.converged ? rec.estimate_B : Eigen::Vector3d(0.5 * (p_R + p_L));
     const Eigen::Vector3d fR = chordForce(ctx.f_R_B, p_R, p_mid, rho_g);
     const Eigen::Vector3d fL = chordForce(ctx.f_L_B, p_L, p_mid, rho_g);
+    // eq. (5)'s lines through the point the wrist's torque puts them at (the
+    // DLO's bending moment in the fingers, ours), not through the TCP itself;
+    // the one-sensor baseline keeps [7]'s line through the TCP.
+    const Eigen::Vector3d o_R = chordLineOrigin(p_R, fR, ctx.tau_R_B);
+    const Eigen::Vector3d o_L = chordLineOrigin(p_L, fL, ctx.tau_L_B);
     bool ok = false;
     if (kind_ == EstimatorKind::kOneSensor) {
-      ok = est_.updateOneForce(fL, p_L);
+      ok = est_.updateOneForce(fL, p_L);  // [7]'s line, through the TCP
     } else if (last_fixed_) {
       // The force propagated along the DLO from the contact just fixed
       // (Algorithm 2, line 14). The paper's [-f_x, -f_y, f_z] of the near
@@ -719,7 +724,7 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
       // |p_far - p_{i-1}| + |p_{i-1} - p| + s = length. The near gripper is
       // the one whose span the new contact bent (the left one in the paper).
       const bool near_left = chain_side_ == Arm::kLeft;
-      const Eigen::Vector3d& p_n = near_left ? p_L : p_R;
+      const Eigen::Vector3d& p_n = near_left ? o_L : o_R;
       const Eigen::Vector3d& p_far = near_left ? p_R : p_L;
       const Eigen::Vector3d& f_n = near_left ? fL : fR;
       Eigen::Vector3d f_prop(-f_n.x(), -f_n.y(), f_n.z());
@@ -768,7 +773,7 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
         ok = est_.updateTwoForces(f_n, p_n, f_prop, *last_fixed_);  // eq. (5)
       }
     } else {
-      ok = est_.updateTwoForces(fL, p_L, fR, p_R);
+      ok = est_.updateTwoForces(fL, o_L, fR, o_R);
     }
     if (ok) {
       rec.estimate_B = est_.estimate();

@@ -32,6 +32,8 @@ struct TickContext {
   Vector6d V_L = Vector6d::Zero();                         ///< left TCP twist.
   Eigen::Vector3d f_R_B = Eigen::Vector3d::Zero();         ///< DLO force on the right gripper [N].
   Eigen::Vector3d f_L_B = Eigen::Vector3d::Zero();         ///< DLO force on the left gripper [N].
+  Eigen::Vector3d tau_R_B = Eigen::Vector3d::Zero();       ///< its torque about the right TCP, in {B} [N m].
+  Eigen::Vector3d tau_L_B = Eigen::Vector3d::Zero();       ///< about the left TCP [N m].
   const DloGraph* graph = nullptr;                         ///< the live graph (may be null in unit tests).
   double elasticity_N_per_m = 0.0;                         ///< estimated DLO elasticity (0: unknown).
   const SafetyLimits* safety = nullptr;

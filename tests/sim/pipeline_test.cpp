@@ -43,8 +43,8 @@ TEST_P(PipelineEndToEnd, ClassifiesAndLocalisesEveryContact) {
 
 // Configuration 4: 1.5 times the paper's simulated error (METHOD.md 8).
 // Configuration 1: peg 1 meets 1.5 times the paper's [0.6 1.0 0.4] in y and
-// z, not in x (we measure about [1.05 0.7 0.25], bound 1.5 in x); peg 2
-// meets it in x and z, not in y (about [1.25 5.7 0.24] against [2.1 2.3
+// z, not in x (we measure about [1.05 0.7 0.2], bound 1.5 in x); peg 2
+// meets it in x and z, not in y (about [1.25 5.7 0.1] against [2.1 2.3
 // 0.2]): the propagated force points at the crossing of the left wrist's
 // lines, which meet at the 20 mm chain's kink, 5 to 6 mm from the contact
 // along the left line (README "The pipeline").
@@ -52,7 +52,7 @@ TEST_P(PipelineEndToEnd, ClassifiesAndLocalisesEveryContact) {
 // Configuration 3: four B points found by the two-peg manoeuvre on both legs.
 // Posts 1, 3 and 4 meet 1.5 times the paper's [1.8 3.1 0.4], [2.0 1.8 0.3]
 // and [1.6 1.9 0.2]; post 2 does in y and z, not in x (paper 0.9; we
-// measure 1.44 to 1.47 on seeds 1 and 2, bound 2.0). The error is scored
+// measure 1.42 to 1.44 on seeds 1 and 2, bound 2.0). The error is scored
 // against the mean contacted point over the scored window, the wrists read
 // the mean of the sensor samples since the last tick (README).
 INSTANTIATE_TEST_SUITE_P(
