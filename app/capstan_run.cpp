@@ -363,15 +363,12 @@ engine::Params loadRunParams(const Options& o) {
   return params;
 }
 
-std::string motionName(const engine::Params& p) { return std::string(engine::toString(p.pipeline.motion)); }
-
 engine::EstimatorKind estimatorKind(const Options& o) {
   return engine::parseEstimatorKind(o.estimator).value_or(engine::EstimatorKind::kTwoSensor);
 }
 
 // capstan-run eval: N runs per scenario on J threads, summary.json / .md.
 int eval(const Options& o) {
-  if (o.scenarios.empty()) usage("eval needs at least one --scenario");
   const engine::Params params = loadRunParams(o);
   std::vector<sim::Scenario> scenarios;
   for (const auto& f : o.scenarios) scenarios.push_back(sim::loadScenario(f));
@@ -411,7 +408,7 @@ int eval(const Options& o) {
   std::vector<std::string> failures;  // why the evaluation exits 1
   YAML::Node root;
   std::ostringstream md;
-  md << "# Capstan evaluation\n\nEstimator: " << o.estimator << "; motion: " << motionName(params) << "; " << o.experiments
+  md << "# Capstan evaluation\n\nEstimator: " << o.estimator << "; motion: " << engine::toString(params.pipeline.motion) << "; " << o.experiments
      << " experiments per scenario (seeds " << seed0 << ".." << seed0 + o.experiments - 1 << "); wall " << wall
      << " s.\nError: mean |p_hat - p_true| per axis from convergence until the contact is fixed, then the mean over "
         "the experiments that converged [mm]; the truth is the mean of the DLO's point at the contact over that same "
@@ -497,7 +494,7 @@ int eval(const Options& o) {
     root["scenarios"].push_back(sn);
   }
   root["estimator"] = o.estimator;
-  root["motion"] = motionName(params);
+  root["motion"] = std::string(engine::toString(params.pipeline.motion));
   root["experiments"] = o.experiments;
   root["seeds"] = YAML::Node(YAML::NodeType::Sequence);
   for (int k = 0; k < o.experiments; ++k) root["seeds"].push_back(seed0 + static_cast<unsigned>(k));

@@ -156,6 +156,13 @@ void Pipeline::fail(const TickContext& ctx, const std::string& why) {
   event(PipelineEvent::Kind::kFailed, ctx.t_s, -1, why);
 }
 
+bool Pipeline::nearTensionLimit(const TickContext& ctx, Engine& engine) const {
+  const double limit_N = ctx.safety ? ctx.safety->max_tension_N : 0.0;
+  const Primitive* p = engine.active();
+  return limit_N > 0.0 && p && p->running() &&
+         std::max(ctx.f_R_B.norm(), ctx.f_L_B.norm()) > kTurnBackFraction * limit_N;
+}
+
 bool Pipeline::primitiveEnded(Engine& engine) const {
   Primitive* p = engine.active();
   return p == nullptr || !p->running();
@@ -416,9 +423,7 @@ void Pipeline::stepSweep(const TickContext& ctx, const GroundTruth* truth, Engin
   // Ours: a leg turns back before the tension limit would stop A. With the
   // DLO wrapped on two posts of a two-peg hook the spans shorten faster than
   // the relative force loop follows and the tension climbs.
-  const double limit_N = ctx.safety ? ctx.safety->max_tension_N : 0.0;
-  if (limit_N > 0.0 && engine.active() && engine.active()->running() &&
-      std::max(ctx.f_R_B.norm(), ctx.f_L_B.norm()) > kTurnBackFraction * limit_N) {
+  if (nearTensionLimit(ctx, engine)) {
     engine.abortPrimitive("tension near the limit");
     event(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, "tension near the limit: the search leg turns back");
   }
@@ -647,9 +652,7 @@ void Pipeline::stepRoute(const TickContext& ctx, const GroundTruth* truth, Engin
     return;
   }
   // As a search leg does (ours): C stops before the tension limit would.
-  const double limit_N = ctx.safety ? ctx.safety->max_tension_N : 0.0;
-  if (route_phase_ == RoutePhase::kCircle && limit_N > 0.0 && p && p->running() &&
-      std::max(ctx.f_R_B.norm(), ctx.f_L_B.norm()) > kTurnBackFraction * limit_N) {
+  if (route_phase_ == RoutePhase::kCircle && nearTensionLimit(ctx, engine)) {
     engine.abortPrimitive("tension near the limit");
     event(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, "tension near the limit while circling: back to the recovery pose");
     startRoutePhase(RoutePhase::kReturn, ctx, engine);

@@ -162,6 +162,9 @@ class Pipeline {
   void classify(const TickContext& ctx, Engine& engine);
   void trackError(const TickContext& ctx, const GroundTruth* truth);
   bool primitiveEnded(Engine& engine) const;
+  /// A wrist's force past kTurnBackFraction of the tension limit while a
+  /// primitive runs: a search leg turns back, C circles back (ours).
+  bool nearTensionLimit(const TickContext& ctx, Engine& engine) const;
 
   Params params_;
   EstimatorKind kind_;
