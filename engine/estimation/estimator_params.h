@@ -36,6 +36,13 @@ struct EstimatorParams {
   double T_c1_m = 0.020;       ///< jump of the converged estimate that means a new contact [m].
   double T_c2_m = 0.015;       ///< jump within W of the first estimate that means two pegs [m].
   double W_s = 3.0;            ///< window after the first estimate for the two-peg test [s].
+  /// Ours (README "The pipeline", "A point holds as the DLO wraps it"): once
+  /// p_i has converged it holds while the DLO bends at it by more than this
+  /// beyond its bend at convergence. The straight spans' lines pass beside a
+  /// contact the DLO wraps, the more the more it bends (configuration 2, 20
+  /// mm chain: about 1 mm at 30 deg, 3 mm at 58 deg), so later lines add
+  /// bias, not information. pi (180 deg) never holds: the paper's estimator.
+  double hold_bend_rad = 0.20943951023931956;  // 12 deg
 };
 
 /// Motion parameters of the pipeline's Algorithms 1 and 3 (paper Fig. 6).

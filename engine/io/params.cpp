@@ -22,6 +22,7 @@ Params readParams(YamlMap& root) {
     p.model.friction_mu = m.nonNegative("friction_mu");
     p.model.elasticity_forgetting = m.numberIn("elasticity_forgetting", 0.5, 1.0);
     p.model.gravity_m_per_s2 = m.numberIn("gravity_m_per_s2", 9.0, 10.5);  // on Earth; 0 would make every weight term vanish
+    p.model.bending_stiffness_Nm2 = m.numberIn("bending_stiffness_Nm2", 0.0, 1.0);
     m.done();
   }
   {
@@ -37,6 +38,7 @@ Params readParams(YamlMap& root) {
     p.estimator.T_c1_m = m.positive("T_c1_mm") * kMm;
     p.estimator.T_c2_m = m.positive("T_c2_mm") * kMm;
     p.estimator.W_s = m.nonNegative("W_s");
+    p.estimator.hold_bend_rad = m.numberIn("hold_bend_deg", 0.0, 180.0) * kDeg;
     m.done();
   }
   {
@@ -107,6 +109,7 @@ std::string toYamlString(const Params& p) {
   out << YAML::Key << "friction_mu" << YAML::Value << p.model.friction_mu;
   out << YAML::Key << "elasticity_forgetting" << YAML::Value << p.model.elasticity_forgetting;
   out << YAML::Key << "gravity_m_per_s2" << YAML::Value << p.model.gravity_m_per_s2;
+  out << YAML::Key << "bending_stiffness_Nm2" << YAML::Value << p.model.bending_stiffness_Nm2;
   out << YAML::EndMap;
   out << YAML::Key << "estimator" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "sigma_N2mm" << YAML::Value << p.estimator.sigma_N2m / kMm;
@@ -119,6 +122,7 @@ std::string toYamlString(const Params& p) {
   out << YAML::Key << "T_c1_mm" << YAML::Value << p.estimator.T_c1_m / kMm;
   out << YAML::Key << "T_c2_mm" << YAML::Value << p.estimator.T_c2_m / kMm;
   out << YAML::Key << "W_s" << YAML::Value << p.estimator.W_s;
+  out << YAML::Key << "hold_bend_deg" << YAML::Value << p.estimator.hold_bend_rad / kDeg;
   out << YAML::EndMap;
   out << YAML::Key << "pipeline" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "theta_max_deg" << YAML::Value << p.pipeline.theta_max_rad / kDeg;

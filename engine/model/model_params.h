@@ -11,6 +11,10 @@ struct ModelParams {
   double friction_mu = 0.1;                ///< mu, DLO-peg static friction (capstan ratio) [-].
   double elasticity_forgetting = 0.995;    ///< per-tick forgetting factor of the f-over-d fit, (0, 1].
   double gravity_m_per_s2 = 9.81;          ///< |g|; g = (0, 0, -|g|) in {B} [m/s^2].
+  /// EI, the DLO's bending stiffness [N m^2] (ours): eq. (5)'s lines are moved
+  /// onto the contact by the elastica's offset (elasticaLineShift). 0: the
+  /// paper's straight spans.
+  double bending_stiffness_Nm2 = 2.0e-5;
 };
 
 }  // namespace capstan::engine

@@ -1,5 +1,9 @@
 #include "engine/model/tool_compensation.h"
 
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
 namespace capstan::engine {
 
 CableWrench compensateTool(const Wrench& w_S, const Eigen::Isometry3d& X_BS, const Eigen::Vector3d& p_BT,
@@ -11,6 +15,20 @@ CableWrench compensateTool(const Wrench& w_S, const Eigen::Isometry3d& X_BS, con
   const Eigen::Vector3d tau_S_B = R_BS * (w_S.torque_Nm - tool.torque_bias_Nm) - (R_BS * tool.com_S_m).cross(weight_B);
   out.torque_T_B_Nm = tau_S_B - (p_BT - X_BS.translation()).cross(out.force_B_N);
   return out;
+}
+
+Eigen::Vector3d elasticaLineShift(double EI_Nm2, const Eigen::Vector3d& f, const Eigen::Vector3d& f_other) {
+  constexpr double kMinPull_N = 0.1;
+  if (!(EI_Nm2 > 0.0) || f.norm() < kMinPull_N || f_other.norm() < kMinPull_N) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d u = f.normalized(), v = f_other.normalized();
+  const double bend = std::numbers::pi - std::acos(std::clamp(u.dot(v), -1.0, 1.0));
+  const Eigen::Vector3d push = u + v;  // the way the contact pushes the DLO (both pulls lean towards it)
+  if (push.norm() < 1e-9) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d side = push - push.dot(u) * u;  // across this line, towards the push
+  if (side.norm() < 1e-9) return Eigen::Vector3d::Zero();
+  const double tension = 0.5 * (f.norm() + f_other.norm());
+  const double moment = 2.0 * std::sqrt(EI_Nm2 * tension) * std::sin(0.25 * bend);
+  return -(moment / f.norm()) * side.normalized();
 }
 
 }  // namespace capstan::engine

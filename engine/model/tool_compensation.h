@@ -61,4 +61,22 @@ inline Eigen::Vector3d chordLineOrigin(const Eigen::Vector3d& p_gripper, const E
   return p_gripper + g.cross(tau_across) / g.squaredNorm();
 }
 
+/// How far the straight part of a span passes beside the contact it leaves
+/// when the DLO has a bending stiffness EI (ours; the paper's spans are
+/// straight up to the contact). Under tension T an elastic DLO bends over a
+/// contact in a rounded corner, not a kink: away from it each span runs
+/// straight on a line (its asymptote) that misses the contact point by the
+/// moment there over the tension, d = M / T, on the side the contact pushes
+/// the DLO. Where the DLO touches at a point the moment is the free
+/// elastica's, whose first integral EI theta'^2 / 2 = T (1 - cos phi) gives
+/// M = 2 sqrt(EI T) sin(phi / 2), phi the angle between the span and the
+/// DLO's tangent at the contact: half the bend delta between the two spans
+/// (the tensions about equal). Returns the vector that moves the line of
+/// force f (the pull on one gripper towards the contact) onto the contact;
+/// f_other is the other span's pull. Zero when EI is 0, the DLO is straight
+/// or a pull is under 0.1 N. It overstates d where the DLO wraps a post's
+/// arc (the curvature M / EI above 1 / the post's radius: past about 46 deg
+/// on configuration 2), which the pipeline's hold_bend keeps out.
+Eigen::Vector3d elasticaLineShift(double EI_Nm2, const Eigen::Vector3d& f, const Eigen::Vector3d& f_other);
+
 }  // namespace capstan::engine

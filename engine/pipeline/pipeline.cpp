@@ -13,9 +13,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 namespace capstan::engine {
 namespace {
+
+constexpr double kPi = std::numbers::pi;
 
 double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const double n = a.norm() * b.norm();
@@ -71,6 +74,7 @@ std::string_view toString(PipelineEvent::Kind k) {
     case K::kRecovery: return "recovery";
     case K::kDone: return "done";
     case K::kFailed: return "failed";
+    case K::kHeld: return "held";
   }
   return "?";
 }
@@ -712,8 +716,17 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
     // eq. (5)'s lines through the point the wrist's torque puts them at (the
     // DLO's bending moment in the fingers, ours), not through the TCP itself;
     // the one-sensor baseline keeps [7]'s line through the TCP.
-    const Eigen::Vector3d o_R = chordLineOrigin(p_R, fR, ctx.tau_R_B);
-    const Eigen::Vector3d o_L = chordLineOrigin(p_L, fL, ctx.tau_L_B);
+    // And where the DLO's bending stiffness puts them (ours): its spans leave
+    // the contact in a rounded corner, each straight part M / T beside it.
+    // Between the two wrists' lines only: a chained contact's other line is
+    // the propagated one, from a point already fixed.
+    const double EI = last_fixed_ ? 0.0 : params_.model.bending_stiffness_Nm2;
+    const Eigen::Vector3d o_R = chordLineOrigin(p_R, fR, ctx.tau_R_B) + elasticaLineShift(EI, fR, fL);
+    const Eigen::Vector3d o_L = chordLineOrigin(p_L, fL, ctx.tau_L_B) + elasticaLineShift(EI, fL, fR);
+    // The DLO's bend at the contact: between its two lines (straight, they are
+    // opposite), for a chained contact between the near line and p_{i-1}.
+    const Eigen::Vector3d& f_near = chain_side_ == Arm::kLeft ? fL : fR;
+    const double bend = last_fixed_ ? kPi - angleBetween(f_near, rec.estimate_B - *last_fixed_) : kPi - angleBetween(fR, fL);
     bool ok = false;
     if (kind_ == EstimatorKind::kOneSensor) {
       ok = est_.updateOneForce(fL, p_L);  // [7]'s line, through the TCP
@@ -729,7 +742,7 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
       const bool near_left = chain_side_ == Arm::kLeft;
       const Eigen::Vector3d& p_n = near_left ? o_L : o_R;
       const Eigen::Vector3d& p_far = near_left ? p_R : p_L;
-      const Eigen::Vector3d& f_n = near_left ? fL : fR;
+      const Eigen::Vector3d& f_n = f_near;
       Eigen::Vector3d f_prop(-f_n.x(), -f_n.y(), f_n.z());
       if (dlo_length_m_ > 0.0 && f_n.norm() > 1e-6) {
         const Eigen::Vector3d u_dir = f_n.normalized();
@@ -778,9 +791,23 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
     } else {
       ok = est_.updateTwoForces(fL, o_L, fR, o_R);
     }
-    if (ok) {
+    // Ours: a converged p_i holds once the DLO bends at it by hold_bend more
+    // than at convergence; its lines then pass beside the contact it wraps
+    // (README "A point holds as the DLO wraps it"). The estimator runs on
+    // for the new-contact and two-peg tests. Not the baseline: [7] as it is.
+    if (rec.converged && !rec.held && kind_ != EstimatorKind::kOneSensor &&
+        bend > rec.bend_at_convergence_rad + params_.estimator.hold_bend_rad) {
+      rec.held = true;
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "p_i holds at %s: the DLO bends %.0f deg at it", mm(rec.estimate_B).c_str(),
+                    bend * 180.0 / kPi);
+      event(PipelineEvent::Kind::kHeld, ctx.t_s, rec.point_id, buf);
+    }
+    if (ok && !rec.held) {
       rec.estimate_B = est_.estimate();
       rec.covariance_m2 = est_.covariance();
+    }
+    if (ok) {
       const EstimateEvent ev = mon_.step(ctx.t_s, est_.estimate(), est_.covariance(), p_L, p_R);
       // The same contact met again (the same side, within T_c1 of one already
       // estimated): not a new feature point; drop it until the contact ends.
@@ -800,6 +827,7 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
       } else if (ev == EstimateEvent::kConverged) {
         rec.converged = true;
         rec.converged_s = ctx.t_s;
+        rec.bend_at_convergence_rad = bend;
         insertContactPoint(ctx, engine, rec);
         event(PipelineEvent::Kind::kConverged, ctx.t_s, rec.point_id, "p_i converged at " + mm(rec.estimate_B));
       } else if (ev == EstimateEvent::kTwoPegs) {
@@ -822,12 +850,12 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
         const double off_R = first ? angleBetween(fR, *mon_.accepted() - p_R) : 0.0;
         // Only the left span's (ours, where the paper's chain goes on): the
         // right span's line drifts by more while the DLO wraps on p_i, and a
-        // contact there is left to the paper's T_c1 jump. Not while routing:
-        // C wraps the DLO round p_i, the point it leaves the peg moves round
-        // with the leader, and the left line passes beside p_i with no new
-        // contact; there the paper's T_c1 jump alone decides (Algorithm 3,
-        // line 18).
-        const bool bent = state_ != State::kRoute && off_L > kNewContactAngle_rad;
+        // contact there is left to the paper's T_c1 jump. Not while routing,
+        // nor for the contact routed once the search resumes: C wraps the DLO
+        // round p_i, the point it leaves the peg moves round with the leader,
+        // and the left line passes beside p_i with no new contact; there the
+        // paper's T_c1 jump alone decides (Algorithm 3, line 18).
+        const bool bent = state_ != State::kRoute && !rec.routed && off_L > kNewContactAngle_rad;
         // The baseline's one force line sweeps with the DLO and its estimate
         // jumps by construction: the two-peg test is eq. (5)'s.
         const bool in_window = first && kind_ == EstimatorKind::kTwoSensor &&

@@ -20,7 +20,8 @@ class Engine;
 /// Something the pipeline noticed, time-stamped.
 struct PipelineEvent {
   enum class Kind { kStarted, kContactDetected, kContactLost, kConverged, kNewContact, kTwoPegs, kFixed,
-                    kClassified, kFixtureDetected, kRecovery, kDone, kFailed };
+                    kClassified, kFixtureDetected, kRecovery, kDone, kFailed,
+                    kHeld };  ///< kHeld: p_i holds as the DLO wraps it (EstimatorParams::hold_bend_rad)
   Kind kind = Kind::kStarted;
   double t_s = 0.0;
   int point_id = -1;       ///< the graph point it concerns, -1 none.
@@ -59,6 +60,10 @@ struct ContactRecord {
   bool converged = false;
   bool fixed = false;
   bool routed = false;                     ///< Algorithm 3's E, B, C made about it (motion: route).
+  /// The DLO's bend at the contact at convergence, and whether p_i now holds
+  /// because it bends more (EstimatorParams::hold_bend_rad) [rad].
+  double bend_at_convergence_rad = 0.0;
+  bool held = false;
   double detected_s = -1.0, converged_s = -1.0, fixed_s = -1.0;
   // Ground-truth association (sim only): the element nearest at convergence.
   int truth_index = -1;

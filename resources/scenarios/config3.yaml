@@ -9,7 +9,7 @@ cable:
   mass_per_length_kg_per_m: 0.02
   bending_stiffness_Nm2: 2.0e-5
   axial_stiffness_N: 800
-  segment_length_m: 0.02
+  segment_length_m: 0.015
   friction_mu: 0.1
 grasp:                          # arc length of each grasp from the cable start [m]
   right_s_m: 0.0

@@ -80,7 +80,7 @@ TEST(Scenario, LoadsConfiguration1TwoUnilateralPegs) {
   EXPECT_EQ(s.seed, 1u);
   EXPECT_DOUBLE_EQ(s.cable.length_m, 0.30);
   EXPECT_DOUBLE_EQ(s.cable.diameter_m, 0.004);
-  EXPECT_DOUBLE_EQ(s.cable.segment_length_m, 0.02);
+  EXPECT_DOUBLE_EQ(s.cable.segment_length_m, 0.015);
   EXPECT_DOUBLE_EQ(s.grasp_right_s_m, 0.0);
   EXPECT_DOUBLE_EQ(s.grasp_left_s_m, 0.30);
   EXPECT_TRUE(s.start_right_tcp_B_m.isApprox(Eigen::Vector3d(0.40, -0.14, 0.15)));

@@ -75,6 +75,24 @@ TEST(Params, MotionIsSearchOrRouteAndRoundTrips) {
               {"bad.yaml", "pipeline.route_approach_m", "0.5"});
 }
 
+TEST(Params, HoldBendIsAnAngleUpTo180DegAndRoundTrips) {
+  EXPECT_NEAR(loadParams(defaultParamsPath()).estimator.hold_bend_rad, 12.0 * std::numbers::pi / 180.0, 1e-12);
+  const Params never = parseParams(withLine(defaultText(), "hold_bend_deg", "hold_bend_deg: 180"), "never.yaml");
+  EXPECT_NEAR(never.estimator.hold_bend_rad, std::numbers::pi, 1e-12);
+  EXPECT_NEAR(parseParams(toYamlString(never), "roundtrip").estimator.hold_bend_rad, std::numbers::pi, 1e-12);
+  expectError(withLine(defaultText(), "hold_bend_deg", "hold_bend_deg: 200"), {"bad.yaml", "estimator.hold_bend_deg", "200"});
+  expectError(withLine(defaultText(), "hold_bend_deg", "hold_bend_deg: -1"), {"bad.yaml", "estimator.hold_bend_deg", "-1"});
+}
+
+TEST(Params, BendingStiffnessIsNonNegativeAndRoundTrips) {
+  EXPECT_DOUBLE_EQ(loadParams(defaultParamsPath()).model.bending_stiffness_Nm2, 2.0e-5);
+  const Params straight = parseParams(withLine(defaultText(), "bending_stiffness_Nm2", "bending_stiffness_Nm2: 0"), "s.yaml");
+  EXPECT_EQ(straight.model.bending_stiffness_Nm2, 0.0);
+  EXPECT_DOUBLE_EQ(parseParams(toYamlString(loadParams(defaultParamsPath())), "rt").model.bending_stiffness_Nm2, 2.0e-5);
+  expectError(withLine(defaultText(), "bending_stiffness_Nm2", "bending_stiffness_Nm2: -1"),
+              {"bad.yaml", "model.bending_stiffness_Nm2", "-1"});
+}
+
 TEST(Params, AMissingFileOrADirectoryIsNamedAsSuch) {
   const auto message = [](const std::string& file) {
     try {

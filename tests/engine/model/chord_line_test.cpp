@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numbers>
+
 namespace capstan::engine {
 namespace {
 
@@ -43,6 +46,64 @@ TEST(ChordLineOrigin, TheFingersMomentMovesTheLineOntoTheFarEnd) {
   EXPECT_LT(distanceToLine(c, o, g), 1e-9);
   const Eigen::Vector3d o_post = chordLineOrigin(p, g, tau + Eigen::Vector3d(0, 0, 2.5e-3));
   EXPECT_LT((o_post - o).norm(), 1e-12);
+}
+
+// One half of a symmetric elastica over a point contact at the origin,
+// integrated from the contact: tangent along +x there, the far end pulled
+// with tension T along e = (cos phi, sin phi). EI theta'' = -T sin(phi -
+// theta) (the moment balance of a rod carrying the constant force T e), with
+// theta'(0) from the shift's own moment. Returns the far end after 12
+// lengths sqrt(EI / T) and the tangent angle there.
+struct Tail {
+  Eigen::Vector3d end;
+  double theta;
+};
+Tail integrateTail(double EI, double T, double phi, double kappa0) {
+  const double lambda = std::sqrt(EI / T);
+  const int n = 20000;
+  const double h = 12.0 * lambda / n;
+  double th = 0.0, k = kappa0, x = 0.0, y = 0.0;
+  auto dk = [&](double t) { return -T / EI * std::sin(phi - t); };
+  for (int i = 0; i < n; ++i) {
+    // RK4 on (x, y, theta, kappa).
+    const double t1 = th, k1 = k;
+    const double t2 = th + 0.5 * h * k1, k2 = k + 0.5 * h * dk(t1);
+    const double t3 = th + 0.5 * h * k2, k3 = k + 0.5 * h * dk(t2);
+    const double t4 = th + h * k3, k4 = k + h * dk(t3);
+    x += h / 6.0 * (std::cos(t1) + 2 * std::cos(t2) + 2 * std::cos(t3) + std::cos(t4));
+    y += h / 6.0 * (std::sin(t1) + 2 * std::sin(t2) + 2 * std::sin(t3) + std::sin(t4));
+    th += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+    k += h / 6.0 * (dk(t1) + 2 * dk(t2) + 2 * dk(t3) + dk(t4));
+  }
+  return {Eigen::Vector3d(x, y, 0.0), th};
+}
+
+TEST(ElasticaLineShift, WithoutStiffnessOrBendThereIsNone) {
+  const Eigen::Vector3d f(-1.9, -0.3, 0.0), straight(1.9, 0.0, 0.0);
+  EXPECT_EQ(elasticaLineShift(0.0, f, -f), Eigen::Vector3d::Zero());
+  EXPECT_EQ(elasticaLineShift(0.0, f, Eigen::Vector3d(1.9, -0.3, 0.0)), Eigen::Vector3d::Zero());
+  EXPECT_LT(elasticaLineShift(2e-5, straight, -straight).norm(), 1e-12);
+  EXPECT_EQ(elasticaLineShift(2e-5, f, Eigen::Vector3d(0.05, 0.0, 0.0)), Eigen::Vector3d::Zero());  // slack
+}
+
+// The integrated tail straightens along e (the shift's moment is the
+// separatrix's), and the line through its straight part, moved by the
+// shift, passes through the contact; unmoved it misses by 0.3 to 1.6 mm.
+TEST(ElasticaLineShift, MovesTheStraightPartsLineOntoTheContact) {
+  const double EI = 2e-5;  // the rope of configurations 1 to 3
+  for (double T : {1.0, 2.0, 3.0}) {
+    for (double phi_deg : {5.0, 15.0, 30.0}) {
+      SCOPED_TRACE("T " + std::to_string(T) + " N, phi " + std::to_string(phi_deg) + " deg");
+      const double phi = phi_deg * std::numbers::pi / 180.0;
+      const Eigen::Vector3d e(std::cos(phi), std::sin(phi), 0.0), e_mirror(-std::cos(phi), std::sin(phi), 0.0);
+      // The pulls on the grippers point back along each span, at the contact.
+      const Eigen::Vector3d shift = elasticaLineShift(EI, -T * e, -T * e_mirror);
+      const Tail tail = integrateTail(EI, T, phi, shift.norm() * T / EI);
+      EXPECT_NEAR(tail.theta, phi, 1e-4);
+      ASSERT_GT(distanceToLine(Eigen::Vector3d::Zero(), tail.end, e), 2e-4);
+      EXPECT_LT(distanceToLine(Eigen::Vector3d::Zero(), tail.end + shift, e), 2e-6);
+    }
+  }
 }
 
 }  // namespace
