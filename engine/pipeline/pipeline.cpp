@@ -332,13 +332,19 @@ void Pipeline::startContact(const TickContext& ctx, Engine& engine, int leg) {
         std::string("contact while moving ") + (leg > 0 ? "forward" : "backward"));
 }
 
+Eigen::Vector3d Pipeline::pointOf(const ContactRecord& rec) const {
+  // The monitor's accepted estimate, unless the point holds (the estimator
+  // ran on under it as the DLO wrapped the contact).
+  return rec.held ? rec.estimate_B : mon_.accepted().value_or(rec.estimate_B);
+}
+
 void Pipeline::fixActive(const TickContext& ctx, Engine& engine, const char* why) {
   if (active_ < 0) return;
   ContactRecord& rec = contacts_[active_];
   if (rec.converged && !rec.fixed) {
     rec.fixed = true;
     rec.fixed_s = ctx.t_s;
-    if (mon_.accepted()) rec.estimate_B = *mon_.accepted();
+    rec.estimate_B = pointOf(rec);
     if (FeaturePoint* fp = engine.graph().find(rec.point_id)) {
       fp->p_B = rec.estimate_B;
       fp->fixed = true;
@@ -546,7 +552,7 @@ void Pipeline::stepTwoPegs(const TickContext& ctx, const GroundTruth* truth, Eng
 void Pipeline::startRoute(const TickContext& ctx, Engine& engine) {
   ContactRecord& rec = contacts_[active_];
   rec.routed = true;
-  route_pivot_B_ = mon_.accepted().value_or(rec.estimate_B);
+  route_pivot_B_ = pointOf(rec);
   // Algorithm 3's L, the gripper beyond p_i along the chain: the left one for
   // the first contact, the one whose span a chained contact bent after it.
   route_leader_ = last_fixed_ ? chain_side_ : Arm::kLeft;

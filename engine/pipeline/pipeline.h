@@ -169,6 +169,9 @@ class Pipeline {
   bool primitiveEnded(Engine& engine) const;
   /// A wrist's force past kTurnBackFraction of the tension limit while a
   /// primitive runs: a search leg turns back, C circles back (ours).
+  /// p_i of the active contact as the pipeline takes it: the monitor's
+  /// accepted estimate, or the held one (EstimatorParams::hold_bend_rad).
+  Eigen::Vector3d pointOf(const ContactRecord& rec) const;
   bool nearTensionLimit(const TickContext& ctx, Engine& engine) const;
 
   Params params_;

@@ -61,25 +61,31 @@ INSTANTIATE_TEST_SUITE_P(
 // Configuration 1 with the chained contact's propagated force from the DLO's
 // length alone (kTwoSensorLength, the default before the near lines'
 // crossing): eq. (5) then updates only while its two lines cross at 20 deg
-// or more, and the DLO bends by 18 to 19 deg at peg 2 with the 15 mm chain
-// (19 to 20 with 20 mm, where peg 2 came out 5.6 mm off): peg 2 never
-// converges on seeds 1 and 2, while the default crossing (10 deg) locates it
-// within 1.5 times the paper's figure (above). Peg 1 is estimated as with
-// kTwoSensor.
-TEST(PipelineEndToEnd, LengthOnlyPropagationNeverLocatesTheShallowChainedPeg) {
+// or more, and the DLO bends by only 18 to 20 deg at peg 2. Over seeds 1 to
+// 5 peg 2 converges in 3 runs, 2.6 to 3.0 mm off in x and 2.9 to 3.8 in y,
+// against the crossing's 0.2 to 0.3 and 1.9 to 2.1 in every run (README
+// "The pipeline"). On seeds 1 and 2, run both ways: peg 1 is the same,
+// and the length's peg 2 either never converges or is worse in x and y.
+TEST(PipelineEndToEnd, LengthOnlyPropagationLocatesTheChainedPegWorseOrNotAtAll) {
   const Scenario sc = loadScenario(scenarioPath("config1"));
   const engine::Params params = engine::loadParams(engine::defaultParamsPath());
   for (unsigned seed : {1u, 2u}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
-    const RunResult r = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensorLength, "");
-    ASSERT_TRUE(r.pipeline_ok) << r.failure;
-    ASSERT_EQ(r.contacts.size(), 2u);
-    EXPECT_EQ(r.contacts[0].classified, "U");
-    EXPECT_TRUE(r.contacts[0].converged);
-    const Eigen::Vector3d err_mm = r.contacts[0].mean_abs_error_m * 1e3;
-    for (int a = 0; a < 3; ++a) EXPECT_LE(err_mm[a], 1.5 * Eigen::Vector3d(0.6, 1.0, 0.4)[a]) << "axis " << a;
-    EXPECT_FALSE(r.contacts[1].converged);
-    EXPECT_EQ(r.contacts[1].classified, "none");
+    const RunResult len = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensorLength, "");
+    const RunResult tri = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensor, "");
+    ASSERT_TRUE(len.pipeline_ok) << len.failure;
+    ASSERT_TRUE(tri.pipeline_ok) << tri.failure;
+    ASSERT_EQ(len.contacts.size(), 2u);
+    ASSERT_EQ(tri.contacts.size(), 2u);
+    EXPECT_EQ(len.contacts[0].classified, "U");
+    EXPECT_LT((len.contacts[0].mean_abs_error_m - tri.contacts[0].mean_abs_error_m).norm(), 1e-4);
+    ASSERT_TRUE(tri.contacts[1].converged);
+    if (len.contacts[1].converged) {
+      EXPECT_GT(len.contacts[1].mean_abs_error_m.x(), 2.0 * tri.contacts[1].mean_abs_error_m.x());
+      EXPECT_GT(len.contacts[1].mean_abs_error_m.y(), tri.contacts[1].mean_abs_error_m.y());
+    } else {
+      EXPECT_EQ(len.contacts[1].classified, "none");
+    }
   }
 }
 
@@ -88,9 +94,9 @@ TEST(PipelineEndToEnd, LengthOnlyPropagationNeverLocatesTheShallowChainedPeg) {
 // until the DLO meets peg 2; back to the recovery pose, peg 1 fixed, and peg 2
 // estimated through the propagated force when the search meets it again, then
 // circled up to theta_max and back. Peg 2 meets 1.5 times the paper's 2.1
-// mm in x, not its 2.3 in y (3.8 to 3.9 on seeds 1 and 2, against about 2.0
+// mm in x, not its 2.3 in y (3.7 to 4.7 on seeds 1 to 5, against about 2.0
 // with motion: search: with route the pipeline propagates by the DLO's
-// length), and z reaches 0.52 (paper 0.2). These bounds hold what we
+// length), and z reaches 0.45 (paper 0.2). These bounds hold what we
 // measure, so a regression still fails (README "The pipeline").
 TEST(PipelineEndToEnd, RoutingAroundPegOneMeetsPegTwoAndLocatesIt) {
   const Scenario sc = loadScenario(scenarioPath("config1"));
@@ -112,7 +118,7 @@ TEST(PipelineEndToEnd, RoutingAroundPegOneMeetsPegTwoAndLocatesIt) {
     EXPECT_TRUE(has(K::kRecovery, "theta_max circled"));
     EXPECT_TRUE(has(K::kFixed, "(new contact)"));
     const std::vector<Eigen::Vector3d> bound_mm = {1.5 * Eigen::Vector3d(0.6, 1.0, 0.4),
-                                                   Eigen::Vector3d(1.5 * 2.1, 4.5, 0.6)};
+                                                   Eigen::Vector3d(1.5 * 2.1, 5.0, 0.6)};
     for (size_t k = 0; k < 2; ++k) {
       const ScoredContact& c = r.contacts[k];
       SCOPED_TRACE(c.obstacle);
@@ -165,6 +171,15 @@ TEST(PipelineEndToEnd, APointHoldsOnceTheDloWrapsIt) {
   };
   EXPECT_EQ(count(held, K::kHeld), 2);  // one per post
   EXPECT_EQ(count(never, K::kHeld), 0);
+  // The point fixed in the graph is the one held, not the estimator's drift.
+  const auto position = [](const std::string& text) { return text.substr(text.find('['), text.find(']') - text.find('[') + 1); };
+  for (const auto& h : held.events) {
+    if (h.kind != K::kHeld) continue;
+    const auto f = std::find_if(held.events.begin(), held.events.end(),
+                                [&](const auto& e) { return e.kind == K::kFixed && e.point_id == h.point_id; });
+    ASSERT_NE(f, held.events.end()) << h.text;
+    EXPECT_EQ(position(f->text), position(h.text));
+  }
   ASSERT_EQ(held.contacts.size(), 2u);
   ASSERT_EQ(never.contacts.size(), 2u);
   const double paper_x_mm[2] = {1.1, 2.4};
