@@ -798,12 +798,18 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
       ok = est_.updateTwoForces(fL, o_L, fR, o_R);
     }
     // Ours: a converged p_i holds once the DLO bends at it by hold_bend more
-    // than at convergence; its lines then pass beside the contact it wraps
+    // than at convergence, at the mean of its estimates since convergence;
+    // its lines then pass beside the contact it wraps
     // (README "A point holds as the DLO wraps it"). The estimator runs on
     // for the new-contact and two-peg tests. Not the baseline: [7] as it is.
     if (rec.converged && !rec.held && kind_ != EstimatorKind::kOneSensor &&
         bend > rec.bend_at_convergence_rad + params_.estimator.hold_bend_rad) {
       rec.held = true;
+      // At the mean of its estimates since convergence: the paper's filter
+      // (q = 1e-4 mm^2 a step against sigma = 0.05) follows the lines'
+      // crossing within a few ticks, so one tick's estimate carries the
+      // sensors' noise (0.3 to 1 mm along the DLO).
+      if (rec.converged_samples > 0) rec.estimate_B = rec.converged_sum_B / static_cast<double>(rec.converged_samples);
       char buf[96];
       std::snprintf(buf, sizeof buf, "p_i holds at %s: the DLO bends %.0f deg at it", mm(rec.estimate_B).c_str(),
                     bend * 180.0 / kPi);
@@ -812,6 +818,10 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
     if (ok && !rec.held) {
       rec.estimate_B = est_.estimate();
       rec.covariance_m2 = est_.covariance();
+      if (rec.converged) {
+        rec.converged_sum_B += est_.estimate();
+        ++rec.converged_samples;
+      }
     }
     if (ok) {
       const EstimateEvent ev = mon_.step(ctx.t_s, est_.estimate(), est_.covariance(), p_L, p_R);

@@ -64,6 +64,10 @@ struct ContactRecord {
   /// because it bends more (EstimatorParams::hold_bend_rad) [rad].
   double bend_at_convergence_rad = 0.0;
   bool held = false;
+  /// The sum and count of the estimates from convergence until p_i holds
+  /// (it holds at their mean).
+  Eigen::Vector3d converged_sum_B = Eigen::Vector3d::Zero();
+  long converged_samples = 0;
   double detected_s = -1.0, converged_s = -1.0, fixed_s = -1.0;
   // Ground-truth association (sim only): the element nearest at convergence.
   int truth_index = -1;

@@ -154,9 +154,11 @@ TEST(PipelineEndToEnd, RoutingInASlotKeepsItsTwoBilateralPoints) {
 // Configuration 2's hook: the search leg goes on for 14 s after a post's
 // estimate converged and bends the DLO from about 8 to 58 deg over it; the
 // straight spans' lines then pass up to 3 mm beside the contact. Each point
-// holds once the bend has grown by hold_bend (12 deg): its x error falls from
-// about 1.4 mm to 0.3 to 0.5 (paper 1.1 and 2.4). With hold_bend at 180 deg
-// (the paper's estimator, never held) the same run scores worse in x.
+// holds once the bend has grown by hold_bend (12 deg), at the mean of its
+// estimates since convergence: on seed 1 its x error falls from 1.70 and
+// 1.69 mm (hold_bend at 180 deg, the paper's estimator: never held; the
+// elastica's line shift on in both) to 0.65 and 0.64 (paper 1.1 and 2.4),
+// and the point fixed in the graph is the one held.
 TEST(PipelineEndToEnd, APointHoldsOnceTheDloWrapsIt) {
   const Scenario sc = loadScenario(scenarioPath("config2"));
   engine::Params params = engine::loadParams(engine::defaultParamsPath());
