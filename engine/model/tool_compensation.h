@@ -76,7 +76,8 @@ inline Eigen::Vector3d chordLineOrigin(const Eigen::Vector3d& p_gripper, const E
 /// f_other is the other span's pull. Zero when EI is 0, the DLO is straight
 /// or a pull is under 0.1 N. It overstates d where the DLO wraps a post's
 /// arc (the curvature M / EI above 1 / the post's radius: past about 46 deg
-/// on configuration 2), which the pipeline's hold_bend keeps out.
+/// on configuration 2); on the search the pipeline's point holds well
+/// before that (about 20 deg there), not while Algorithm 3's C wraps it.
 Eigen::Vector3d elasticaLineShift(double EI_Nm2, const Eigen::Vector3d& f, const Eigen::Vector3d& f_other);
 
 }  // namespace capstan::engine

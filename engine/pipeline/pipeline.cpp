@@ -724,8 +724,9 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
     // the one-sensor baseline keeps [7]'s line through the TCP.
     // And where the DLO's bending stiffness puts them (ours): its spans leave
     // the contact in a rounded corner, each straight part M / T beside it.
-    // Between the two wrists' lines only: a chained contact's other line is
-    // the propagated one, from a point already fixed.
+    // Between the two wrists' lines only: a chained contact's lines (the
+    // near one and the one propagated from the point just fixed) are left
+    // as the paper has them.
     const double EI = last_fixed_ ? 0.0 : params_.model.bending_stiffness_Nm2;
     const Eigen::Vector3d o_R = chordLineOrigin(p_R, fR, ctx.tau_R_B) + elasticaLineShift(EI, fR, fL);
     const Eigen::Vector3d o_L = chordLineOrigin(p_L, fL, ctx.tau_L_B) + elasticaLineShift(EI, fL, fR);
@@ -802,8 +803,12 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
     // its lines then pass beside the contact it wraps
     // (README "A point holds as the DLO wraps it"). The estimator runs on
     // for the new-contact and two-peg tests. Not the baseline: [7] as it is.
-    if (rec.converged && !rec.held && kind_ != EstimatorKind::kOneSensor &&
-        bend > rec.bend_at_convergence_rad + params_.estimator.hold_bend_rad) {
+    // Past the bend for T_n updates in a row with both spans pulling, so a
+    // tick of noise or a dip of tension does not hold a point for good.
+    const bool past_bend = ok && fR.norm() > params_.model.taut_tension_N && fL.norm() > params_.model.taut_tension_N &&
+                           bend > rec.bend_at_convergence_rad + params_.estimator.hold_bend_rad;
+    rec.hold_ticks = past_bend ? rec.hold_ticks + 1 : 0;
+    if (rec.converged && !rec.held && kind_ != EstimatorKind::kOneSensor && rec.hold_ticks > params_.estimator.T_n) {
       rec.held = true;
       // At the mean of its estimates since convergence: the paper's filter
       // (q = 1e-4 mm^2 a step against sigma = 0.05) follows the lines'

@@ -64,6 +64,7 @@ struct ContactRecord {
   /// because it bends more (EstimatorParams::hold_bend_rad) [rad].
   double bend_at_convergence_rad = 0.0;
   bool held = false;
+  int hold_ticks = 0;                      ///< consecutive ticks past the hold bend.
   /// The sum and count of the estimates from convergence until p_i holds
   /// (it holds at their mean).
   Eigen::Vector3d converged_sum_B = Eigen::Vector3d::Zero();
@@ -171,11 +172,13 @@ class Pipeline {
   void classify(const TickContext& ctx, Engine& engine);
   void trackError(const TickContext& ctx, const GroundTruth* truth);
   bool primitiveEnded(Engine& engine) const;
+  /// p_i of the active contact as the pipeline fixes it and routes about
+  /// it: the monitor's accepted estimate, or the held one
+  /// (EstimatorParams::hold_bend_rad). The new-contact and two-peg tests keep
+  /// the monitor's: they ask whether the lines still pass where they did.
+  Eigen::Vector3d pointOf(const ContactRecord& rec) const;
   /// A wrist's force past kTurnBackFraction of the tension limit while a
   /// primitive runs: a search leg turns back, C circles back (ours).
-  /// p_i of the active contact as the pipeline takes it: the monitor's
-  /// accepted estimate, or the held one (EstimatorParams::hold_bend_rad).
-  Eigen::Vector3d pointOf(const ContactRecord& rec) const;
   bool nearTensionLimit(const TickContext& ctx, Engine& engine) const;
 
   Params params_;

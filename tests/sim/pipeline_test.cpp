@@ -44,7 +44,7 @@ TEST_P(PipelineEndToEnd, ClassifiesAndLocalisesEveryContact) {
 
 // Every mean error axis within 1.5 times the paper's simulated figure
 // (METHOD.md 8) on seeds 1 and 2. Measured (README "The pipeline"):
-// configuration 1 peg 1 [0.74 0.56 0.09] and [0.71 0.92 0.15], peg 2 [0.30
+// configuration 1 peg 1 [0.60 0.63 0.10] and [0.59 0.69 0.10], peg 2 [0.30
 // 2.05 0.09] and [0.26 1.96 0.08] (paper [0.6 1.0 0.4], [2.1 2.3 0.2]);
 // configuration 3's four posts 0.2 to 1.05 mm (post 2's x 0.66 to 0.68
 // against the paper's 0.9); configuration 4 about [0.3 0.8 0.25]. Before the
@@ -157,7 +157,7 @@ TEST(PipelineEndToEnd, RoutingInASlotKeepsItsTwoBilateralPoints) {
 // holds once the bend has grown by hold_bend (12 deg), at the mean of its
 // estimates since convergence: on seed 1 its x error falls from 1.70 and
 // 1.69 mm (hold_bend at 180 deg, the paper's estimator: never held; the
-// elastica's line shift on in both) to 0.65 and 0.64 (paper 1.1 and 2.4),
+// elastica's line shift on in both) to 0.67 and 0.67 (paper 1.1 and 2.4),
 // and the point fixed in the graph is the one held.
 TEST(PipelineEndToEnd, APointHoldsOnceTheDloWrapsIt) {
   const Scenario sc = loadScenario(scenarioPath("config2"));

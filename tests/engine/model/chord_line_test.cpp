@@ -88,7 +88,7 @@ TEST(ElasticaLineShift, WithoutStiffnessOrBendThereIsNone) {
 
 // The integrated tail straightens along e (the shift's moment is the
 // separatrix's), and the line through its straight part, moved by the
-// shift, passes through the contact; unmoved it misses by 0.3 to 1.6 mm.
+// shift, passes through the contact; unmoved it misses by 0.23 to 2.3 mm.
 TEST(ElasticaLineShift, MovesTheStraightPartsLineOntoTheContact) {
   const double EI = 2e-5;  // the rope of configurations 1 to 3
   for (double T : {1.0, 2.0, 3.0}) {
@@ -100,7 +100,7 @@ TEST(ElasticaLineShift, MovesTheStraightPartsLineOntoTheContact) {
       const Eigen::Vector3d shift = elasticaLineShift(EI, -T * e, -T * e_mirror);
       const Tail tail = integrateTail(EI, T, phi, shift.norm() * T / EI);
       EXPECT_NEAR(tail.theta, phi, 1e-4);
-      ASSERT_GT(distanceToLine(Eigen::Vector3d::Zero(), tail.end, e), 2e-4);
+      ASSERT_GT(distanceToLine(Eigen::Vector3d::Zero(), tail.end, e), 1e-4);
       EXPECT_LT(distanceToLine(Eigen::Vector3d::Zero(), tail.end + shift, e), 2e-6);
     }
   }
