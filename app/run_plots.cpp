@@ -38,9 +38,7 @@ bool writeErrorPlot(const sim::RunResult& run, const std::string& path) {
     t_end = r[0];
   }
   for (const auto& e : run.events) {
-    using K = engine::PipelineEvent::Kind;
-    if (e.kind == K::kContactDetected || e.kind == K::kConverged || e.kind == K::kFixed || e.kind == K::kNewContact ||
-        e.kind == K::kRecovery || e.kind == K::kHeld) {
+    if (engine::marksTheEstimate(e.kind)) {
       plot.addMarker(e.t_s, std::string(engine::toString(e.kind)));
     }
   }

@@ -494,8 +494,7 @@ void MainWindow::refresh() {
                 .arg(ev.t_s, 0, 'f', 2)
                 .arg(QString::fromStdString(std::string(engine::toString(ev.kind))))
                 .arg(QString::fromStdString(ev.text)));
-    if (ev.kind == engine::PipelineEvent::Kind::kContactDetected || ev.kind == engine::PipelineEvent::Kind::kConverged ||
-        ev.kind == engine::PipelineEvent::Kind::kClassified || ev.kind == engine::PipelineEvent::Kind::kHeld) {
+    if (engine::marksTheEstimate(ev.kind)) {
       for (auto* p : plots_) p->addMarker(ev.t_s, std::string(engine::toString(ev.kind)));
     }
   }

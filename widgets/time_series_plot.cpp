@@ -76,8 +76,9 @@ void TimeSeriesPlot::add(double t, const std::vector<double>& values) {
 namespace {
 // Marker colours by kind, in the order kinds first appear.
 QColor markerColour(int kind) {
-  static const QColor kColours[] = {QColor(120, 120, 120), QColor(0x2e, 0x8b, 0x57), QColor(40, 40, 40),
-                                    QColor(0xc0, 0x39, 0x2b), QColor(0xd3, 0x84, 0x00), QColor(0x1f, 0x5f, 0xbf)};
+  static const QColor kColours[] = {QColor(120, 120, 120), QColor(0x2e, 0x8b, 0x57), QColor(0x8e, 0x44, 0xad),
+                                    QColor(0xc0, 0x39, 0x2b), QColor(0xd3, 0x84, 0x00), QColor(0x1f, 0x5f, 0xbf),
+                                    QColor(40, 40, 40),       QColor(0x17, 0xa5, 0x9a)};
   return kind < 0 ? QColor(150, 150, 150) : kColours[static_cast<std::size_t>(kind) % std::size(kColours)];
 }
 }  // namespace

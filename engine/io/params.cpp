@@ -22,7 +22,8 @@ Params readParams(YamlMap& root) {
     p.model.friction_mu = m.nonNegative("friction_mu");
     p.model.elasticity_forgetting = m.numberIn("elasticity_forgetting", 0.5, 1.0);
     p.model.gravity_m_per_s2 = m.numberIn("gravity_m_per_s2", 9.0, 10.5);  // on Earth; 0 would make every weight term vanish
-    p.model.bending_stiffness_Nm2 = m.numberIn("bending_stiffness_Nm2", 0.0, 1.0);
+    // Up to a 6 mm steel rod's (6e-3 N m^2); stiffer is no longer a DLO.
+    p.model.bending_stiffness_Nm2 = m.numberIn("bending_stiffness_Nm2", 0.0, 0.01);
     m.done();
   }
   {

@@ -56,6 +56,10 @@ std::string YamlMap::where(const YAML::Node& n) const {
 }
 
 void YamlMap::fail(const std::string& key, const std::string& what) const {
+  // The key's own line: an empty value's mark is the next token's, lines on.
+  for (const auto& kv : node_) {
+    if (kv.first.IsScalar() && kv.first.Scalar() == key) throw ConfigError(file_, field(key), what + where(kv.first));
+  }
   const YAML::Node n = node_[key];
   throw ConfigError(file_, field(key), what + (n ? where(n) : where(node_)));
 }

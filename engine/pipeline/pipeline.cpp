@@ -79,6 +79,12 @@ std::string_view toString(PipelineEvent::Kind k) {
   return "?";
 }
 
+bool marksTheEstimate(PipelineEvent::Kind k) {
+  using K = PipelineEvent::Kind;
+  return k == K::kContactDetected || k == K::kConverged || k == K::kHeld || k == K::kFixed || k == K::kNewContact ||
+         k == K::kTwoPegs || k == K::kRecovery || k == K::kClassified;
+}
+
 std::string_view toString(EstimatorKind k) {
   switch (k) {
     case EstimatorKind::kTwoSensor: return "two-sensor";
@@ -816,8 +822,8 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
       // sensors' noise (0.3 to 1 mm along the DLO).
       if (rec.converged_samples > 0) rec.estimate_B = rec.converged_sum_B / static_cast<double>(rec.converged_samples);
       char buf[96];
-      std::snprintf(buf, sizeof buf, "p_i holds at %s: the DLO bends %.0f deg at it", mm(rec.estimate_B).c_str(),
-                    bend * 180.0 / kPi);
+      std::snprintf(buf, sizeof buf, "p_i holds at %s: the DLO bends %.0f deg at it, %.0f more than at convergence",
+                    mm(rec.estimate_B).c_str(), bend * 180.0 / kPi, (bend - rec.bend_at_convergence_rad) * 180.0 / kPi);
       event(PipelineEvent::Kind::kHeld, ctx.t_s, rec.point_id, buf);
     }
     if (ok && !rec.held) {

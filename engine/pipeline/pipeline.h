@@ -28,6 +28,10 @@ struct PipelineEvent {
   std::string text;        ///< for a person.
 };
 std::string_view toString(PipelineEvent::Kind k);
+/// The events that mark an estimate's course on a time plot (the console's
+/// plots and the run PNGs): detected, converged, held, fixed, new contact,
+/// two pegs, recovery, classified.
+bool marksTheEstimate(PipelineEvent::Kind k);
 
 /// Which estimator the pipeline runs for unilateral and bilateral contacts.
 enum class EstimatorKind {

@@ -8,8 +8,8 @@ model:                              # the DLO path graph (paper Section III)
   friction_mu: 0.1                  # DLO-peg friction, for the capstan ratio [-]
   elasticity_forgetting: 0.995      # forgetting factor of the f-over-d elasticity fit
   gravity_m_per_s2: 9.81
-  bending_stiffness_Nm2: 2.0e-5     # EI of the DLO (ours): eq. (5)'s lines move by the elastica's
-                                    # offset at the contact; 0 = the paper's straight spans (README)
+  bending_stiffness_Nm2: 2.0e-5     # EI of the DLO [N m^2], 0 to 0.01 (ours): eq. (5)'s lines move by
+                                    # the elastica's offset at the contact; 0 = the paper's straight spans
 
 estimator:                          # Kalman contact estimators (paper Section IV, Fig. 6)
   # The paper's numbers in its units (mm, N); converted to SI on load.
@@ -23,7 +23,7 @@ estimator:                          # Kalman contact estimators (paper Section I
   T_c1_mm: 20.0                     # jump after convergence => new contact [mm]
   T_c2_mm: 15.0                     # jump within W => two pegs at once [mm]
   W_s: 3.0                          # two-peg window [s]
-  hold_bend_deg: 12.0               # ours: a converged p_i holds while the DLO bends at it this much
+  hold_bend_deg: 12.0               # ours: a converged p_i holds once the DLO bends at it this much
                                     # more than at convergence (its lines pass beside a wrapped
                                     # contact); 180 never holds, as the paper (README)
 

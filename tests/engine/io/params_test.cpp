@@ -4,6 +4,8 @@
 #include <numbers>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -89,8 +91,21 @@ TEST(Params, BendingStiffnessIsNonNegativeAndRoundTrips) {
   const Params straight = parseParams(withLine(defaultText(), "bending_stiffness_Nm2", "bending_stiffness_Nm2: 0"), "s.yaml");
   EXPECT_EQ(straight.model.bending_stiffness_Nm2, 0.0);
   EXPECT_DOUBLE_EQ(parseParams(toYamlString(loadParams(defaultParamsPath())), "rt").model.bending_stiffness_Nm2, 2.0e-5);
+  expectError(withLine(defaultText(), "bending_stiffness_Nm2", "bending_stiffness_Nm2: 0.02"),
+              {"bad.yaml", "model.bending_stiffness_Nm2", "0.02"});
   expectError(withLine(defaultText(), "bending_stiffness_Nm2", "bending_stiffness_Nm2: -1"),
               {"bad.yaml", "model.bending_stiffness_Nm2", "-1"});
+}
+
+// An empty value is reported on its field's line, not on the next field's
+// (yaml-cpp marks an empty value where the next token is).
+TEST(Params, AnEmptyValueNamesItsOwnLine) {
+  const std::string text = defaultText();
+  const size_t at = text.find("\n  hold_bend_deg:");
+  ASSERT_NE(at, std::string::npos);
+  const long line = std::count(text.begin(), text.begin() + static_cast<long>(at) + 1, '\n') + 1;
+  expectError(withLine(text, "hold_bend_deg", "hold_bend_deg:"),
+              {"bad.yaml", "estimator.hold_bend_deg", "nothing", "(line " + std::to_string(line) + ")"});
 }
 
 TEST(Params, AMissingFileOrADirectoryIsNamedAsSuch) {
