@@ -805,16 +805,16 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
       ok = est_.updateTwoForces(fL, o_L, fR, o_R);
     }
     // Ours: a converged p_i holds once the DLO bends at it by hold_bend more
-    // than at convergence, at the mean of its estimates since convergence;
-    // its lines then pass beside the contact it wraps
-    // (README "A point holds as the DLO wraps it"). The estimator runs on
-    // for the new-contact and two-peg tests. Not the baseline: [7] as it is.
-    // Past the bend for T_n updates in a row with both spans pulling, so a
-    // tick of noise or a dip of tension does not hold a point for good.
-    const bool past_bend = ok && fR.norm() > params_.model.taut_tension_N && fL.norm() > params_.model.taut_tension_N &&
+    // than at convergence (for T_n updates in a row with both spans taut, so
+    // a tick of noise or a dip of tension does not hold it for good); its
+    // lines then pass beside the contact it wraps (README "A point holds as
+    // the DLO wraps it"). The estimator runs on for the new-contact and
+    // two-peg tests. Not the baseline: [7] as it is.
+    const bool past_bend = ok && rec.converged && fR.norm() > params_.model.taut_tension_N &&
+                           fL.norm() > params_.model.taut_tension_N &&
                            bend > rec.bend_at_convergence_rad + params_.estimator.hold_bend_rad;
     rec.hold_ticks = past_bend ? rec.hold_ticks + 1 : 0;
-    if (rec.converged && !rec.held && kind_ != EstimatorKind::kOneSensor && rec.hold_ticks > params_.estimator.T_n) {
+    if (!rec.held && kind_ != EstimatorKind::kOneSensor && rec.hold_ticks > params_.estimator.T_n) {
       rec.held = true;
       // At the mean of its estimates since convergence: the paper's filter
       // (q = 1e-4 mm^2 a step against sigma = 0.05) follows the lines'
