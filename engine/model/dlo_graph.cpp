@@ -419,6 +419,7 @@ YAML::Node DloGraph::toYaml() const {
       for (int r = 0; r < 3; ++r) for (int c = 0; c < 3; ++c) cov.push_back(p.covariance_m2(r, c));
       n["covariance_m2"] = cov;
       n["converged"] = p.converged;
+      n["held"] = p.held;
       n["fixed"] = p.fixed;
     }
     n["linked"] = p.linked;

@@ -41,6 +41,7 @@ struct FeaturePoint {
   Eigen::Matrix3d covariance_m2 = Eigen::Matrix3d::Zero();  ///< P of the estimate of p_B [m^2].
   bool converged = false;                               ///< the estimate met the convergence test.
   bool fixed = false;                                   ///< p_B is fixed in the model (no longer estimated).
+  bool held = false;                                    ///< p_B holds as the DLO wraps it (the pipeline's hold).
   bool linked = true;                                   ///< on the path (B points: see DloGraph).
   double hanging_mass_kg = 0.0;                         ///< for an end gripper: untensioned DLO beyond it [kg].
 

@@ -184,6 +184,14 @@ TEST(PipelineEndToEnd, APointHoldsOnceTheDloWrapsIt) {
   }
   ASSERT_EQ(held.contacts.size(), 2u);
   ASSERT_EQ(never.contacts.size(), 2u);
+  // The graph says which points held.
+  const auto heldPoints = [](const RunResult& r) {
+    int n = 0;
+    for (const auto& p : YAML::Load(r.graph_json)["points"]) n += p["held"] && p["held"].as<bool>() ? 1 : 0;
+    return n;
+  };
+  EXPECT_EQ(heldPoints(held), 2);
+  EXPECT_EQ(heldPoints(never), 0);
   const double paper_x_mm[2] = {1.1, 2.4};
   for (size_t k = 0; k < 2; ++k) {
     SCOPED_TRACE(held.contacts[k].element);
