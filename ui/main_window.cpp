@@ -547,11 +547,7 @@ void MainWindow::updateTable(const engine::DloGraph& g) {
                            ? QString("%1 / %2").arg(p.thickness_m * 1e3, 0, 'f', 1).arg(p.width_m * 1e3, 0, 'f', 1)
                            : QString("-");
     const QString state = !p.isContact() ? "" : p.fixed ? "fixed" : p.held ? "held" : p.converged ? "converged" : "estimating";
-    // In mm to 0.1, never "-0.0".
-    const auto mm1 = [](double v_m) {
-      const double r = std::round(v_m * 1e4) / 10.0;
-      return QString::number(r == 0.0 ? 0.0 : r, 'f', 1);
-    };
+    const auto mm1 = [](double v_m) { return QString::number(engine::roundedMm(v_m), 'f', 1); };
     const QStringList cells = {QString::number(i), cls, mm1(p.p_B.x()), mm1(p.p_B.y()), mm1(p.p_B.z()),
                                p.isContact() ? QString::number(sigma, 'f', 3) : "-", tw, state};
     for (int c = 0; c < cells.size(); ++c) {

@@ -52,13 +52,8 @@ constexpr double kTurnBackFraction = 0.85;
 constexpr double kTwoPegRefine_s = 1.0;
 
 std::string mm(const Eigen::Vector3d& p) {
-  // To 0.1 mm, never "-0.0".
-  const auto r = [](double v_m) {
-    const double v = std::round(v_m * 1e4) / 10.0;
-    return v == 0.0 ? 0.0 : v;
-  };
   char buf[80];
-  std::snprintf(buf, sizeof buf, "[%.1f %.1f %.1f] mm", r(p.x()), r(p.y()), r(p.z()));
+  std::snprintf(buf, sizeof buf, "[%.1f %.1f %.1f] mm", roundedMm(p.x()), roundedMm(p.y()), roundedMm(p.z()));
   return buf;
 }
 
@@ -82,6 +77,11 @@ std::string_view toString(PipelineEvent::Kind k) {
     case K::kHeld: return "held";
   }
   return "?";
+}
+
+double roundedMm(double v_m) {
+  const double v = std::round(v_m * 1e4) / 10.0;
+  return v == 0.0 ? 0.0 : v;  // no "-0.0"
 }
 
 bool marksTheEstimate(PipelineEvent::Kind k) {
@@ -826,10 +826,7 @@ void Pipeline::stepContact(const TickContext& ctx, const GroundTruth* truth, Eng
       // crossing within a few ticks, so one tick's estimate carries the
       // sensors' noise (0.3 to 1 mm along the DLO).
       if (rec.converged_samples > 0) rec.estimate_B = rec.converged_sum_B / static_cast<double>(rec.converged_samples);
-      if (FeaturePoint* fp = engine.graph().find(rec.point_id); fp && !fp->fixed) {
-        fp->p_B = rec.estimate_B;
-        fp->held = true;
-      }
+      if (FeaturePoint* fp = engine.graph().find(rec.point_id)) fp->held = true;  // p_B: below, as every tick
       char buf[96];
       std::snprintf(buf, sizeof buf, "p_i holds at %s: the DLO bends %.0f deg at it, %.0f more than at convergence",
                     mm(rec.estimate_B).c_str(), bend * 180.0 / kPi, (bend - rec.bend_at_convergence_rad) * 180.0 / kPi);

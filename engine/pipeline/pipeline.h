@@ -32,6 +32,9 @@ std::string_view toString(PipelineEvent::Kind k);
 /// plots and the run PNGs): detected, converged, held, fixed, new contact,
 /// two pegs, recovery, classified.
 bool marksTheEstimate(PipelineEvent::Kind k);
+/// A length in {B} [m] as mm rounded to 0.1, never -0.0: how positions are
+/// shown (event texts, the console's table).
+double roundedMm(double v_m);
 
 /// Which estimator the pipeline runs for unilateral and bilateral contacts.
 enum class EstimatorKind {
