@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(capstan VERSION 0.1.0 LANGUAGES CXX)
 
 # Capstan: force-based semantic graph and contact estimation for dual-arm
-# cable manipulation. Layers (DESIGN.md): engine <- sim <- widgets <- ui <- app.
+# cable manipulation. Layers (DESIGN.md): engine <- eval <- runner <- sim <- widgets <- ui <- app.
 
 option(CAPSTAN_BUILD_GUI "Build the Qt6 console (ui/, widgets/)" ON)
 option(CAPSTAN_BUILD_TESTS "Build the GoogleTest suites" ON)
@@ -40,6 +40,8 @@ pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 set(CAPSTAN_RESOURCE_DIR ${PROJECT_SOURCE_DIR}/resources)
 
 add_subdirectory(engine)
+add_subdirectory(eval)
+add_subdirectory(runner)
 add_subdirectory(sim)
 if(CAPSTAN_BUILD_GUI)
   find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Charts Test)

@@ -46,21 +46,21 @@ using namespace capstan;
 // operator's commands.
 class SessionBridge : public ui::ConsoleBridge {
  public:
-  void onTick(engine::Engine& e, const std::vector<engine::PipelineEvent>& fresh) {
-    std::vector<std::function<void(engine::Engine&)>> todo;
-    {
-      const std::lock_guard<std::mutex> lock(mutex_);
-      todo.swap(commands_);
-      engine_ = &e;
-    }
-    for (auto& f : todo) f(e);
-    e.setEstop(estop_.load());
+  void onTick(const engine::Snapshot& snap, const std::optional<Eigen::Vector3d>& truth_B) {
     const std::lock_guard<std::mutex> lock(mutex_);
-    for (const auto& ev : fresh) events_.push_back(ev);
-    if (++ticks_ % 8 != 0 && fresh.empty()) return;  // the window refreshes at 30 Hz anyway
-    ui::fillConsoleState(e, 0.0, 0.0, 0, &state_);
+    for (const auto& ev : snap.events) events_.push_back(ev);
+    if (++ticks_ % 8 != 0 && snap.events.empty()) return;  // the window refreshes at 30 Hz anyway
+    ui::fillConsoleState(snap, truth_B, 0.0, 0.0, 0, &state_);
     fresh_ = true;
   }
+  /// The operator's commands since the last tick (the session applies them).
+  std::vector<engine::EngineCommand> takeCommands() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<engine::EngineCommand> out;
+    out.swap(commands_);
+    return out;
+  }
+  bool estop() const { return estop_.load(); }
   bool take(ui::ConsoleState* out) override {
     const std::lock_guard<std::mutex> lock(mutex_);
     if (!fresh_) return false;
@@ -70,9 +70,9 @@ class SessionBridge : public ui::ConsoleBridge {
     fresh_ = false;
     return true;
   }
-  void post(std::function<void(engine::Engine&)> f) override {
+  void post(const engine::EngineCommand& c) override {
     const std::lock_guard<std::mutex> lock(mutex_);
-    commands_.push_back(std::move(f));
+    commands_.push_back(c);
   }
   void setEstop(bool on) override { estop_.store(on); }
   void setSpeed(double) override {}
@@ -80,13 +80,12 @@ class SessionBridge : public ui::ConsoleBridge {
 
  private:
   std::mutex mutex_;
-  std::vector<std::function<void(engine::Engine&)>> commands_;
+  std::vector<engine::EngineCommand> commands_;
   std::vector<engine::PipelineEvent> events_;
   ui::ConsoleState state_;
   bool fresh_ = false;
   long ticks_ = 0;
   std::atomic<bool> estop_{false};
-  engine::Engine* engine_ = nullptr;
 };
 
 // capstan-console --script FILE: the session in the window, with pictures.
@@ -106,7 +105,11 @@ int runScript(QApplication& app, const std::string& script_file, const std::stri
   window.resize(1400, 900);
   window.show();
   sim::SessionHooks hooks;
-  hooks.on_tick = [&](engine::Engine& e, const std::vector<engine::PipelineEvent>& fresh) { bridge.onTick(e, fresh); };
+  hooks.on_tick = [&](const engine::Snapshot& snap, const std::optional<Eigen::Vector3d>& truth_B) {
+    bridge.onTick(snap, truth_B);
+  };
+  hooks.commands = [&] { return bridge.takeCommands(); };
+  hooks.estop = [&] { return bridge.estop(); };
   hooks.camera = [&](const std::string& preset) {
     QMetaObject::invokeMethod(&window, [&] {
       using P = widgets::SceneView::Preset;
@@ -265,7 +268,7 @@ int main(int argc, char** argv) {
       } else {
         config = hardware::hardwareEngineConfig(hardware::loadHardwareConfig(rec.meta.hw_config_file), params);
       }
-      replay_estimator = sim::recordedPipeline(meta, log_file, config.params);  // the pipeline the recording ran
+      replay_estimator = runner::recordedPipeline(meta, log_file, config.params);  // the pipeline the recording ran
       backend = std::make_unique<engine::ReplayBackend>(std::move(rec));
     } else {
       const sim::Scenario sc = sim::loadScenario(scenario_file);

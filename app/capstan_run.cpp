@@ -52,7 +52,7 @@ namespace {
 using namespace capstan;
 
 // The run's error plot next to its logs (GUI builds only).
-void plotRun(const sim::RunResult& r) {
+void plotRun(const runner::RunResult& r) {
 #ifdef CAPSTAN_WITH_PLOTS
   if (r.log_base.empty()) return;
   if (!app::writeErrorPlot(r, r.log_base + "_error.png")) {
@@ -259,7 +259,7 @@ int demo(const Options& o) {
   long err_n = 0;
   Eigen::Vector3d truth = Eigen::Vector3d::Zero();
   // What the error plot draws, as for a pipeline run (demo_error.png).
-  sim::RunResult plotted;
+  runner::RunResult plotted;
   plotted.scenario = sc.name;
   plotted.seed = sc.seed;
   plotted.log_base = o.out + "/demo";
@@ -368,13 +368,13 @@ engine::EstimatorKind estimatorKind(const Options& o) {
 }
 
 // capstan-run eval: N runs per scenario on J threads, summary.json / .md.
-int eval(const Options& o) {
+int evaluate(const Options& o) {
   const engine::Params params = loadRunParams(o);
   std::vector<sim::Scenario> scenarios;
   for (const auto& f : o.scenarios) scenarios.push_back(sim::loadScenario(f));
   const auto kind = estimatorKind(o);
   const unsigned seed0 = o.seed.value_or(1);
-  struct Job { size_t scenario; unsigned seed; sim::RunResult result; };
+  struct Job { size_t scenario; unsigned seed; runner::RunResult result; };
   std::vector<Job> jobs;
   for (size_t s = 0; s < scenarios.size(); ++s) {
     for (int e = 0; e < o.experiments; ++e) jobs.push_back({s, seed0 + static_cast<unsigned>(e), {}});
@@ -419,7 +419,7 @@ int eval(const Options& o) {
   for (size_t s = 0; s < scenarios.size(); ++s) {
     YAML::Node sn;
     sn["name"] = scenarios[s].name;
-    std::vector<const sim::RunResult*> runs;
+    std::vector<const runner::RunResult*> runs;
     for (const auto& j : jobs) {
       if (j.scenario == s) runs.push_back(&j.result);
     }
@@ -512,14 +512,14 @@ int eval(const Options& o) {
 
 // The pipeline on a recorded run: the engine re-run on its measurements,
 // with the recording's scenario (or --scenario) and --params.
-sim::RunResult replayRun(const Options& o, const engine::Params& given) {
+runner::RunResult replayRun(const Options& o, const engine::Params& given) {
   if (o.log.empty()) usage("--backend replay needs --log FILE.csv");
   engine::RecordedRun rec = engine::loadRunLog(o.log);
   std::fprintf(stderr, "replay: %zu ticks (%.1f s) of a %s run of '%s'\n", rec.ticks.size(),
                rec.ticks.back().t_s - rec.ticks.front().t_s, rec.meta.backend.c_str(), rec.meta.scenario.c_str());
   // The pipeline the recording ran, unless --estimator / --motion say otherwise.
   engine::Params params = given;
-  engine::EstimatorKind kind = sim::recordedPipeline(rec.meta, o.log, params);
+  engine::EstimatorKind kind = runner::recordedPipeline(rec.meta, o.log, params);
   if (!o.motion.empty()) params.pipeline.motion = given.pipeline.motion;
   if (o.estimator_given) kind = estimatorKind(o);
   std::fprintf(stderr, "replay: estimator %s, motion %s\n", std::string(engine::toString(kind)).c_str(),
@@ -533,7 +533,7 @@ sim::RunResult replayRun(const Options& o, const engine::Params& given) {
   } else {
     usage("the recording names no scenario or hardware file: give --scenario FILE");
   }
-  sim::RunSetup setup;
+  runner::RunSetup setup;
   setup.meta = rec.meta;
   setup.meta.backend = "replay";
   setup.params = params;
@@ -542,22 +542,22 @@ sim::RunResult replayRun(const Options& o, const engine::Params& given) {
   setup.suffix = "_replay";
   setup.max_s = 1e9;
   engine::ReplayBackend backend(std::move(rec));
-  return sim::runPipelineOn(backend, config, setup);
+  return runner::runPipelineOn(backend, config, setup);
 }
 
 // The pipeline on the real cell.
-sim::RunResult hardwareRun(const Options& o, const engine::Params& params) {
+runner::RunResult hardwareRun(const Options& o, const engine::Params& params) {
   if (o.hw_config.empty()) usage("--backend hardware needs --hw-config FILE");
   const hardware::HardwareConfig hw = hardware::loadHardwareConfig(o.hw_config);
   static const auto robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
   hardware::HardwareBackend backend(hw, robot);
   std::string error;
   if (!backend.connect(error)) {
-    sim::RunResult r;
+    runner::RunResult r;
     r.failure = error;
     return r;
   }
-  sim::RunSetup setup;
+  runner::RunSetup setup;
   setup.meta.backend = "hardware";
   setup.meta.control_rate_hz = hw.control_rate_hz;
   setup.meta.scenario = "hardware";
@@ -565,7 +565,7 @@ sim::RunResult hardwareRun(const Options& o, const engine::Params& params) {
   setup.params = params;
   setup.out_dir = o.out;
   setup.max_s = 600.0;
-  sim::RunResult r = sim::runPipelineOn(backend, hardware::hardwareEngineConfig(hw, params), setup);
+  runner::RunResult r = runner::runPipelineOn(backend, hardware::hardwareEngineConfig(hw, params), setup);
   backend.stop();
   return r;
 }
@@ -573,7 +573,7 @@ sim::RunResult hardwareRun(const Options& o, const engine::Params& params) {
 // One pipeline run, events printed as they come (capstan-run pipeline).
 int pipeline(const Options& o) {
   const engine::Params params = loadRunParams(o);
-  sim::RunResult r;
+  runner::RunResult r;
   if (o.backend == "replay") {
     r = replayRun(o, params);
   } else if (o.backend == "hardware") {
@@ -610,7 +610,7 @@ int main(int argc, char** argv) {
   try {
     if (o.command == "demo") return demo(o);
     if (o.command == "pipeline") return pipeline(o);
-    if (o.command == "eval") return eval(o);
+    if (o.command == "eval") return evaluate(o);
     if (o.command == "hw-calibrate") {
       if (o.hw_config.empty()) usage("hw-calibrate needs --hw-config FILE");
       return app::hwCalibrate(o.hw_config, o.poses, o.duration_s > 5.0 ? o.duration_s : 300.0,
@@ -631,7 +631,7 @@ int main(int argc, char** argv) {
       std::string render_error;
       const auto robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
       widgets::SceneData cell;
-      engine::Engine* current = nullptr;
+      std::optional<ui::ConsoleState> current;
       if (renderer.init(1280, 800, render_error)) {
         for (const auto& st : script.steps) {
           if (st.kind == engine::ScriptStep::Kind::kLoadScenario) {
@@ -643,7 +643,11 @@ int main(int argc, char** argv) {
             break;
           }
         }
-        hooks.on_tick = [&](engine::Engine& e, const std::vector<engine::PipelineEvent>&) { current = &e; };
+        hooks.on_tick = [&](const engine::Snapshot& snap, const std::optional<Eigen::Vector3d>& truth_B) {
+          // What a screenshot draws: the last tick's state.
+          if (!current) current.emplace();
+          ui::fillConsoleState(snap, truth_B, 0.0, 0.0, 0, &*current);
+        };
         hooks.camera = [&](const std::string& preset) {
           renderer.setPreset(preset == "top" ? widgets::SceneGraph::kTop
                              : preset == "side" ? widgets::SceneGraph::kSide
@@ -652,10 +656,8 @@ int main(int argc, char** argv) {
         };
         hooks.screenshot = [&](const std::string& path) {
           if (!current) return false;
-          ui::ConsoleState state;
-          ui::fillConsoleState(*current, 0.0, 0.0, 0, &state);
           std::string error;
-          if (renderer.render(ui::sceneOf(state, robot, cell), path, error)) return true;
+          if (renderer.render(ui::sceneOf(*current, robot, cell), path, error)) return true;
           std::fprintf(stderr, "capstan-run: %s\n", error.c_str());
           return false;
         };

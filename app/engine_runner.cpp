@@ -13,7 +13,14 @@
 namespace capstan::app {
 
 EngineRunner::EngineRunner(engine::Engine& engine, engine::Backend& backend)
-    : engine_(engine), backend_(backend), replay_(dynamic_cast<engine::ReplayBackend*>(&backend)) {}
+    : engine_(engine),
+      backend_(backend),
+      driver_(engine, backend),
+      publisher_([this](const engine::Snapshot& s) { publish(s); }),
+      replay_(dynamic_cast<engine::ReplayBackend*>(&backend)) {
+  driver_.addObserver(scorer_);
+  driver_.addObserver(publisher_);
+}
 
 bool EngineRunner::record(const std::string& base, const engine::RunLogMeta& meta, std::string& error) {
   const std::lock_guard<std::mutex> lock(mutex_);  // the engine thread writes under it too
@@ -22,37 +29,39 @@ bool EngineRunner::record(const std::string& base, const engine::RunLogMeta& met
   return true;
 }
 
-void EngineRunner::seek(double t_s) {
-  post([this, t_s](engine::Engine& e) {
-    if (!replay_) return;
-    const auto& ticks = replay_->recording().ticks;
-    const double t0 = ticks.front().t_s;
-    std::size_t target = 0;
-    while (target < ticks.size() && ticks[target].t_s - t0 < t_s) ++target;
-    if (target < replay_->position()) {
-      // Backwards: the engine starts over and re-runs up to the target.
-      replay_->seek(0);
-      e.reset();
-      if (replay_pipeline_) e.startPipeline(replay_estimator_);
-    }
-    while (replay_->position() < target) e.tick(backend_);
-    if (engine::Pipeline* p = e.pipeline()) p->takeNewEvents();  // the skipped ones are not news
-    const std::lock_guard<std::mutex> lock(mutex_);
-    ++epoch_;
-    pending_events_.clear();
-  });
+void EngineRunner::seekTo(double t_s) {
+  if (!replay_) return;
+  const auto& ticks = replay_->recording().ticks;
+  const double t0 = ticks.front().t_s;
+  std::size_t target = 0;
+  while (target < ticks.size() && ticks[target].t_s - t0 < t_s) ++target;
+  if (target < replay_->position()) {
+    // Backwards: the engine starts over and re-runs up to the target.
+    replay_->seek(0);
+    engine_.reset();
+    scorer_.reset();
+    if (replay_pipeline_) engine_.startPipeline(replay_estimator_);
+  }
+  // The skipped ticks are not news (their events included); the scorer
+  // still sees them, so the truth of a contact converged meanwhile is known.
+  while (replay_->position() < target) scorer_.onSnapshot(driver_.tickUnobserved());
+  const std::lock_guard<std::mutex> lock(mutex_);
+  ++epoch_;
+  pending_events_.clear();
 }
 
-void EngineRunner::resetFault() {
-  post([this](engine::Engine&) {
-    if (auto* hw = dynamic_cast<hardware::HardwareBackend*>(&backend_)) hw->clearFault();
-  });
-}
-
-void EngineRunner::biasSensors() {
-  post([this](engine::Engine&) {
-    if (auto* hw = dynamic_cast<hardware::HardwareBackend*>(&backend_)) hw->biasSensors();
-  });
+void EngineRunner::apply(const engine::EngineCommand& c) {
+  using K = engine::EngineCommand::Kind;
+  switch (c.kind) {
+    case K::kSeek: seekTo(c.t_s); break;
+    case K::kResetFault:
+      if (auto* hw = dynamic_cast<hardware::HardwareBackend*>(&backend_)) hw->clearFault();
+      break;
+    case K::kBiasSensors:
+      if (auto* hw = dynamic_cast<hardware::HardwareBackend*>(&backend_)) hw->biasSensors();
+      break;
+    default: engine::applyToEngine(c, engine_); break;
+  }
 }
 
 EngineRunner::~EngineRunner() { stop(); }
@@ -85,9 +94,9 @@ void EngineRunner::stop() {
   if (thread_.joinable()) thread_.join();
 }
 
-void EngineRunner::post(std::function<void(engine::Engine&)> f) {
+void EngineRunner::post(const engine::EngineCommand& command) {
   const std::lock_guard<std::mutex> lock(mutex_);
-  commands_.push_back(std::move(f));
+  commands_.push_back(command);
 }
 
 bool EngineRunner::take(ui::ConsoleState* out) {
@@ -120,14 +129,14 @@ void EngineRunner::loop() {
     } else {
       steps_.store(0);
     }
-    std::vector<std::function<void(engine::Engine&)>> todo;
+    std::vector<engine::EngineCommand> todo;
     {
       const std::lock_guard<std::mutex> lock(mutex_);
       todo.swap(commands_);
     }
-    for (auto& f : todo) f(engine_);
+    for (const auto& c : todo) apply(c);
     const auto t_begin = clock::now();
-    const engine::Snapshot& snap = engine_.tick(backend_);
+    const engine::Snapshot& snap = driver_.tick();
     // A real-time backend (hardware) paces itself in read(); its speed is 1.
     const double wall_period = caps.realtime ? period : period / std::max(0.05, speed_.load());
     const double took = std::chrono::duration<double>(clock::now() - t_begin).count();
@@ -138,35 +147,17 @@ void EngineRunner::loop() {
                      took * 1e3, snap.t_s, snap.pipeline_state.c_str(), snap.primitive.c_str(), todo.size());
       }
     }
+    misses_ = misses;
     ++rate_ticks;
     const double since = std::chrono::duration<double>(clock::now() - rate_t0).count();
     if (since > 1.0) {
       tick_rate = rate_ticks / since;
       rtf = (snap.t_s - rate_sim0) / since;
+      tick_rate_ = tick_rate;
+      rtf_ = rtf;
       rate_t0 = clock::now();
       rate_ticks = 0;
       rate_sim0 = snap.t_s;
-    }
-    {
-      const std::lock_guard<std::mutex> lock(mutex_);
-      ui::fillConsoleState(engine_, tick_rate, rtf, misses, &state_);
-      std::vector<engine::PipelineEvent> fresh;
-      if (engine::Pipeline* p = engine_.pipeline()) fresh = p->takeNewEvents();
-      pending_events_.insert(pending_events_.end(), fresh.begin(), fresh.end());
-      state_.backend = caps.name;
-      state_.recording = log_base_.empty() ? "" : log_base_ + ".csv";
-      if (replay_) {
-        const auto& ticks = replay_->recording().ticks;
-        state_.has_timeline = true;
-        state_.timeline_duration_s = replay_->duration_s();
-        const std::size_t i = std::min(replay_->position(), ticks.size() - 1);
-        state_.timeline_s = ticks[i].t_s - ticks.front().t_s;
-        state_.timeline_epoch = epoch_;
-      }
-      if (log_.isOpen()) {
-        log_.write(engine_, engine::activeEstimateErrorMm(engine_), fresh);
-      }
-      fresh_ = true;
     }
     // Pace to the control rate times the speed factor (a simulator has no clock of its own).
     next += std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(wall_period));
@@ -174,6 +165,24 @@ void EngineRunner::loop() {
     if (next > now) std::this_thread::sleep_until(next);
     else if (now - next > std::chrono::milliseconds(100)) next = now;  // fell far behind: do not try to catch up
   }
+}
+
+void EngineRunner::publish(const engine::Snapshot& snap) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  ui::fillConsoleState(snap, scorer_.activeTruthB(snap), tick_rate_, rtf_, misses_, &state_);
+  pending_events_.insert(pending_events_.end(), snap.events.begin(), snap.events.end());
+  state_.backend = backend_.capabilities().name;
+  state_.recording = log_base_.empty() ? "" : log_base_ + ".csv";
+  if (replay_) {
+    const auto& ticks = replay_->recording().ticks;
+    state_.has_timeline = true;
+    state_.timeline_duration_s = replay_->duration_s();
+    const std::size_t i = std::min(replay_->position(), ticks.size() - 1);
+    state_.timeline_s = ticks[i].t_s - ticks.front().t_s;
+    state_.timeline_epoch = epoch_;
+  }
+  if (log_.isOpen()) log_.write(snap, scorer_.activeErrorMm(snap));
+  fresh_ = true;
 }
 
 }  // namespace capstan::app

@@ -4,6 +4,9 @@
 #include "engine/backend/replay_backend.h"
 #include "engine/io/run_log.h"
 #include "engine/engine.h"
+#include "engine/run/run_driver.h"
+#include "eval/contact_scorer.h"
+#include "runner/run_observers.h"
 #include "ui/console_bridge.h"
 
 #include <atomic>
@@ -28,14 +31,11 @@ class EngineRunner : public ui::ConsoleBridge {
   void stop();
 
   bool take(ui::ConsoleState* out) override;
-  void post(std::function<void(engine::Engine&)> f) override;
+  void post(const engine::EngineCommand& command) override;
   void setEstop(bool on) override { engine_.setEstop(on); }
   void setSpeed(double factor) override { speed_.store(factor); }
   void setPaused(bool paused) override { paused_.store(paused); }
   void step() override { steps_.fetch_add(1); }
-  void seek(double t_s) override;
-  void resetFault() override;
-  void biasSensors() override;
 
   /// Records every tick to `<base>.csv` (+ .meta.json) from the next tick
   /// on: the run log that `--backend replay` plays. False with error set.
@@ -53,6 +53,11 @@ class EngineRunner : public ui::ConsoleBridge {
 
  private:
   void loop();
+  /// Applies one queued command on the engine thread.
+  void apply(const engine::EngineCommand& c);
+  void seekTo(double t_s);
+  /// The console's observer: the state the GUI takes, and the run log.
+  void publish(const engine::Snapshot& snap);
 
   engine::Engine& engine_;
   engine::Backend& backend_;
@@ -61,7 +66,13 @@ class EngineRunner : public ui::ConsoleBridge {
   std::atomic<int> steps_{0};  // ticks asked for while paused
   std::atomic<double> speed_{1.0};
   std::mutex mutex_;  // guards commands_, state_, fresh_
-  std::vector<std::function<void(engine::Engine&)>> commands_;
+  std::vector<engine::EngineCommand> commands_;
+  engine::RunDriver driver_;
+  eval::ContactScorer scorer_;      // the active estimate's truth (sim, replay of a sim run)
+  engine::CallbackObserver publisher_;
+  // Measured by the loop, read by publish() on the same thread.
+  double tick_rate_ = 0.0, rtf_ = 0.0;
+  long misses_ = 0;
   ui::ConsoleState state_;
   std::vector<engine::PipelineEvent> pending_events_;
   bool fresh_ = false;

@@ -27,7 +27,7 @@ void ensureApp() {
 
 }  // namespace
 
-bool writeErrorPlot(const sim::RunResult& run, const std::string& path) {
+bool writeErrorPlot(const runner::RunResult& run, const std::string& path) {
   ensureApp();
   widgets::TimeSeriesPlot plot(QString("%1 seed %2: estimation error").arg(QString::fromStdString(run.scenario)).arg(run.seed),
                                {"e_x", "e_y", "e_z"}, "mm");

@@ -10,6 +10,6 @@ namespace capstan::app {
 /// marked (the paper's Figs. 7 and 8), as a PNG at `path`, drawn by the
 /// console's TimeSeriesPlot without a display (Qt's offscreen platform).
 /// Returns false when the plot could not be written.
-bool writeErrorPlot(const sim::RunResult& run, const std::string& path);
+bool writeErrorPlot(const runner::RunResult& run, const std::string& path);
 
 }  // namespace capstan::app

@@ -9,7 +9,8 @@ file(GLOB CAPSTAN_ENGINE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/primitives/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/run/*.cpp)
 add_library(capstan_engine STATIC ${CAPSTAN_ENGINE_SOURCES})
 add_library(capstan::engine ALIAS capstan_engine)
 target_include_directories(capstan_engine PUBLIC ${PROJECT_SOURCE_DIR})

@@ -45,7 +45,8 @@ void Engine::run(std::unique_ptr<Primitive> primitive) {
 }
 
 void Engine::startPipeline(EstimatorKind estimator) {
-  pipeline_ = std::make_unique<Pipeline>(config_.params, estimator);
+  const Params& p = config_.params;
+  pipeline_ = std::make_unique<Pipeline>(p.model, p.estimator, p.pipeline, estimator);
   pipeline_->setDloLength(config_.dlo_between_grippers_m, config_.dlo_axial_stiffness_N);
   pipeline_->setHanging(config_.hanging_right_m, config_.hanging_left_m);
 }
@@ -67,7 +68,46 @@ const Snapshot& Engine::tick(Backend& backend) {
   } catch (...) {
     writeZero(backend, EngineStatus::kFault, "internal error");
   }
+  try {
+    publish();
+  } catch (...) {
+    snapshot_.status = EngineStatus::kFault;
+    snapshot_.status_text = "internal error publishing the snapshot";
+  }
   return snapshot_;
+}
+
+void Engine::publish() {
+  Snapshot& s = snapshot_;
+  s.graph = graph_;
+  s.estimate = ActiveEstimate{};
+  s.converged_estimate.reset();
+  s.events.clear();
+  s.pipeline_running = pipeline_ != nullptr;
+  s.pipeline_done = pipeline_ && pipeline_->done();
+  s.pipeline_failed = pipeline_ && pipeline_->failed();
+  if (!pipeline_) {
+    s.contacts.clear();
+    return;
+  }
+  s.contacts = pipeline_->contacts();
+  s.events = pipeline_->takeNewEvents();
+  s.converged_estimate = pipeline_->convergedEstimate();
+  if (const ContactRecord* a = pipeline_->active()) {
+    ActiveEstimate& e = s.estimate;
+    e.valid = true;
+    e.key = a->key;
+    e.point_id = a->point_id;
+    e.cls = a->cls;
+    e.p_B = a->estimate_B;
+    e.P_m2 = a->covariance_m2;
+    e.eigenvalues_m2 = pipeline_->estimator().eigenvalues();
+    e.converged = a->converged;
+    e.held = a->held;
+    e.monitor_converged = pipeline_->monitor().converged();
+    e.accepted_B = pipeline_->monitor().accepted();
+    e.bound_m2 = config_.params.estimator.T_v_m2;
+  }
 }
 
 void Engine::writeZero(Backend& backend, EngineStatus status, const std::string& why) {
@@ -137,7 +177,7 @@ void Engine::tickUnsafe(Backend& backend) {
     return;
   }
   if (pipeline_) {
-    pipeline_->step(ctx_, m.truth.valid ? &m.truth : nullptr, *this);
+    pipeline_->step(ctx_, port_);
     s.pipeline_state = pipeline_->stateName();
   }
   ArmTwists twists;

@@ -6,8 +6,10 @@
 #include "engine/io/params.h"
 #include "engine/model/dlo_graph.h"
 #include "engine/model/tool_compensation.h"
+#include "engine/pipeline/motion_port.h"
 #include "engine/pipeline/pipeline.h"
 #include "engine/primitives/primitive.h"
+#include "engine/snapshot.h"
 
 #include <atomic>
 #include <memory>
@@ -25,28 +27,6 @@ struct EngineConfig {
   double dlo_axial_stiffness_N = 0.0;   ///< the DLO's EA [N] (0: taken as inextensible).
   double hanging_right_m = 0.0;         ///< free DLO beyond the right grasp, away from the left [m].
   double hanging_left_m = 0.0;          ///< free DLO beyond the left grasp [m].
-};
-
-/// Health of the engine this tick.
-enum class EngineStatus { kOk, kEstop, kFault };
-
-/// What one tick produced, for the GUI, the log and the tests (immutable
-/// once published).
-struct Snapshot {
-  long tick = 0;
-  double t_s = 0.0;
-  Measurement measurement;                          ///< as read from the backend.
-  Eigen::Vector3d f_R_B = Eigen::Vector3d::Zero();  ///< compensated DLO force on the right gripper [N].
-  Eigen::Vector3d f_L_B = Eigen::Vector3d::Zero();  ///< on the left gripper [N].
-  ArmTwists twists;                                 ///< the Cartesian command after the speed limits.
-  Command command;                                  ///< what was written to the backend.
-  std::string primitive;                            ///< active primitive name ("" none).
-  std::string pipeline_state;                       ///< the pipeline's state ("" none).
-  PrimitiveStatus primitive_status;                 ///< its state, or the last one's.
-  double ik_scale_R = 1.0, ik_scale_L = 1.0;        ///< velocity-limit scaling of the IK this tick.
-  double ik_residual_R = 0.0, ik_residual_L = 0.0;  ///< relative twist error after limits.
-  EngineStatus status = EngineStatus::kOk;
-  std::string status_text;                          ///< why, when not ok.
 };
 
 /// The engine: owns the graph, the active primitive and the IK, and runs the
@@ -90,7 +70,23 @@ class Engine {
   const TickContext& context() const { return ctx_; }
 
  private:
+  /// The engine as the pipeline's behaviours see it (MotionPort).
+  class Port : public MotionPort {
+   public:
+    explicit Port(Engine& e) : e_(e) {}
+    void run(std::unique_ptr<Primitive> primitive) override { e_.run(std::move(primitive)); }
+    void abort(const std::string& reason) override { e_.abortPrimitive(reason); }
+    const Primitive* active() const override { return e_.primitive_.get(); }
+    DloGraph& graph() override { return e_.graph_; }
+
+   private:
+    Engine& e_;
+  };
+
   void tickUnsafe(Backend& backend);
+  /// Copies the graph, the pipeline's estimate, contacts and new events into
+  /// the snapshot at the end of every tick (faulted and e-stopped ones too).
+  void publish();
   void setHangingMasses();
   void writeZero(Backend& backend, EngineStatus status, const std::string& why);
 
@@ -104,6 +100,7 @@ class Engine {
   std::atomic<bool> estop_{false};
   TickContext ctx_;
   Snapshot snapshot_;
+  Port port_{*this};
   double dt_s_ = 0.004;
 };
 

@@ -1,16 +1,8 @@
 #include "sim/pipeline_run.h"
 
 #include "engine/control/robot_model.h"
-#include "engine/engine.h"
-#include "engine/io/config_error.h"
-#include "engine/io/json.h"
-#include "engine/io/run_log.h"
 #include "sim/engine_setup.h"
 #include "sim/sim_backend.h"
-
-#include <chrono>
-#include <filesystem>
-#include <fstream>
 
 namespace capstan::sim {
 namespace {
@@ -22,153 +14,18 @@ const engine::RobotModel& robot() {
 
 }  // namespace
 
-engine::EstimatorKind recordedPipeline(const engine::RunLogMeta& meta, const std::string& log_file,
-                                       engine::Params& params) {
-  const auto motion = engine::parseMotion(meta.motion);
-  if (!motion) throw engine::ConfigError(log_file, "motion", "'" + meta.motion + "' is not search or route");
-  const auto kind = engine::parseEstimatorKind(meta.estimator);
-  if (!kind) {
-    throw engine::ConfigError(log_file, "estimator",
-                              "'" + meta.estimator + "' is not two-sensor, one-sensor or two-sensor-length");
-  }
-  params.pipeline.motion = *motion;
-  return *kind;
-}
-
-RunResult runPipeline(const Scenario& scenario_in, const engine::Params& params, unsigned seed,
+runner::RunResult runPipeline(const Scenario& scenario_in, const engine::Params& params, unsigned seed,
                       engine::EstimatorKind estimator, const std::string& out_dir, double max_sim_s) {
   Scenario sc = scenario_in;
   sc.seed = seed;
   SimBackend backend(sc, robot());
-  RunSetup setup;
+  runner::RunSetup setup;
   setup.meta = runLogMeta(sc, backend);
   setup.params = params;
   setup.estimator = estimator;
   setup.out_dir = out_dir;
   setup.max_s = max_sim_s;
-  return runPipelineOn(backend, engineConfig(sc, params), setup);
-}
-
-RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& config, const RunSetup& setup) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  const engine::Params& params = setup.params;
-  const engine::EstimatorKind estimator = setup.estimator;
-  const double max_sim_s = setup.max_s;
-  RunResult res;
-  res.scenario = setup.meta.scenario.empty() ? setup.meta.backend : setup.meta.scenario;
-  res.seed = setup.meta.seed;
-  engine::Engine eng(robot(), config);
-  eng.startPipeline(estimator);
-
-  engine::RunLogWriter log;
-  std::string base;
-  if (!setup.out_dir.empty()) {
-    std::filesystem::create_directories(setup.out_dir);
-    // Runs of another estimator or motion into the same folder do not
-    // overwrite each other: config1_seed1[_one-sensor|_two-sensor-length][_route].
-    const bool route = setup.params.pipeline.motion == engine::PipelineParams::Motion::kRoute;
-    base = setup.out_dir + "/" + res.scenario + "_seed" + std::to_string(res.seed) +
-           (estimator == engine::EstimatorKind::kTwoSensor ? "" : "_" + std::string(engine::toString(estimator))) +
-           (route ? "_route" : "") + setup.suffix;
-    engine::RunLogMeta meta = setup.meta;
-    meta.estimator = engine::toString(estimator);
-    meta.motion = engine::toString(setup.params.pipeline.motion);
-    std::string error;
-    if (!log.open(base, meta, error)) res.failure = error;
-  }
-  while (backend.read().t_s < max_sim_s) {
-    const engine::Snapshot& s = eng.tick(backend);
-    // A backend that is still connecting (hardware) gets setup.startup_s.
-    if (s.measurement.status == engine::BackendStatus::kStarting &&
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() < setup.startup_s) {
-      continue;
-    }
-    if (s.status == engine::EngineStatus::kFault) {
-      res.failure = "engine fault: " + s.status_text;
-      break;
-    }
-    const engine::Pipeline* pl = eng.pipeline();
-    // The active estimate's error against its truth element, once per tick.
-    const engine::ContactRecord* act = pl ? pl->active() : nullptr;
-    const Eigen::Vector3d err = engine::activeEstimateErrorMm(eng);
-    const bool scored = act && act->converged;
-    res.error_mm.push_back({s.t_s, scored ? err.x() : std::nan(""), scored ? err.y() : std::nan(""),
-                            scored ? err.z() : std::nan("")});
-    const std::vector<engine::PipelineEvent> fresh =
-        pl ? eng.pipeline()->takeNewEvents() : std::vector<engine::PipelineEvent>{};
-    log.write(eng, err, fresh);
-    if (pl && pl->done()) break;
-  }
-  const engine::Pipeline* pl = eng.pipeline();
-  res.sim_s = eng.snapshot().t_s;
-  res.events = pl->events();
-  res.pipeline_ok = pl->done() && !pl->failed() && res.failure.empty();
-  if (!pl->done() && res.failure.empty()) res.failure = "pipeline did not finish within " + std::to_string(max_sim_s) + " s";
-  if (pl->failed()) res.failure = pl->events().back().text;
-
-  // Score per expected truth element.
-  const engine::GroundTruth truth = eng.snapshot().measurement.truth;
-  for (const auto& ex : setup.meta.expected_obstacles) {
-    for (size_t i = 0; i < truth.contacts.size(); ++i) {
-      const auto& tc = truth.contacts[i];
-      if (tc.obstacle != ex) continue;
-      ScoredContact sc_out;
-      sc_out.obstacle = tc.obstacle;
-      sc_out.element = tc.element;
-      sc_out.true_class = tc.cls;
-      sc_out.truth_B = tc.contact_mean_B;
-      for (const auto& rec : pl->contacts()) {
-        if (rec.truth_index != static_cast<int>(i) || !rec.converged) continue;
-        sc_out.classified = std::string(engine::toString(rec.cls));
-        sc_out.converged = true;
-        sc_out.convergence_s = rec.converged_s - rec.detected_s;
-        sc_out.estimate_B = rec.estimate_B;
-        sc_out.mean_abs_error_m = rec.windowMeanAbsErrorM();
-        sc_out.running_truth_error_m = rec.runningMeanAbsErrorM();
-        break;
-      }
-      res.contacts.push_back(sc_out);
-    }
-  }
-  res.graph_json = eng.graph().toJsonString();
-  res.log_base = base;
-  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  if (!base.empty()) {
-    YAML::Node n;
-    n["scenario"] = res.scenario;
-    n["backend"] = setup.meta.backend;
-    n["seed"] = res.seed;
-    n["estimator"] = std::string(engine::toString(estimator));
-    n["motion"] = std::string(engine::toString(setup.params.pipeline.motion));
-    n["pipeline_ok"] = res.pipeline_ok;
-    n["failure"] = res.failure;
-    n["sim_s"] = res.sim_s;
-    for (const auto& c : res.contacts) {
-      YAML::Node cn;
-      cn["obstacle"] = c.obstacle;
-      cn["element"] = c.element;
-      cn["true_class"] = std::string(engine::toString(c.true_class));
-      cn["classified"] = c.classified;
-      cn["converged"] = c.converged;
-      for (int k = 0; k < 3; ++k) cn["mean_abs_error_mm"].push_back(c.mean_abs_error_m[k] * 1e3);
-      for (int k = 0; k < 3; ++k) cn["mean_abs_error_running_truth_mm"].push_back(c.running_truth_error_m[k] * 1e3);
-      for (int k = 0; k < 3; ++k) cn["estimate_m"].push_back(c.estimate_B[k]);
-      for (int k = 0; k < 3; ++k) cn["truth_m"].push_back(c.truth_B[k]);
-      n["contacts"].push_back(cn);
-    }
-    for (const auto& e : res.events) {
-      YAML::Node en;
-      en["t_s"] = e.t_s;
-      en["kind"] = std::string(engine::toString(e.kind));
-      en["point"] = e.point_id;
-      en["text"] = e.text;
-      n["events"].push_back(en);
-    }
-    n["graph"] = YAML::Load(res.graph_json);
-    n["params"] = YAML::Load(engine::toYamlString(params));
-    std::ofstream(base + "_summary.json") << engine::toJson(n) << "\n";
-  }
-  return res;
+  return runner::runPipelineOn(backend, engineConfig(sc, params), setup);
 }
 
 }  // namespace capstan::sim

@@ -1,80 +1,19 @@
 #pragma once
 
-#include "engine/backend/backend.h"
-#include "engine/engine.h"
 #include "engine/io/params.h"
-#include "engine/io/run_log.h"
-#include "engine/pipeline/pipeline.h"
+#include "engine/pipeline/contact_record.h"
+#include "runner/pipeline_run.h"
 #include "sim/scenario.h"
 
-#include <array>
 #include <string>
-#include <vector>
 
 namespace capstan::sim {
-
-/// One contact of one run, scored against the ground truth.
-struct ScoredContact {
-  std::string obstacle, element;          ///< the truth element it belongs to.
-  engine::FeatureClass true_class = engine::FeatureClass::kUnilateral;
-  std::string classified = "none";        ///< U / B / F, or "none" when not found.
-  bool converged = false;
-  double convergence_s = -1.0;            ///< from detection to convergence [s].
-  /// Mean |p_hat - p_true| per axis, converged..fixed, p_true the mean
-  /// contacted point over that window (ContactRecord::windowMeanAbsErrorM).
-  Eigen::Vector3d mean_abs_error_m = Eigen::Vector3d::Constant(-1.0);
-  /// The same against the running mean since first touch (our reading before).
-  Eigen::Vector3d running_truth_error_m = Eigen::Vector3d::Constant(-1.0);
-  Eigen::Vector3d estimate_B = Eigen::Vector3d::Zero();
-  Eigen::Vector3d truth_B = Eigen::Vector3d::Zero();
-};
-
-/// The outcome of one pipeline run on the simulated cell.
-struct RunResult {
-  std::string scenario;
-  unsigned seed = 0;
-  bool pipeline_ok = false;
-  std::string failure;
-  double sim_s = 0.0, wall_s = 0.0;
-  std::vector<ScoredContact> contacts;    ///< one per expected truth element, in scenario order.
-  std::vector<engine::PipelineEvent> events;
-  std::string graph_json;
-  /// Per tick: t [s] and the active estimate's error against the truth per
-  /// axis [mm] (NaN while nothing is estimated) — the paper's Figs. 7 and 8.
-  std::vector<std::array<double, 4>> error_mm;
-  std::string log_base;                   ///< the per-run files' path without extension ("" none).
-};
-
-/// How to run and log a pipeline run on any backend.
-struct RunSetup {
-  engine::RunLogMeta meta;               ///< what the log says of itself (backend, scenario, truth, expected).
-  engine::Params params;                 ///< as used (written to the summary).
-  engine::EstimatorKind estimator = engine::EstimatorKind::kTwoSensor;
-  std::string out_dir;                   ///< "" writes nothing.
-  std::string suffix;                    ///< appended to the files' base name ("_replay").
-  double max_s = 150.0;                  ///< backend time bound [s].
-  double startup_s = 10.0;               ///< wall time a starting backend may take to deliver [s].
-};
-
-/// Runs the whole pipeline once on a backend (the simulated cell, the real
-/// robot, a replay) with the one engine tick: writes the run log
-/// (`<out_dir>/<scenario>_seed<seed><suffix>.csv` + `.meta.json`) and
-/// `..._summary.json`, and scores the contacts against the ground truth
-/// when the backend has one.
-RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& config, const RunSetup& setup);
-
-/// The pipeline a recording ran (its meta's estimator and motion), for a
-/// replay that is not told otherwise: sets params.pipeline.motion and
-/// returns the estimator. Throws ConfigError naming the log for a value it
-/// does not know.
-engine::EstimatorKind recordedPipeline(const engine::RunLogMeta& meta, const std::string& log_file,
-                                       engine::Params& params);
 
 /// Runs the whole pipeline once on a scenario (its noise seeded with `seed`),
 /// writing `<out_dir>/<scenario>_seed<seed>.csv` (one row per tick, time
 /// first: PlotJuggler opens it) and `..._summary.json` when out_dir is not
 /// empty. max_sim_s bounds the run.
-RunResult runPipeline(const Scenario& scenario, const engine::Params& params, unsigned seed,
+runner::RunResult runPipeline(const Scenario& scenario, const engine::Params& params, unsigned seed,
                       engine::EstimatorKind estimator, const std::string& out_dir, double max_sim_s = 150.0);
 
 }  // namespace capstan::sim

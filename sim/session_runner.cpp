@@ -5,6 +5,9 @@
 #include "engine/io/config_error.h"
 #include "engine/io/params.h"
 #include "engine/io/run_log.h"
+#include "engine/run/run_driver.h"
+#include "eval/contact_scorer.h"
+#include "runner/run_observers.h"
 #include "engine/primitives/primitive_factory.h"
 #include "sim/engine_setup.h"
 #include "sim/sim_backend.h"
@@ -24,6 +27,7 @@ struct Session {
   std::unique_ptr<engine::Engine> engine;
   std::vector<engine::PipelineEvent> seen;
   engine::RunLogWriter run_log;  // <out>/<scenario>_session.csv: what replay plays
+  std::unique_ptr<engine::RunDriver> driver;
 };
 
 }  // namespace
@@ -41,16 +45,23 @@ SessionResult runSession(const engine::SessionScript& script, const std::string&
     res.failure = script.file + ":" + std::to_string(st.line) + ": " + why;
     log << "FAILED " << res.failure << "\n";
   };
-  auto tick = [&] {
-    s.engine->tick(*s.backend);
-    std::vector<engine::PipelineEvent> fresh;
-    if (engine::Pipeline* p = s.engine->pipeline()) fresh = p->takeNewEvents();
-    for (const auto& e : fresh) {
+  // The observers of the one run loop, in order: the scorer, the session
+  // log's event printer, the window, the run log (with the scorer's error).
+  eval::ContactScorer scorer;
+  engine::CallbackObserver printer([&](const engine::Snapshot& snap) {
+    for (const auto& e : snap.events) {
       log << "  t=" << e.t_s << " s  " << engine::toString(e.kind) << "  " << e.text << "\n";
       s.seen.push_back(e);
     }
-    if (hooks.on_tick) hooks.on_tick(*s.engine, fresh);
-    s.run_log.write(*s.engine, engine::activeEstimateErrorMm(*s.engine), fresh);
+    if (hooks.on_tick) hooks.on_tick(snap, scorer.activeTruthB(snap));
+  });
+  runner::RunLogObserver logger(s.run_log, scorer);
+  auto tick = [&] {
+    if (hooks.commands) {
+      for (const auto& c : hooks.commands()) engine::applyToEngine(c, *s.engine);
+    }
+    if (hooks.estop) s.engine->setEstop(hooks.estop());
+    s.driver->tick();
   };
   for (const auto& st : script.steps) {
     if (!res.ok) break;
@@ -62,11 +73,17 @@ SessionResult runSession(const engine::SessionScript& script, const std::string&
     switch (st.kind) {
       case K::kLoadScenario: {
         try {
+          s.driver.reset();
           s.engine.reset();
           s.backend.reset();
+          scorer.reset();
           s.scenario = std::make_unique<Scenario>(loadScenario(resolveScenario(st.text)));
           s.backend = std::make_unique<SimBackend>(*s.scenario, robot);
           s.engine = std::make_unique<engine::Engine>(robot, engineConfig(*s.scenario, params));
+          s.driver = std::make_unique<engine::RunDriver>(*s.engine, *s.backend);
+          s.driver->addObserver(scorer);
+          s.driver->addObserver(printer);
+          s.driver->addObserver(logger);
           s.seen.clear();
           log << "load_scenario " << s.scenario->name << "\n";
           std::string error;

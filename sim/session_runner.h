@@ -1,9 +1,12 @@
 #pragma once
 
-#include "engine/engine.h"
+#include "engine/run/engine_command.h"
+#include "engine/snapshot.h"
 #include "engine/io/session_script.h"
 
 #include <functional>
+#include <optional>
+#include <vector>
 #include <string>
 
 namespace capstan::sim {
@@ -13,8 +16,13 @@ namespace capstan::sim {
 struct SessionHooks {
   std::function<bool(const std::string& preset)> camera;
   std::function<bool(const std::string& path)> screenshot;
-  /// After every tick, with the pipeline events it produced (for a window).
-  std::function<void(engine::Engine& engine, const std::vector<engine::PipelineEvent>& fresh)> on_tick;
+  /// After every tick: its snapshot (the events it produced in it) and the
+  /// truth element of the active estimate, if scored (for a window).
+  std::function<void(const engine::Snapshot& snapshot, const std::optional<Eigen::Vector3d>& truth_B)> on_tick;
+  /// Before every tick: the operator's queued commands (a window's buttons).
+  std::function<std::vector<engine::EngineCommand>()> commands;
+  /// Before every tick: whether the e-stop is engaged.
+  std::function<bool()> estop;
 };
 
 /// The outcome of a session.

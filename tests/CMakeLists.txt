@@ -21,6 +21,7 @@ function(capstan_add_tests folder label)
 endfunction()
 
 capstan_add_tests(engine unit capstan::engine capstan::sim)
+capstan_add_tests(eval unit capstan::eval)
 capstan_add_tests(sim scenario capstan::sim)
 
 # GUI tests: one executable, run under Xvfb (xvfb-run comes with scripts/setup).

@@ -1,6 +1,9 @@
 #pragma once
 
-#include "engine/engine.h"
+#include "engine/run/engine_command.h"
+#include "engine/snapshot.h"
+
+#include <optional>
 
 #include <functional>
 #include <vector>
@@ -31,9 +34,11 @@ struct ConsoleState {
   std::string recording;                          ///< the run log being written ("" none).
 };
 
-/// Copies what the console shows of the engine's last tick into `out`
-/// (events apart), plus the rates the caller measured.
-void fillConsoleState(engine::Engine& engine, double tick_rate_hz, double rtf, long misses, ConsoleState* out);
+/// Copies what the console shows of a tick's snapshot into `out` (events
+/// apart), with the active estimate's truth element where the evaluation's
+/// scorer has one, and the rates the caller measured.
+void fillConsoleState(const engine::Snapshot& snapshot, const std::optional<Eigen::Vector3d>& truth_B,
+                      double tick_rate_hz, double rtf, long misses, ConsoleState* out);
 
 /// How the GUI talks to the engine running on its own thread (DESIGN.md):
 /// it takes snapshots and posts commands, applied at the start of the next
@@ -43,19 +48,32 @@ class ConsoleBridge {
   virtual ~ConsoleBridge() = default;
   /// The latest state, if a new one was published since the last call.
   virtual bool take(ConsoleState* out) = 0;
-  /// Runs f on the engine thread before the next tick.
-  virtual void post(std::function<void(engine::Engine&)> f) = 0;
+  /// Queues a command, applied on the engine thread before the next tick.
+  virtual void post(const engine::EngineCommand& command) = 0;
   virtual void setEstop(bool on) = 0;
   virtual void setSpeed(double factor) = 0;
   virtual void setPaused(bool paused) = 0;
   /// While paused: one tick (and the commands posted before it).
   virtual void step() {}
   /// Replay: jump to a time of the recording (the engine re-runs up to it).
-  virtual void seek(double /*t_s*/) {}
+  void seek(double t_s) {
+    engine::EngineCommand c;
+    c.kind = engine::EngineCommand::Kind::kSeek;
+    c.t_s = t_s;
+    post(c);
+  }
   /// Hardware: release a latched backend fault (watchdog, force limit).
-  virtual void resetFault() {}
+  void resetFault() {
+    engine::EngineCommand c;
+    c.kind = engine::EngineCommand::Kind::kResetFault;
+    post(c);
+  }
   /// Hardware: ask both Net F/T boxes to zero their reading.
-  virtual void biasSensors() {}
+  void biasSensors() {
+    engine::EngineCommand c;
+    c.kind = engine::EngineCommand::Kind::kBiasSensors;
+    post(c);
+  }
 };
 
 }  // namespace capstan::ui

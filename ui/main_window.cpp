@@ -378,18 +378,18 @@ void MainWindow::runPipeline() {
     message("refused: e-stop is engaged");
     return;
   }
-  bridge_.post([](engine::Engine& e) { e.startPipeline(); });  // its "started" event follows in the log
+  bridge_.post(engine::EngineCommand::runPipeline());  // its "started" event follows in the log
 }
 
 void MainWindow::stopAll() {
-  bridge_.post([](engine::Engine& e) { e.stopPipeline("stopped by the operator"); });
+  bridge_.post(engine::EngineCommand::stopPipeline("stopped by the operator"));
   message("stopped by the operator");
 }
 
 void MainWindow::emergencyStop() {
   estopped_ = !estopped_;
   bridge_.setEstop(estopped_);
-  if (estopped_) bridge_.post([](engine::Engine& e) { e.stopPipeline("e-stop"); });
+  if (estopped_) bridge_.post(engine::EngineCommand::stopPipeline("e-stop"));
   message(estopped_ ? "E-STOP engaged (press again to release)" : "e-stop released");
 }
 
@@ -411,14 +411,12 @@ void MainWindow::startPrimitive(char which) {
     message(QString("refused: %1").arg(QString::fromStdString(why)));
     return;
   }
-  const double max_tension = max_tension_N_;
-  bridge_.post([which, v, max_tension](engine::Engine& e) {
-    std::string reason;
-    auto p = engine::makePrimitive(which, v, e.graph(), 2.0, max_tension, &reason);
-    if (!p) return;
-    e.stopPipeline("primitive started by the operator");
-    e.run(std::move(p));
-  });
+  engine::EngineCommand c;
+  c.kind = engine::EngineCommand::Kind::kPrimitive;
+  c.primitive = which;
+  c.values = v;
+  c.max_tension_N = max_tension_N_;
+  bridge_.post(c);
   message(QString("primitive %1 started").arg(which));
 }
 

@@ -70,6 +70,37 @@ struct PipelineParams {
   enum class Motion { kSearch, kRoute };
   Motion motion = Motion::kSearch;
   double route_approach_m = 0.05;    ///< how far B brings the leader towards p_i before C [m].
+  // Tuned on the five paper configurations (ours; docs/method.md says why each):
+  /// The left wrist's force turning this far from the accepted contact means
+  /// a new contact between them (5x the angle 10 mN of noise makes at 2 N) [rad].
+  double new_contact_angle_rad = 0.026;
+  /// The smallest angle at which a chained contact's two lines of eq. (5)
+  /// may cross (along the near line the length constraint magnifies a length
+  /// error by 1 / (1 - cos angle): 17x at 20 deg) [rad].
+  double chain_min_crossing_rad = 0.35;
+  /// How far the near wrist's lines must have turned about a chained contact
+  /// before their crossing gives the propagated force its direction [rad].
+  double triangulation_spread_rad = 0.175;
+  /// The smallest crossing angle of eq. (5)'s lines once triangulated (an
+  /// error across the propagated line moves the crossing by 1 / sin angle) [rad].
+  double triangulated_min_crossing_rad = 0.175;
+  /// A search leg (or route's C) turns back when a wrist's force reaches this
+  /// fraction of the safety tension limit (configuration 1 peaks at 0.72) [-].
+  double turn_back_fraction = 0.85;
+  /// How long the peg left by the two-peg manoeuvre is refined after it
+  /// converged before the arms move on [s].
+  double two_peg_refine_s = 1.0;
+  /// A forward and a backward contact this close in the horizontal plane are
+  /// the two sides of one slot (bilateral) [m].
+  double slot_pairing_m = 0.05;
+  /// Ticks both wrists must line up again before a contact counts as released.
+  int release_ticks = 50;
+  /// Route: B never brings the leader nearer p_i than this (C needs a radius) [m].
+  double route_min_radius_m = 0.06;
+  /// Algorithm 1: the slack test waits this long after D starts [s], and
+  /// low-passes the follower's force over this time constant [s].
+  double fixture_settle_s = 0.5;
+  double fixture_filter_s = 0.05;
 };
 
 }  // namespace capstan::engine

@@ -59,6 +59,17 @@ Params readParams(YamlMap& root) {
     p.pipeline.motion = m.choice("motion", {"search", "route"}) == "route" ? PipelineParams::Motion::kRoute
                                                                            : PipelineParams::Motion::kSearch;
     p.pipeline.route_approach_m = m.numberIn("route_approach_m", 0.0, 0.15);
+    p.pipeline.new_contact_angle_rad = m.numberIn("new_contact_angle_deg", 0.1, 45.0) * kDeg;
+    p.pipeline.chain_min_crossing_rad = m.numberIn("chain_min_crossing_deg", 0.0, 89.0) * kDeg;
+    p.pipeline.triangulation_spread_rad = m.numberIn("triangulation_spread_deg", 0.0, 90.0) * kDeg;
+    p.pipeline.triangulated_min_crossing_rad = m.numberIn("triangulated_min_crossing_deg", 0.0, 89.0) * kDeg;
+    p.pipeline.turn_back_fraction = m.numberIn("turn_back_fraction", 0.1, 1.0);
+    p.pipeline.two_peg_refine_s = m.nonNegative("two_peg_refine_s");
+    p.pipeline.slot_pairing_m = m.positive("slot_pairing_m");
+    p.pipeline.release_ticks = m.integer("release_ticks", 1);
+    p.pipeline.route_min_radius_m = m.positive("route_min_radius_m");
+    p.pipeline.fixture_settle_s = m.nonNegative("fixture_settle_s");
+    p.pipeline.fixture_filter_s = m.positive("fixture_filter_s");
     m.done();
   }
   {
@@ -141,6 +152,17 @@ std::string toYamlString(const Params& p) {
   out << YAML::Key << "motion" << YAML::Value
       << (p.pipeline.motion == PipelineParams::Motion::kRoute ? "route" : "search");
   out << YAML::Key << "route_approach_m" << YAML::Value << p.pipeline.route_approach_m;
+  out << YAML::Key << "new_contact_angle_deg" << YAML::Value << p.pipeline.new_contact_angle_rad / kDeg;
+  out << YAML::Key << "chain_min_crossing_deg" << YAML::Value << p.pipeline.chain_min_crossing_rad / kDeg;
+  out << YAML::Key << "triangulation_spread_deg" << YAML::Value << p.pipeline.triangulation_spread_rad / kDeg;
+  out << YAML::Key << "triangulated_min_crossing_deg" << YAML::Value << p.pipeline.triangulated_min_crossing_rad / kDeg;
+  out << YAML::Key << "turn_back_fraction" << YAML::Value << p.pipeline.turn_back_fraction;
+  out << YAML::Key << "two_peg_refine_s" << YAML::Value << p.pipeline.two_peg_refine_s;
+  out << YAML::Key << "slot_pairing_m" << YAML::Value << p.pipeline.slot_pairing_m;
+  out << YAML::Key << "release_ticks" << YAML::Value << p.pipeline.release_ticks;
+  out << YAML::Key << "route_min_radius_m" << YAML::Value << p.pipeline.route_min_radius_m;
+  out << YAML::Key << "fixture_settle_s" << YAML::Value << p.pipeline.fixture_settle_s;
+  out << YAML::Key << "fixture_filter_s" << YAML::Value << p.pipeline.fixture_filter_s;
   out << YAML::EndMap;
   out << YAML::Key << "controller" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "k_p_per_s" << YAML::Value << p.controller.k_p_per_s;

@@ -1,9 +1,8 @@
 #include "engine/io/run_log.h"
 
-#include "engine/engine.h"
+#include "engine/snapshot.h"
 #include "engine/io/config_error.h"
 #include "engine/io/json.h"
-#include "engine/pipeline/pipeline.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -110,13 +109,11 @@ bool RunLogWriter::open(const std::string& base, const RunLogMeta& meta, std::st
   return true;
 }
 
-void RunLogWriter::write(const Engine& engine, const Eigen::Vector3d& err, const std::vector<PipelineEvent>& fresh) {
+void RunLogWriter::write(const Snapshot& s, const Eigen::Vector3d& err) {
   if (!csv_.is_open()) return;
   std::string events;
-  for (const auto& e : fresh) events += (events.empty() ? "" : "; ") + std::string(toString(e.kind));
-  const Snapshot& s = engine.snapshot();
-  const Pipeline* pl = engine.pipeline();
-  const auto& edges = engine.graph().edges();
+  for (const auto& e : s.events) events += (events.empty() ? "" : "; ") + std::string(toString(e.kind));
+  const auto& edges = s.graph.edges();
   const Measurement& m = s.measurement;
   csv_ << s.t_s;
   for (const ArmMeasurement* a : {&m.right, &m.left}) {
@@ -125,8 +122,8 @@ void RunLogWriter::write(const Engine& engine, const Eigen::Vector3d& err, const
     pose(csv_, a->X_BT);
   }
   csv_ << ',' << (edges.empty() ? 0.0 : edges.front().tension_N) << ',' << (edges.empty() ? 0.0 : edges.back().tension_N);
-  const Eigen::Vector3d p = pl && pl->active() ? pl->active()->estimate_B : Eigen::Vector3d::Zero();
-  const Eigen::Vector3d lam = pl && pl->active() ? pl->estimator().eigenvalues() : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d p = s.estimate.valid ? s.estimate.p_B : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d lam = s.estimate.valid ? s.estimate.eigenvalues_m2 : Eigen::Vector3d::Zero();
   csv_ << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << lam.x() << ',' << lam.y() << ',' << lam.z() << ','
        << err.x() << ',' << err.y() << ',' << err.z() << ',' << s.primitive << ',' << quoted(s.pipeline_state) << ','
        << quoted(events);
@@ -148,16 +145,6 @@ void RunLogWriter::write(const Engine& engine, const Eigen::Vector3d& err, const
     }
   }
   csv_ << '\n';
-}
-
-Eigen::Vector3d activeEstimateErrorMm(const Engine& engine) {
-  const Pipeline* p = engine.pipeline();
-  const ContactRecord* act = p ? p->active() : nullptr;
-  const auto& truth = engine.snapshot().measurement.truth.contacts;
-  if (act && act->truth_index >= 0 && act->truth_index < static_cast<int>(truth.size())) {
-    return (act->estimate_B - truth[act->truth_index].contact_mean_B) * 1e3;
-  }
-  return Eigen::Vector3d::Constant(std::nan(""));
 }
 
 RecordedRun loadRunLog(const std::string& file) {

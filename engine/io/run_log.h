@@ -10,8 +10,7 @@
 
 namespace capstan::engine {
 
-class Engine;
-struct PipelineEvent;
+struct Snapshot;
 
 /// What a recording says about itself, in `<base>.meta.json` beside the CSV.
 struct RunLogMeta {
@@ -41,20 +40,16 @@ class RunLogWriter {
   /// Opens `<base>.csv` and writes `<base>.meta.json`. False with error set.
   bool open(const std::string& base, const RunLogMeta& meta, std::string& error);
   bool isOpen() const { return csv_.is_open(); }
-  /// One row after a tick: the engine's snapshot (measurement and outputs),
-  /// its graph's end tensions and its pipeline's active estimate; the error
-  /// against the truth [mm] (NaN none); the events this tick produced.
-  void write(const Engine& engine, const Eigen::Vector3d& error_mm, const std::vector<PipelineEvent>& events);
+  /// One row after a tick: the snapshot's measurement and outputs, its
+  /// graph's end tensions, its active estimate and its events; the error
+  /// against the truth [mm] (NaN none: what the evaluation's scorer says).
+  void write(const Snapshot& snapshot, const Eigen::Vector3d& error_mm);
   void close() { csv_.close(); }
 
  private:
   std::ofstream csv_;
   std::size_t truth_count_ = 0;
 };
-
-/// The active estimate's error against its ground-truth element [mm] after
-/// a tick (NaN when nothing is estimated or there is no truth).
-Eigen::Vector3d activeEstimateErrorMm(const Engine& engine);
 
 /// A recording read back: its meta data and the measurement of every tick.
 struct RecordedRun {

@@ -44,6 +44,22 @@ pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
   motion: search                    # after a contact converged: search (A goes on) or route (Algorithm 3:
                                     # E, B towards p_i, C around it, back to the recovery pose)
   route_approach_m: 0.05            # route: how far B brings the leader towards p_i before C [m]
+  # Tuned on the five paper configurations (ours; docs/method.md "Tuned numbers"):
+  new_contact_angle_deg: 1.4896902673401402   # the left wrist's force this far off the accepted
+                                    # contact is a new contact (0.026 rad: 5x what 10 mN of noise turns at 2 N)
+  chain_min_crossing_deg: 20.05352282957881   # a chained contact's lines of eq. (5) must cross at
+                                    # least this much (0.35 rad; the length error grows 1/(1-cos))
+  triangulation_spread_deg: 10.026761414789405  # near lines turned this far: aim the propagated
+                                    # force at their crossing (0.175 rad)
+  triangulated_min_crossing_deg: 10.026761414789405  # then the crossing angle needed (0.175 rad)
+  turn_back_fraction: 0.85          # a search leg / route's C turns back at this fraction of the
+                                    # tension limit (configuration 1 peaks at 0.72) [-]
+  two_peg_refine_s: 1.0             # the peg left by the two-peg manoeuvre is refined this long [s]
+  slot_pairing_m: 0.05              # forward and backward contacts this close are one slot (B) [m]
+  release_ticks: 50                 # ticks both wrists line up again before a contact is released
+  route_min_radius_m: 0.06          # route: B stops this far from p_i (C needs a radius) [m]
+  fixture_settle_s: 0.5             # Algorithm 1: the slack test waits this long after D starts [s]
+  fixture_filter_s: 0.05            # and low-passes the follower's force over this [s]
 
 controller:                         # hybrid force-position control (paper eq. 8-11)
   k_p_per_s: 4.0                    # position gain k_p [1/s]

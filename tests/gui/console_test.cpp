@@ -36,6 +36,9 @@
 #include <QWheelEvent>
 #include <QAction>
 
+#include "engine/run/run_driver.h"
+#include "eval/contact_scorer.h"
+
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -216,7 +219,7 @@ class FixedBridge : public ui::ConsoleBridge {
     taken_ = true;
     return true;
   }
-  void post(std::function<void(engine::Engine&)>) override {}
+  void post(const engine::EngineCommand&) override {}
   void setEstop(bool) override {}
   void setSpeed(double) override {}
   void setPaused(bool) override {}
@@ -237,7 +240,7 @@ TEST(Console, AReplayHasATimelineThatSeeksBothWays) {
   const engine::Params params = engine::loadParams(engine::defaultParamsPath());
   const auto dir = std::filesystem::temp_directory_path() / "capstan_gui_replay";
   std::filesystem::remove_all(dir);
-  const sim::RunResult rec = sim::runPipeline(sc, params, 5, engine::EstimatorKind::kTwoSensor, dir.string(), 60.0);
+  const runner::RunResult rec = sim::runPipeline(sc, params, 5, engine::EstimatorKind::kTwoSensor, dir.string(), 60.0);
   const auto robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
   engine::ReplayBackend backend(engine::loadRunLog(rec.log_base + ".csv"));
   engine::Engine eng(robot, sim::engineConfig(sc, params));
@@ -407,9 +410,12 @@ TEST(Console, TheSceneMatchesItsReferenceImage) {
   sim::SimBackend backend(sc, robot);
   engine::Engine eng(robot, sim::engineConfig(sc, engine::loadParams(engine::defaultParamsPath())));
   eng.startPipeline();
-  for (int k = 0; k < 250 * 60; ++k) eng.tick(backend);  // 60 s: lowered, wrapped on the pegs
+  engine::RunDriver driver(eng, backend);
+  eval::ContactScorer scorer;  // the active estimate's truth marker
+  driver.addObserver(scorer);
+  for (int k = 0; k < 250 * 60; ++k) driver.tick();  // 60 s: lowered, wrapped on the pegs
   ui::ConsoleState state;
-  ui::fillConsoleState(eng, 0.0, 0.0, 0, &state);
+  ui::fillConsoleState(eng.snapshot(), scorer.activeTruthB(eng.snapshot()), 0.0, 0.0, 0, &state);
   FixedBridge bridge(state);
   ui::MainWindow window(bridge, robot, ui::cellScene(sc), sc.max_tension_N);
   window.resize(1280, 800);

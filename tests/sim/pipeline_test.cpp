@@ -25,11 +25,11 @@ TEST_P(PipelineEndToEnd, ClassifiesAndLocalisesEveryContact) {
   const Scenario sc = loadScenario(scenarioPath(c.config));
   const engine::Params params = engine::loadParams(engine::defaultParamsPath());
   for (unsigned seed : {1u, 2u}) {
-    const RunResult r = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensor, "");
+    const runner::RunResult r = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensor, "");
     ASSERT_TRUE(r.pipeline_ok) << c.config << " seed " << seed << ": " << r.failure;
     ASSERT_EQ(r.contacts.size(), c.bound_mm.size());
     for (size_t k = 0; k < r.contacts.size(); ++k) {
-      const ScoredContact& sc_k = r.contacts[k];
+      const eval::ScoredContact& sc_k = r.contacts[k];
       SCOPED_TRACE(c.config + " seed " + std::to_string(seed) + " " + sc_k.obstacle + "/" + sc_k.element);
       EXPECT_EQ(sc_k.classified, std::string(engine::toString(sc_k.true_class)));
       EXPECT_TRUE(sc_k.converged);
@@ -71,8 +71,8 @@ TEST(PipelineEndToEnd, LengthOnlyPropagationLocatesTheChainedPegWorseOrNotAtAll)
   const engine::Params params = engine::loadParams(engine::defaultParamsPath());
   for (unsigned seed : {1u, 2u}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
-    const RunResult len = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensorLength, "");
-    const RunResult tri = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensor, "");
+    const runner::RunResult len = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensorLength, "");
+    const runner::RunResult tri = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensor, "");
     ASSERT_TRUE(len.pipeline_ok) << len.failure;
     ASSERT_TRUE(tri.pipeline_ok) << tri.failure;
     ASSERT_EQ(len.contacts.size(), 2u);
@@ -105,7 +105,7 @@ TEST(PipelineEndToEnd, RoutingAroundPegOneMeetsPegTwoAndLocatesIt) {
   for (unsigned seed : {1u, 2u}) {
     // With route the pipeline propagates by the DLO's length (the near lines
     // pass beside a contact C wraps the DLO round): either kind is the same.
-    const RunResult r = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensor, "");
+    const runner::RunResult r = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensor, "");
     SCOPED_TRACE("seed " + std::to_string(seed));
     ASSERT_TRUE(r.pipeline_ok) << r.failure;
     ASSERT_EQ(r.contacts.size(), 2u);
@@ -120,7 +120,7 @@ TEST(PipelineEndToEnd, RoutingAroundPegOneMeetsPegTwoAndLocatesIt) {
     const std::vector<Eigen::Vector3d> bound_mm = {1.5 * Eigen::Vector3d(0.6, 1.0, 0.4),
                                                    Eigen::Vector3d(1.5 * 2.1, 5.0, 0.6)};
     for (size_t k = 0; k < 2; ++k) {
-      const ScoredContact& c = r.contacts[k];
+      const eval::ScoredContact& c = r.contacts[k];
       SCOPED_TRACE(c.obstacle);
       EXPECT_EQ(c.classified, "U");
       EXPECT_TRUE(c.converged);
@@ -138,10 +138,10 @@ TEST(PipelineEndToEnd, RoutingInASlotKeepsItsTwoBilateralPoints) {
   const Scenario sc = loadScenario(scenarioPath("config2"));
   engine::Params params = engine::loadParams(engine::defaultParamsPath());
   params.pipeline.motion = engine::PipelineParams::Motion::kRoute;
-  const RunResult r = runPipeline(sc, params, 2u, engine::EstimatorKind::kTwoSensor, "");
+  const runner::RunResult r = runPipeline(sc, params, 2u, engine::EstimatorKind::kTwoSensor, "");
   ASSERT_TRUE(r.pipeline_ok) << r.failure;
   ASSERT_EQ(r.contacts.size(), 2u);
-  for (const ScoredContact& c : r.contacts) {
+  for (const eval::ScoredContact& c : r.contacts) {
     SCOPED_TRACE(c.element);
     EXPECT_EQ(c.classified, "B");
     EXPECT_TRUE(c.converged);
@@ -162,13 +162,13 @@ TEST(PipelineEndToEnd, RoutingInASlotKeepsItsTwoBilateralPoints) {
 TEST(PipelineEndToEnd, APointHoldsOnceTheDloWrapsIt) {
   const Scenario sc = loadScenario(scenarioPath("config2"));
   engine::Params params = engine::loadParams(engine::defaultParamsPath());
-  const RunResult held = runPipeline(sc, params, 1u, engine::EstimatorKind::kTwoSensor, "");
+  const runner::RunResult held = runPipeline(sc, params, 1u, engine::EstimatorKind::kTwoSensor, "");
   params.estimator.hold_bend_rad = std::numbers::pi;
-  const RunResult never = runPipeline(sc, params, 1u, engine::EstimatorKind::kTwoSensor, "");
+  const runner::RunResult never = runPipeline(sc, params, 1u, engine::EstimatorKind::kTwoSensor, "");
   ASSERT_TRUE(held.pipeline_ok) << held.failure;
   ASSERT_TRUE(never.pipeline_ok) << never.failure;
   using K = engine::PipelineEvent::Kind;
-  const auto count = [](const RunResult& r, K k) {
+  const auto count = [](const runner::RunResult& r, K k) {
     return std::count_if(r.events.begin(), r.events.end(), [k](const auto& e) { return e.kind == k; });
   };
   EXPECT_EQ(count(held, K::kHeld), 2);  // one per post
@@ -185,7 +185,7 @@ TEST(PipelineEndToEnd, APointHoldsOnceTheDloWrapsIt) {
   ASSERT_EQ(held.contacts.size(), 2u);
   ASSERT_EQ(never.contacts.size(), 2u);
   // The graph says which points held.
-  const auto heldPoints = [](const RunResult& r) {
+  const auto heldPoints = [](const runner::RunResult& r) {
     int n = 0;
     for (const auto& p : YAML::Load(r.graph_json)["points"]) n += p["held"] && p["held"].as<bool>() ? 1 : 0;
     return n;
@@ -209,7 +209,7 @@ TEST(PipelineEndToEnd, APointHoldsOnceTheDloWrapsIt) {
 TEST(PipelineEndToEnd, TwoPegHookGivesFourBilateralPointsWithThicknessAndWidth) {
   const Scenario sc = loadScenario(scenarioPath("config3"));
   const engine::Params params = engine::loadParams(engine::defaultParamsPath());
-  const RunResult r = runPipeline(sc, params, 3u, engine::EstimatorKind::kTwoSensor, "");
+  const runner::RunResult r = runPipeline(sc, params, 3u, engine::EstimatorKind::kTwoSensor, "");
   ASSERT_TRUE(r.pipeline_ok) << r.failure;
   using K = engine::PipelineEvent::Kind;
   const auto count = [&](K k) {

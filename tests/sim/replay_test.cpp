@@ -25,10 +25,10 @@ std::string tempDir(const std::string& name) {
   return d.string();
 }
 
-RunResult replay(const std::string& csv, const engine::Params& params, const std::string& out) {
+runner::RunResult replay(const std::string& csv, const engine::Params& params, const std::string& out) {
   engine::RecordedRun rec = engine::loadRunLog(csv);
   const Scenario sc = loadScenario(rec.meta.scenario_file);
-  RunSetup setup;
+  runner::RunSetup setup;
   setup.meta = rec.meta;
   setup.meta.backend = "replay";
   setup.params = params;
@@ -36,16 +36,16 @@ RunResult replay(const std::string& csv, const engine::Params& params, const std
   setup.suffix = "_replay";
   setup.max_s = 1e9;
   engine::ReplayBackend backend(std::move(rec));
-  return runPipelineOn(backend, engineConfig(sc, params), setup);
+  return runner::runPipelineOn(backend, engineConfig(sc, params), setup);
 }
 
 TEST(Replay, ARecordedSimRunReproducesItsClassificationAndEstimates) {
   const engine::Params params = engine::loadParams(engine::defaultParamsPath());
   const Scenario sc = loadScenario(scenarioPath("config1"));
   const std::string dir = tempDir("replay");
-  const RunResult original = runPipeline(sc, params, 11, engine::EstimatorKind::kTwoSensor, dir);
+  const runner::RunResult original = runPipeline(sc, params, 11, engine::EstimatorKind::kTwoSensor, dir);
   ASSERT_TRUE(original.pipeline_ok) << original.failure;
-  const RunResult again = replay(original.log_base + ".csv", params, dir);
+  const runner::RunResult again = replay(original.log_base + ".csv", params, dir);
   ASSERT_TRUE(again.pipeline_ok) << again.failure;
   ASSERT_EQ(again.contacts.size(), original.contacts.size());
   for (std::size_t i = 0; i < original.contacts.size(); ++i) {
@@ -74,7 +74,7 @@ TEST(Replay, ARouteRunReplaysAsARouteRunFromItsLog) {
   params.pipeline.motion = engine::PipelineParams::Motion::kRoute;
   const Scenario sc = loadScenario(scenarioPath("config1"));
   const std::string dir = tempDir("replay_route");
-  const RunResult original = runPipeline(sc, params, 13, engine::EstimatorKind::kTwoSensorLength, dir);
+  const runner::RunResult original = runPipeline(sc, params, 13, engine::EstimatorKind::kTwoSensorLength, dir);
   ASSERT_TRUE(original.pipeline_ok) << original.failure;
   EXPECT_NE(original.log_base.find("_two-sensor-length_route"), std::string::npos) << original.log_base;
   engine::RecordedRun rec = engine::loadRunLog(original.log_base + ".csv");
@@ -82,17 +82,17 @@ TEST(Replay, ARouteRunReplaysAsARouteRunFromItsLog) {
   EXPECT_EQ(rec.meta.estimator, "two-sensor-length");
   EXPECT_TRUE(std::filesystem::path(rec.meta.scenario_file).is_absolute()) << rec.meta.scenario_file;
   engine::Params replay_params = engine::loadParams(engine::defaultParamsPath());  // search
-  const engine::EstimatorKind kind = recordedPipeline(rec.meta, original.log_base + ".csv", replay_params);
+  const engine::EstimatorKind kind = runner::recordedPipeline(rec.meta, original.log_base + ".csv", replay_params);
   EXPECT_EQ(kind, engine::EstimatorKind::kTwoSensorLength);
   EXPECT_EQ(replay_params.pipeline.motion, engine::PipelineParams::Motion::kRoute);
-  RunSetup setup;
+  runner::RunSetup setup;
   setup.meta = rec.meta;
   setup.meta.backend = "replay";
   setup.params = replay_params;
   setup.estimator = kind;
   setup.max_s = 1e9;
   engine::ReplayBackend backend(std::move(rec));
-  const RunResult again = runPipelineOn(backend, engineConfig(sc, replay_params), setup);
+  const runner::RunResult again = runner::runPipelineOn(backend, engineConfig(sc, replay_params), setup);
   ASSERT_TRUE(again.pipeline_ok) << again.failure;
   ASSERT_EQ(again.events.size(), original.events.size());
   for (std::size_t i = 0; i < original.events.size(); ++i) {
@@ -102,7 +102,7 @@ TEST(Replay, ARouteRunReplaysAsARouteRunFromItsLog) {
   // An unknown motion in a log is refused, naming the log.
   engine::RunLogMeta bad;
   bad.motion = "wander";
-  EXPECT_THROW(recordedPipeline(bad, "x.csv", replay_params), engine::ConfigError);
+  EXPECT_THROW(runner::recordedPipeline(bad, "x.csv", replay_params), engine::ConfigError);
 }
 
 TEST(Replay, OtherParamsReRunTheEstimationOffline) {
@@ -111,10 +111,10 @@ TEST(Replay, OtherParamsReRunTheEstimationOffline) {
   engine::Params params = engine::loadParams(engine::defaultParamsPath());
   const Scenario sc = loadScenario(scenarioPath("config1"));
   const std::string dir = tempDir("replay_params");
-  const RunResult original = runPipeline(sc, params, 12, engine::EstimatorKind::kTwoSensor, dir, 60.0);
+  const runner::RunResult original = runPipeline(sc, params, 12, engine::EstimatorKind::kTwoSensor, dir, 60.0);
   engine::Params strict = params;
   strict.estimator.T_n = params.estimator.T_n * 20;
-  const RunResult again = replay(original.log_base + ".csv", strict, dir);
+  const runner::RunResult again = replay(original.log_base + ".csv", strict, dir);
   double first_a = 1e9, first_b = 1e9;
   for (const auto& e : original.events) {
     if (e.kind == engine::PipelineEvent::Kind::kConverged) first_a = std::min(first_a, e.t_s);
@@ -139,7 +139,7 @@ TEST(Replay, ADamagedLogNamesTheFileLineAndColumn) {
   const engine::Params params = engine::loadParams(engine::defaultParamsPath());
   const Scenario sc = loadScenario(scenarioPath("config1"));
   const std::string dir = tempDir("replay_bad");
-  const RunResult r = runPipeline(sc, params, 3, engine::EstimatorKind::kTwoSensor, dir, 1.0);
+  const runner::RunResult r = runPipeline(sc, params, 3, engine::EstimatorKind::kTwoSensor, dir, 1.0);
   const std::string csv = r.log_base + ".csv";
   std::ifstream in(csv);
   std::string header, row1, row2;

@@ -1,15 +1,15 @@
 // The evaluation's metric on one contact: mean |p_hat - p_true| per axis over
 // the scored window, p_true the mean contacted point over that window; and
 // the running-mean reading beside it.
-#include "engine/pipeline/pipeline.h"
+#include "eval/contact_scorer.h"
 
 #include <gtest/gtest.h>
 
-namespace capstan::engine {
+namespace capstan::eval {
 namespace {
 
 TEST(ContactScore, WindowTruthIsTheMeanContactedPointOverTheScoredTicks) {
-  ContactRecord rec;
+  ContactScore rec;
   // The estimate sits still at x = 1 mm while the contacted point slides
   // from 0 to 2 mm: against its window mean (1 mm) the error is zero.
   for (int k = 0; k <= 20; ++k) {
@@ -24,7 +24,7 @@ TEST(ContactScore, WindowTruthIsTheMeanContactedPointOverTheScoredTicks) {
 }
 
 TEST(ContactScore, AbsoluteErrorsDoNotCancel) {
-  ContactRecord rec;
+  ContactScore rec;
   rec.scored_estimates_B = {Eigen::Vector3d(-1e-3, 0, 0), Eigen::Vector3d(1e-3, 0, 0)};
   rec.window_truth_sum_m = Eigen::Vector3d::Zero();
   rec.window_truth_samples = 2;
@@ -32,7 +32,7 @@ TEST(ContactScore, AbsoluteErrorsDoNotCancel) {
 }
 
 TEST(ContactScore, NoSamplesIsMinusOneNotZero) {
-  ContactRecord rec;
+  ContactScore rec;
   EXPECT_EQ(rec.windowMeanAbsErrorM(), Eigen::Vector3d::Constant(-1.0));
   EXPECT_EQ(rec.runningMeanAbsErrorM(), Eigen::Vector3d::Constant(-1.0));
   rec.scored_estimates_B.push_back(Eigen::Vector3d::Zero());  // estimated, but the truth never touched
@@ -43,4 +43,4 @@ TEST(ContactScore, NoSamplesIsMinusOneNotZero) {
 }
 
 }  // namespace
-}  // namespace capstan::engine
+}  // namespace capstan::eval

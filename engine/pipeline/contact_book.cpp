@@ -1,0 +1,52 @@
+#include "engine/pipeline/contact_book.h"
+
+#include "engine/model/dlo_graph.h"
+
+namespace capstan::engine {
+
+ContactRecord& ContactBook::open(ContactRecord rec) {
+  rec.key = next_key_++;
+  contacts.push_back(rec);
+  active = static_cast<int>(contacts.size()) - 1;
+  est.reset();
+  mon.reset();
+  return contacts.back();
+}
+
+void ContactBook::eraseActive() {
+  if (active < 0) return;
+  contacts.erase(contacts.begin() + active);
+  active = -1;
+}
+
+Eigen::Vector3d ContactBook::pointOf(const ContactRecord& rec) const {
+  // The monitor's accepted estimate, unless the point holds (the estimator
+  // ran on under it as the DLO wrapped the contact).
+  return rec.held ? rec.estimate_B : mon.accepted().value_or(rec.estimate_B);
+}
+
+void ContactBook::fixActive(const TickContext& ctx, MotionPort& port, const char* why) {
+  if (active < 0) return;
+  ContactRecord& rec = contacts[active];
+  if (rec.converged && !rec.fixed) {
+    rec.fixed = true;
+    rec.fixed_s = ctx.t_s;
+    rec.estimate_B = pointOf(rec);
+    if (FeaturePoint* fp = port.graph().find(rec.point_id)) {
+      fp->p_B = rec.estimate_B;
+      fp->fixed = true;
+    }
+    last_fixed = rec.estimate_B;
+    events.push(PipelineEvent::Kind::kFixed, ctx.t_s, rec.point_id,
+                "p_i fixed at " + mmText(rec.estimate_B) + " (" + why + ")");
+  }
+  active = -1;
+}
+
+void ContactBook::publishConvergedEstimate() {
+  const ContactRecord* rec = activeRecord();
+  if (rec == nullptr || !rec->converged || rec->fixed) return;
+  converged_estimate = ConvergedEstimate{rec->key, rec->estimate_B};
+}
+
+}  // namespace capstan::engine

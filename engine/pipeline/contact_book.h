@@ -1,0 +1,54 @@
+#pragma once
+
+#include "engine/estimation/contact_estimator.h"
+#include "engine/estimation/convergence_monitor.h"
+#include "engine/pipeline/contact_record.h"
+#include "engine/pipeline/motion_port.h"
+#include "engine/pipeline/pipeline_event.h"
+
+#include <optional>
+#include <vector>
+
+namespace capstan::engine {
+
+/// What the pipeline's behaviours share: the contacts estimated so far, the
+/// one being estimated with its filter and convergence monitor, the contact
+/// fixed last (p_{i-1} of the chain), the span the chain goes on along, and
+/// the events. Plain data with the few operations every behaviour makes the
+/// same way.
+struct ContactBook {
+  explicit ContactBook(const EstimatorParams& p) : est(p), mon(p) {}
+
+  std::vector<ContactRecord> contacts;
+  int active = -1;                                  ///< index into contacts, -1 none.
+  std::optional<Eigen::Vector3d> last_fixed;        ///< p_{i-1} once a contact of this chain is fixed [m].
+  Arm chain_side = Arm::kLeft;                      ///< the span a new contact after p_i bent.
+  ContactEstimator est;                             ///< the active contact's filter (eq. 3 or 5).
+  ConvergenceMonitor mon;                           ///< and its monitor.
+  EventLog events;
+  /// This tick's converged estimate (the tick's step clears it).
+  std::optional<ConvergedEstimate> converged_estimate;
+
+  ContactRecord* activeRecord() { return active >= 0 ? &contacts[active] : nullptr; }
+  const ContactRecord* activeRecord() const { return active >= 0 ? &contacts[active] : nullptr; }
+  /// Appends a record (a fresh key) as the active one and restarts the filter and monitor.
+  ContactRecord& open(ContactRecord rec);
+  /// Drops the active record (it never became a feature point, or leaned on two pegs).
+  void eraseActive();
+  /// p_i as the pipeline fixes it and routes about it: the monitor's
+  /// accepted estimate, or the held one (EstimatorParams::hold_bend_rad).
+  /// The new-contact and two-peg tests keep the monitor's: they ask whether
+  /// the lines still pass where they did.
+  Eigen::Vector3d pointOf(const ContactRecord& rec) const;
+  /// Fixes the active contact in the graph at pointOf if it converged (the
+  /// "fixed" event) and leaves none active.
+  void fixActive(const TickContext& ctx, MotionPort& port, const char* why);
+  /// Publishes the active contact's estimate as this tick's
+  /// ConvergedEstimate when it converged and is not fixed.
+  void publishConvergedEstimate();
+
+ private:
+  int next_key_ = 0;
+};
+
+}  // namespace capstan::engine

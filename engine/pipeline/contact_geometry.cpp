@@ -1,0 +1,66 @@
+#include "engine/pipeline/contact_geometry.h"
+
+#include "engine/model/tool_compensation.h"
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <cmath>
+
+namespace capstan::engine {
+
+double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const double n = a.norm() * b.norm();
+  if (n < 1e-12) return 0.0;
+  return std::acos(std::clamp(a.dot(b) / n, -1.0, 1.0));
+}
+
+SpanLines spanLines(const TickContext& ctx, const Eigen::Vector3d& p_mid, double rho_g, double EI) {
+  const Eigen::Vector3d p_R = ctx.X_R.translation(), p_L = ctx.X_L.translation();
+  SpanLines s;
+  s.f_R = chordForce(ctx.f_R_B, p_R, p_mid, rho_g);
+  s.f_L = chordForce(ctx.f_L_B, p_L, p_mid, rho_g);
+  s.o_R = chordLineOrigin(p_R, s.f_R, ctx.tau_R_B) + elasticaLineShift(EI, s.f_R, s.f_L);
+  s.o_L = chordLineOrigin(p_L, s.f_L, ctx.tau_L_B) + elasticaLineShift(EI, s.f_L, s.f_R);
+  return s;
+}
+
+double stretchedLength(double length_m, double tension_N, double axial_stiffness_N) {
+  return length_m * (1.0 + (axial_stiffness_N > 0.0 ? tension_N / axial_stiffness_N : 0.0));
+}
+
+std::optional<Eigen::Vector3d> lengthConstrainedPoint(const Eigen::Vector3d& p_n, const Eigen::Vector3d& u_dir,
+                                                      const Eigen::Vector3d& p_far, const Eigen::Vector3d& p_prev,
+                                                      double length_m) {
+  const Eigen::Vector3d d = p_prev - p_n;
+  const double c = length_m - (p_far - p_prev).norm();
+  const double den = 2.0 * (c - d.dot(u_dir));
+  const double sl = den > 1e-9 ? (c * c - d.squaredNorm()) / den : -1.0;
+  if (sl > 0.0 && sl < c) return p_n + sl * u_dir;
+  return std::nullopt;
+}
+
+void NearLineTriangulation::reset() {
+  A_.setZero();
+  b_.setZero();
+  u0_.setZero();
+  n_ = 0;
+  spread_rad_ = 0.0;
+}
+
+void NearLineTriangulation::add(const Eigen::Vector3d& u_n, const Eigen::Vector3d& p_n) {
+  const Eigen::Matrix3d M = Eigen::Matrix3d::Identity() - u_n * u_n.transpose();  // G(f) / |f|^2
+  if (n_ == 0) u0_ = u_n;
+  A_ += M;
+  b_ += M * p_n;
+  ++n_;
+  spread_rad_ = std::max(spread_rad_, angleBetween(u_n, u0_));
+}
+
+std::optional<Eigen::Vector3d> NearLineTriangulation::crossing() const {
+  const Eigen::Vector3d p = A_.ldlt().solve(b_);
+  if (!p.allFinite()) return std::nullopt;
+  return p;
+}
+
+}  // namespace capstan::engine

@@ -1,0 +1,76 @@
+#pragma once
+
+#include "engine/primitives/primitive.h"
+
+#include <Eigen/Core>
+
+#include <optional>
+
+namespace capstan::engine {
+
+/// The geometry every estimate of a DLO contact shares (Algorithm 2 line 3,
+/// eq. 4-5 and our corrections, docs/method.md): the pipeline's behaviours
+/// and `capstan-run demo` call these and nothing else.
+
+/// The angle between two vectors [rad]; 0 when either is (nearly) zero.
+double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+
+/// The two wrists' lines of eq. (5) for a contact between the grippers:
+/// each force turned along its span's chord (chordForce: half the span's
+/// weight back out, the span's far end at p_mid), each line through where
+/// the wrist's torque puts the chord (chordLineOrigin) and moved by the
+/// elastica's offset for a DLO of bending stiffness EI (elasticaLineShift).
+struct SpanLines {
+  Eigen::Vector3d f_R = Eigen::Vector3d::Zero();  ///< right span's chord force, towards the contact [N].
+  Eigen::Vector3d f_L = Eigen::Vector3d::Zero();  ///< left span's [N].
+  Eigen::Vector3d o_R = Eigen::Vector3d::Zero();  ///< a point of the right line in {B} [m].
+  Eigen::Vector3d o_L = Eigen::Vector3d::Zero();  ///< of the left line [m].
+};
+/// p_mid: the span's far end (the contact's estimate, or the grippers'
+/// midpoint before it converged) [m]; rho_g: the DLO's weight per length
+/// [N/m]; EI [N m^2], 0 for the paper's straight spans.
+SpanLines spanLines(const TickContext& ctx, const Eigen::Vector3d& p_mid, double rho_g_N_per_m, double EI_Nm2);
+
+/// The paper's force propagated past a fixed contact (Algorithm 2, line 14):
+/// [-f_x, -f_y, f_z] of the near wrist's force.
+inline Eigen::Vector3d paperPropagatedForce(const Eigen::Vector3d& f_near) {
+  return {-f_near.x(), -f_near.y(), f_near.z()};
+}
+
+/// The DLO's length between the grippers under tension T [m]: length (1 +
+/// T / EA), EA <= 0 inextensible.
+double stretchedLength(double length_m, double tension_N, double axial_stiffness_N);
+
+/// Where the DLO's length puts a chained contact on the near wrist's line
+/// (ours): p = p_n + s u with |p_far - p_prev| + |p_prev - p| + s = length,
+/// p_prev the contact just fixed. nullopt when no s in (0, length -
+/// |p_far - p_prev|) solves it.
+std::optional<Eigen::Vector3d> lengthConstrainedPoint(const Eigen::Vector3d& p_n, const Eigen::Vector3d& u_dir,
+                                                      const Eigen::Vector3d& p_far, const Eigen::Vector3d& p_prev,
+                                                      double length_m);
+
+/// The least-squares crossing of the near wrist's lines of eq. (4) since a
+/// chained contact was detected (ours): the span from the contact just
+/// fixed to the new one keeps its direction while the near span pivots
+/// about the new contact, so every near line passes through it. Normal
+/// equations sum(I - u u^T) p = sum((I - u u^T) p_n).
+class NearLineTriangulation {
+ public:
+  void reset();
+  /// One near line: unit direction u_n through p_n.
+  void add(const Eigen::Vector3d& u_n, const Eigen::Vector3d& p_n);
+  /// The widest angle of a line added from the first [rad].
+  double spread_rad() const { return spread_rad_; }
+  int lines() const { return n_; }
+  /// The crossing (nullopt if not finite).
+  std::optional<Eigen::Vector3d> crossing() const;
+
+ private:
+  Eigen::Matrix3d A_ = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d u0_ = Eigen::Vector3d::Zero();
+  int n_ = 0;
+  double spread_rad_ = 0.0;
+};
+
+}  // namespace capstan::engine

@@ -1,0 +1,69 @@
+#pragma once
+
+#include "engine/estimation/estimator_params.h"
+#include "engine/model/feature_point.h"
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string_view>
+
+namespace capstan::engine {
+
+/// Which estimator the pipeline runs for unilateral and bilateral contacts.
+enum class EstimatorKind {
+  /// eq. (5): both wrists' forces (the paper). A chained contact's
+  /// propagated force points where the DLO's length puts the contact on the
+  /// near wrist's line, and, once the near lines since it was detected have
+  /// turned by PipelineParams::triangulation_spread_rad, at their crossing
+  /// (ours, docs/method.md "Chained contacts").
+  kTwoSensor,
+  kOneSensor,  ///< the prior work's [7] baseline: one net force (the left wrist), eq. (3) form.
+  /// eq. (5) as kTwoSensor with the DLO's length alone for a chained
+  /// contact (the default until the crossing was found the better one).
+  kTwoSensorLength,
+};
+
+/// "two-sensor", "one-sensor", "two-sensor-length" (the command line's and the logs' names).
+std::string_view toString(EstimatorKind k);
+std::optional<EstimatorKind> parseEstimatorKind(std::string_view name);
+/// "search", "route".
+std::string_view toString(PipelineParams::Motion m);
+std::optional<PipelineParams::Motion> parseMotion(std::string_view name);
+
+/// One contact the pipeline estimated: what it knows of it. Nothing here
+/// comes from ground truth (the evaluation keeps its own books, keyed by
+/// `key`).
+struct ContactRecord {
+  int key = -1;                            ///< unique within a run, in order of detection.
+  int point_id = -1;                       ///< in the graph (-1 until converged; fixtures at detection).
+  FeatureClass cls = FeatureClass::kUnilateral;
+  int bilateral_index = 0;                 ///< j for B points.
+  int sweep_leg = 1;                       ///< +1: the side met moving forward (pushed back), -1: the other.
+  Eigen::Vector3d estimate_B = Eigen::Vector3d::Zero();  ///< the latest p_hat [m].
+  Eigen::Matrix3d covariance_m2 = Eigen::Matrix3d::Zero();
+  bool converged = false;
+  bool fixed = false;
+  bool routed = false;                     ///< Algorithm 3's E, B, C made about it (motion: route).
+  /// The DLO's bend at the contact at convergence, and whether p_i now holds
+  /// because it bends more (EstimatorParams::hold_bend_rad) [rad].
+  double bend_at_convergence_rad = 0.0;
+  bool held = false;
+  int hold_ticks = 0;                      ///< consecutive ticks past the hold bend.
+  /// The sum and count of the estimates from convergence until p_i holds
+  /// (it holds at their mean).
+  Eigen::Vector3d converged_sum_B = Eigen::Vector3d::Zero();
+  long converged_samples = 0;
+  double detected_s = -1.0, converged_s = -1.0, fixed_s = -1.0;
+};
+
+/// The estimate of a converged contact not yet fixed, as the pipeline made
+/// it this tick (after the filter's update): the sample the error metrics
+/// average from convergence until the contact is fixed. Published in the
+/// Snapshot; the evaluation scores it against the truth.
+struct ConvergedEstimate {
+  int key = -1;                                          ///< ContactRecord::key.
+  Eigen::Vector3d p_B = Eigen::Vector3d::Zero();         ///< [m]
+};
+
+}  // namespace capstan::engine

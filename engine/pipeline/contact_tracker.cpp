@@ -1,0 +1,294 @@
+#include "engine/pipeline/contact_tracker.h"
+
+#include "engine/model/dlo_graph.h"
+#include "engine/model/frames.h"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+namespace capstan::engine {
+namespace {
+constexpr double kPi = std::numbers::pi;
+}  // namespace
+
+ContactTracker::ContactTracker(const ModelParams& model, const EstimatorParams& estimator,
+                               const PipelineParams& pipeline, EstimatorKind kind)
+    : model_(model),
+      estimator_(estimator),
+      pipeline_(pipeline),
+      kind_(kind == EstimatorKind::kTwoSensorLength ? EstimatorKind::kTwoSensor : kind),
+      // The crossing of the near lines needs them to pivot about the new
+      // contact, as the search's A makes them; routing's C wraps the DLO round
+      // it and they pass beside it (configuration 1's peg 2: 7.1 16.4 mm with
+      // the crossing, 2.4 3.2 with the length; docs/measurements.md).
+      triangulate_(kind == EstimatorKind::kTwoSensor && pipeline.motion == PipelineParams::Motion::kSearch) {}
+
+void ContactTracker::begin(const TickContext& ctx, ContactBook& book, int leg) {
+  ContactRecord rec;
+  rec.sweep_leg = leg;
+  rec.detected_s = ctx.t_s;
+  book.open(rec);
+  window_ref_n_ = 0;
+  tri_.reset();
+  book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1,
+                   std::string("contact while moving ") + (leg > 0 ? "forward" : "backward"));
+}
+
+void ContactTracker::step(const TickContext& ctx, const Mode& mode, ContactBook& book, MotionPort& port) {
+  const Eigen::Vector3d p_R = ctx.X_R.translation(), p_L = ctx.X_L.translation();
+  const Eigen::Vector3d u = (p_L - p_R).normalized();
+  const double a_R = angleBetween(ctx.f_R_B, u), a_L = angleBetween(ctx.f_L_B, -u);
+  const double f_min = 0.5 * pipeline_.tension_N;  // a span under half of f_d is not taut enough to tell
+  const bool taut = ctx.f_R_B.norm() > f_min && ctx.f_L_B.norm() > f_min;
+  const double on = pipeline_.contact_angle_rad;
+  // Which way the contact pushes the DLO: against the net pull of the grippers.
+  const Eigen::Vector3d pull = ctx.f_R_B + ctx.f_L_B;
+  const int side = pull.x() > 0.0 ? +1 : -1;  // -1: pushed back (-x), met moving forward
+  const bool contact = taut && (a_R > on || a_L > on);
+  // Released only when both wrists line up again (within half the contact
+  // angle) for a while, not on a dip of tension.
+  quiet_ticks_ = taut && a_R < 0.5 * on && a_L < 0.5 * on ? quiet_ticks_ + 1 : 0;
+  const bool released = quiet_ticks_ > pipeline_.release_ticks;
+  if (await_release_ && released) await_release_ = false;
+  if (!in_contact_ && contact && !await_release_) {
+    in_contact_ = true;
+    begin(ctx, book, mode.leg);
+    book.contacts[book.active].estimate_B.setZero();
+    book.contacts[book.active].sweep_leg = -side;  // the leg this side of a slot is met on
+  } else if (in_contact_ && released) {
+    in_contact_ = false;
+    book.events.push(PipelineEvent::Kind::kContactLost, ctx.t_s, -1, "the DLO left the contact");
+    if (book.active >= 0 && !book.contacts[book.active].converged) book.eraseActive();  // nothing to keep
+    book.fixActive(ctx, port, "contact released");
+    book.last_fixed.reset();
+  }
+  if (in_contact_ && book.active >= 0) {
+    estimate(ctx, mode, book, port);
+    book.publishConvergedEstimate();
+  }
+}
+
+void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactBook& book, MotionPort& port) {
+  const Eigen::Vector3d p_R = ctx.X_R.translation(), p_L = ctx.X_L.translation();
+  ContactRecord& rec = book.contacts[book.active];
+  const std::optional<Eigen::Vector3d>& last_fixed = book.last_fixed;
+  // Weight-compensated forces (Algorithm 2, line 3) on eq. (5)'s lines
+  // through the point the wrist's torque puts them at (the DLO's bending
+  // moment in the fingers, ours), moved by the elastica's offset of the
+  // DLO's bending stiffness (ours): SpanLines. Between the two wrists' lines
+  // only: a chained contact's lines (the near one and the one propagated
+  // from the point just fixed) are left unshifted, as the paper has them.
+  // The one-sensor baseline keeps [7]'s line through the TCP.
+  const double rho_g = model_.mass_per_length_kg_per_m * model_.gravity_m_per_s2;
+  const Eigen::Vector3d p_mid = rec.converged ? rec.estimate_B : Eigen::Vector3d(0.5 * (p_R + p_L));
+  const double EI = last_fixed ? 0.0 : model_.bending_stiffness_Nm2;
+  const SpanLines lines = spanLines(ctx, p_mid, rho_g, EI);
+  const Eigen::Vector3d& fR = lines.f_R;
+  const Eigen::Vector3d& fL = lines.f_L;
+  // The DLO's bend at the contact: between its two lines (straight, they are
+  // opposite), for a chained contact between the near line and p_{i-1}.
+  const Eigen::Vector3d& f_near = book.chain_side == Arm::kLeft ? fL : fR;
+  const double bend = last_fixed ? kPi - angleBetween(f_near, rec.estimate_B - *last_fixed) : kPi - angleBetween(fR, fL);
+  bool ok = false;
+  if (kind_ == EstimatorKind::kOneSensor) {
+    ok = book.est.updateOneForce(fL, p_L);  // [7]'s line, through the TCP
+  } else if (last_fixed) {
+    // The force propagated along the DLO from the contact just fixed
+    // (Algorithm 2, line 14). The paper's [-f_x, -f_y, f_z] of the near
+    // wrist's force is parallel to its span in the horizontal plane, so its
+    // line meets the near one only by chance; when the DLO length between
+    // the grippers is known we take the span's direction from it instead
+    // (lengthConstrainedPoint). The near gripper is the one whose span the
+    // new contact bent (the left one in the paper).
+    const bool near_left = book.chain_side == Arm::kLeft;
+    const Eigen::Vector3d& p_n = near_left ? lines.o_L : lines.o_R;
+    const Eigen::Vector3d& p_far = near_left ? p_R : p_L;
+    const Eigen::Vector3d& f_n = f_near;
+    Eigen::Vector3d f_prop = paperPropagatedForce(f_n);
+    if (dlo_length_m_ > 0.0 && f_n.norm() > 1e-6) {
+      // The DLO stretches under tension: 0.25 % at 2 N for a rope of EA = 800 N,
+      // which the crossing geometry would magnify many times along the line.
+      const double tension = 0.5 * (ctx.f_R_B.norm() + ctx.f_L_B.norm());
+      const double length = stretchedLength(dlo_length_m_, tension, dlo_axial_stiffness_N_);
+      if (const auto p_guess = lengthConstrainedPoint(p_n, f_n.normalized(), p_far, *last_fixed, length)) {
+        if ((*p_guess - *last_fixed).norm() > 1e-4) f_prop = (*p_guess - *last_fixed).normalized() * f_n.norm();
+      }
+    }
+    double min_crossing = pipeline_.chain_min_crossing_rad;
+    if (triangulate_ && f_n.norm() > 1e-6) {
+      // Once the near lines have turned enough, f_{i-1} points at their
+      // least-squares crossing instead of at the point the DLO's length puts
+      // on the near line (whose error is the length's times 1 / (1 - cos
+      // angle)); the two lines of eq. (5) must then cross at
+      // triangulated_min_crossing (an error across the propagated line moves
+      // the crossing by 1 / sin angle along the near one: 6x at 10 deg).
+      tri_.add(f_n.normalized(), p_n);
+      if (tri_.spread_rad() > pipeline_.triangulation_spread_rad) {
+        const auto p_tri = tri_.crossing();
+        if (p_tri && (*p_tri - *last_fixed).norm() > 1e-4) {
+          f_prop = (*p_tri - *last_fixed).normalized() * f_n.norm();
+          min_crossing = pipeline_.triangulated_min_crossing_rad;
+        }
+      }
+    }
+    // Only when the two lines cross at a useful angle: while the DLO barely
+    // bends at the new contact its position along the near line is unknown.
+    if (angleBetween(f_prop, -f_n) > min_crossing && angleBetween(f_prop, f_n) > min_crossing) {
+      ok = book.est.updateTwoForces(f_n, p_n, f_prop, *last_fixed);  // eq. (5)
+    }
+  } else {
+    ok = book.est.updateTwoForces(fL, lines.o_L, fR, lines.o_R);
+  }
+  // Ours: a converged p_i holds once the DLO bends at it by hold_bend more
+  // than at convergence (for T_n updates in a row with both spans taut, so
+  // a tick of noise or a dip of tension does not hold it for good); its
+  // lines then pass beside the contact it wraps (docs/method.md "A point
+  // holds as the DLO wraps it"). The estimator runs on for the new-contact
+  // and two-peg tests. Not the baseline: [7] as it is.
+  const bool past_bend = ok && rec.converged && fR.norm() > model_.taut_tension_N &&
+                         fL.norm() > model_.taut_tension_N &&
+                         bend > rec.bend_at_convergence_rad + estimator_.hold_bend_rad;
+  rec.hold_ticks = past_bend ? rec.hold_ticks + 1 : 0;
+  if (!rec.held && kind_ != EstimatorKind::kOneSensor && rec.hold_ticks > estimator_.T_n) {
+    rec.held = true;
+    // At the mean of its estimates since convergence: the paper's filter
+    // (q = 1e-4 mm^2 a step against sigma = 0.05) follows the lines'
+    // crossing within a few ticks, so one tick's estimate carries the
+    // sensors' noise (0.3 to 1 mm along the DLO).
+    if (rec.converged_samples > 0) rec.estimate_B = rec.converged_sum_B / static_cast<double>(rec.converged_samples);
+    if (FeaturePoint* fp = port.graph().find(rec.point_id)) fp->held = true;  // p_B: below, as every tick
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "p_i holds at %s: the DLO bends %.0f deg at it, %.0f more than at convergence",
+                  mmText(rec.estimate_B).c_str(), bend * 180.0 / kPi, (bend - rec.bend_at_convergence_rad) * 180.0 / kPi);
+    book.events.push(PipelineEvent::Kind::kHeld, ctx.t_s, rec.point_id, buf);
+  }
+  if (ok && !rec.held) {
+    rec.estimate_B = book.est.estimate();
+    rec.covariance_m2 = book.est.covariance();
+    if (rec.converged) {
+      rec.converged_sum_B += book.est.estimate();
+      ++rec.converged_samples;
+    }
+  }
+  if (!ok) return;
+  const EstimateEvent ev = book.mon.step(ctx.t_s, book.est.estimate(), book.est.covariance(), p_L, p_R);
+  // The same contact met again (the same side, within T_c1 of one already
+  // estimated): not a new feature point; drop it until the contact ends.
+  bool again = false;
+  if (ev == EstimateEvent::kConverged && !last_fixed) {
+    for (const auto& other : book.contacts) {
+      if (&other != &rec && other.converged && other.sweep_leg == rec.sweep_leg &&
+          (other.estimate_B - book.est.estimate()).norm() < estimator_.T_c1_m) {
+        again = true;
+      }
+    }
+  }
+  if (again) {
+    book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1, "the same contact again: not a new point");
+    book.eraseActive();
+  } else if (ev == EstimateEvent::kConverged) {
+    rec.converged = true;
+    rec.converged_s = ctx.t_s;
+    rec.bend_at_convergence_rad = bend;
+    insertContactPoint(ctx, book, port, rec);
+    book.events.push(PipelineEvent::Kind::kConverged, ctx.t_s, rec.point_id, "p_i converged at " + mmText(rec.estimate_B));
+  } else if (ev == EstimateEvent::kTwoPegs) {
+    book.events.push(PipelineEvent::Kind::kTwoPegs, ctx.t_s, rec.point_id, "estimate jumped within W: two pegs at once");
+    // Algorithm 3, lines 6-7: only while the first point of a leg is
+    // estimated, once per leg; the manoeuvre follows this tick.
+    if (!last_fixed && kind_ == EstimatorKind::kTwoSensor && mode.searching && mode.two_pegs_allowed) {
+      two_pegs_pending_ = true;
+    }
+  } else {
+    // A new contact: the estimate jumped beyond T_c1 (Algorithm 2), or
+    // sooner (ours): the left wrist's force no longer points at the
+    // accepted contact, so the DLO now bends somewhere between them; the
+    // span whose force turned most from p_i is the one it bent. Within W of
+    // the first estimate that is the paper's two-peg case (Algorithm 3,
+    // lines 6-7: the jump beyond T_c2 our test sees first).
+    const bool first = !last_fixed && book.mon.accepted() && rec.converged;
+    const double off_L = first ? angleBetween(fL, *book.mon.accepted() - p_L) : 0.0;
+    const double off_R = first ? angleBetween(fR, *book.mon.accepted() - p_R) : 0.0;
+    // Only the left span's (ours, where the paper's chain goes on): the
+    // right span's line drifts by more while the DLO wraps on p_i, and a
+    // contact there is left to the paper's T_c1 jump. Not while routing,
+    // nor for the contact routed once the search resumes: C wraps the DLO
+    // round p_i, the point it leaves the peg moves round with the leader,
+    // and the left line passes beside p_i with no new contact; there the
+    // paper's T_c1 jump alone decides (Algorithm 3, line 18).
+    const bool bent = !mode.routing && !rec.routed && off_L > pipeline_.new_contact_angle_rad;
+    // The baseline's one force line sweeps with the DLO and its estimate
+    // jumps by construction: the two-peg test is eq. (5)'s.
+    const bool in_window = first && kind_ == EstimatorKind::kTwoSensor && ctx.t_s - rec.converged_s < estimator_.W_s;
+    if (in_window && window_ref_n_ < estimator_.T_n) {
+      window_ref_B_ += (book.est.estimate() - window_ref_B_) / static_cast<double>(++window_ref_n_);
+    }
+    // Within W: the estimate of two pegs at once (the crossing of lines
+    // that each pass one peg) drifts as the DLO moves, a peg's does not.
+    const bool drifted = in_window && window_ref_n_ >= estimator_.T_n &&
+                         angleBetween(fL, window_ref_B_ - p_L) > pipeline_.new_contact_angle_rad;
+    if (ev == EstimateEvent::kNewContact || bent || (drifted && mode.two_pegs_allowed)) {
+      if (in_window && mode.searching && mode.two_pegs_allowed) {
+        book.events.push(PipelineEvent::Kind::kTwoPegs, ctx.t_s, rec.point_id,
+                         "a second contact within W: two pegs at once");
+        two_pegs_pending_ = true;
+      } else {
+        book.events.push(PipelineEvent::Kind::kNewContact, ctx.t_s, rec.point_id,
+                         std::string("new contact on the ") + (off_R > off_L ? "right" : "left") + " span");
+        // The paper's chain goes on towards the left gripper; the right
+        // span bent means the new contact lies between p_i and R.
+        if (first) book.chain_side = off_R > off_L ? Arm::kRight : Arm::kLeft;
+        const int leg = rec.sweep_leg;
+        book.fixActive(ctx, port, "new contact");
+        if (mode.routing) {
+          // Algorithm 3, lines 18-21: back to the recovery pose first;
+          // the next contact is estimated when the search meets it again.
+          new_contact_routing_ = true;
+        } else {
+          begin(ctx, book, mode.leg);
+          book.contacts[book.active].sweep_leg = leg;
+        }
+      }
+    }
+  }
+  if (ContactRecord* r = book.activeRecord()) {
+    if (FeaturePoint* f = port.graph().find(r->point_id); f && !f->fixed) {
+      f->p_B = r->estimate_B;
+      f->covariance_m2 = r->covariance_m2;
+    }
+  }
+}
+
+void ContactTracker::insertContactPoint(const TickContext& ctx, ContactBook& book, MotionPort& port,
+                                        ContactRecord& rec) {
+  FeaturePoint fp;
+  fp.cls = FeatureClass::kUnilateral;
+  fp.p_B = rec.estimate_B;
+  fp.covariance_m2 = rec.covariance_m2;
+  fp.converged = true;
+  const auto chi = unilateralChiBetweenGrippers(ctx.V_R.head<3>(), ctx.V_L.head<3>());
+  if (chi) fp.Q_B = frameFromConstrainedDirection(*chi).value_or(Eigen::Quaterniond::Identity());
+  // In its place along the DLO: ordered by the projection on the
+  // gripper-gripper line among the points between the grippers (a chained
+  // contact lies between the point just fixed and its near gripper).
+  DloGraph& g = port.graph();
+  const auto path = g.pathIndices();
+  const Eigen::Vector3d p_R = ctx.X_R.translation();
+  const Eigen::Vector3d u = (ctx.X_L.translation() - p_R).normalized();
+  const double s_new = (rec.estimate_B - p_R).dot(u);
+  size_t k = 1;  // insert before path[k]
+  if (book.last_fixed) {
+    // Between the fixed point and the gripper whose span it bends.
+    for (size_t j = 1; j + 1 < path.size(); ++j) {
+      if ((g.points()[path[j]].p_B - *book.last_fixed).norm() < 1e-9) k = book.chain_side == Arm::kRight ? j : j + 1;
+    }
+    if (k == 1 && book.chain_side == Arm::kLeft) k = path.size() - 1;
+  } else {
+    while (k + 1 < path.size() && (g.points()[path[k]].p_B - p_R).dot(u) < s_new) ++k;
+  }
+  const auto id = g.insertBetween(g.points()[path[k - 1]].id, g.points()[path[k]].id, fp);
+  rec.point_id = id.value_or(-1);
+}
+
+}  // namespace capstan::engine

@@ -1,0 +1,87 @@
+#pragma once
+
+#include "engine/model/model_params.h"
+#include "engine/pipeline/contact_book.h"
+#include "engine/pipeline/contact_geometry.h"
+
+namespace capstan::engine {
+
+/// Algorithm 2's contact step, made every tick while the search, the two-peg
+/// manoeuvre or the route runs: a contact is detected when a wrist's force
+/// leaves the gripper-gripper line (PipelineParams::contact_angle_rad) and
+/// released when both line up again for PipelineParams::release_ticks; the
+/// active contact is estimated with eq. (5) from both wrists' lines
+/// (SpanLines), a chained one from the near wrist's line and the force
+/// propagated from the contact just fixed; on convergence it becomes a U
+/// point in the graph; it holds as the DLO wraps it; a jump beyond T_c1 or
+/// the left span turning off it is a new contact (fix, i <- i + 1), and
+/// within W of the first estimate of a leg a second contact or a drift is
+/// the paper's two pegs at once (Algorithm 3, lines 6-7), left to the
+/// caller through twoPegsPending().
+class ContactTracker {
+ public:
+  /// What the caller is doing this tick (the tracker's tests differ by it).
+  struct Mode {
+    int leg = 1;                     ///< the search leg's direction: +1 forward, -1 backward.
+    bool searching = false;          ///< a search leg (A) runs: two pegs may be reported.
+    bool routing = false;            ///< Algorithm 3's route about p_i runs.
+    bool two_pegs_allowed = false;   ///< the two-peg manoeuvre was not yet made on this leg.
+  };
+
+  ContactTracker(const ModelParams& model, const EstimatorParams& estimator, const PipelineParams& pipeline,
+                 EstimatorKind kind);
+
+  /// The DLO's length between the grippers [m] (0: unknown) and its EA [N]
+  /// (0: inextensible): where a chained contact lies on the near line.
+  void setDloLength(double length_m, double axial_stiffness_N) {
+    dlo_length_m_ = length_m;
+    dlo_axial_stiffness_N_ = axial_stiffness_N;
+  }
+
+  /// One tick. Never throws.
+  void step(const TickContext& ctx, const Mode& mode, ContactBook& book, MotionPort& port);
+  /// A new contact record, active, met on `leg` (the "contact_detected" event).
+  void begin(const TickContext& ctx, ContactBook& book, int leg);
+
+  bool inContact() const { return in_contact_; }
+  /// The DLO is taken as off every contact (a sweep reversed, the two-peg
+  /// manoeuvre moved it).
+  void leaveContact() { in_contact_ = false; }
+  /// While on, no new contact before the DLO has left the ones it lies on
+  /// (Algorithm 3, line 11; after a sweep reverses).
+  void awaitRelease(bool on) { await_release_ = on; }
+  /// Restarts the release count (the two-peg manoeuvre's hold still).
+  void resetQuiet() { quiet_ticks_ = 0; }
+  /// Two pegs at once were seen this leg: the caller makes the manoeuvre.
+  bool twoPegsPending() const { return two_pegs_pending_; }
+  void clearTwoPegs() { two_pegs_pending_ = false; }
+  /// While routing a new contact was met: p_i is fixed, the next contact is
+  /// estimated once back at the recovery pose.
+  bool newContactWhileRouting() const { return new_contact_routing_; }
+  void clearNewContactWhileRouting() { new_contact_routing_ = false; }
+
+ private:
+  void estimate(const TickContext& ctx, const Mode& mode, ContactBook& book, MotionPort& port);
+  void insertContactPoint(const TickContext& ctx, ContactBook& book, MotionPort& port, ContactRecord& rec);
+
+  ModelParams model_;
+  EstimatorParams estimator_;
+  PipelineParams pipeline_;
+  EstimatorKind kind_;
+  bool triangulate_;
+  double dlo_length_m_ = 0.0;
+  double dlo_axial_stiffness_N_ = 0.0;
+  bool in_contact_ = false;
+  bool await_release_ = false;
+  int quiet_ticks_ = 0;
+  bool two_pegs_pending_ = false;
+  bool new_contact_routing_ = false;
+  // The mean of the first T_n accepted estimates of the contact: the two-peg
+  // test within W measures the estimate's drift from it (not from the running
+  // p_i, which follows half of a drift).
+  Eigen::Vector3d window_ref_B_ = Eigen::Vector3d::Zero();
+  int window_ref_n_ = 0;
+  NearLineTriangulation tri_;
+};
+
+}  // namespace capstan::engine

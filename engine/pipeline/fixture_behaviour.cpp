@@ -1,0 +1,166 @@
+#include "engine/pipeline/fixture_behaviour.h"
+
+#include "engine/model/dlo_graph.h"
+#include "engine/pipeline/contact_geometry.h"
+#include "engine/primitives/circle_fixture.h"
+#include "engine/primitives/single_arm_move.h"
+
+namespace capstan::engine {
+namespace {
+// B's speed while it checks for a fixture [m/s] (ours: slow enough that the
+// follower keeps the span taut).
+constexpr double kCheckSpeed_m_s = 0.02;
+}  // namespace
+
+void FixtureBehaviour::start(const TickContext& ctx, MotionPort& port) { enter(Phase::kCheckLeft, ctx, port); }
+
+std::string FixtureBehaviour::stateName() const {
+  switch (phase_) {
+    case Phase::kCheckLeft: return "fixture check, left arm (B)";
+    case Phase::kCheckRight: return "fixture check, right arm (B)";
+    case Phase::kCircleCcw: return "circle the fixture counterclockwise (D)";
+    case Phase::kCircleCw: return "circle the fixture clockwise (D)";
+  }
+  return "?";
+}
+
+void FixtureBehaviour::enter(Phase phase, const TickContext& ctx, MotionPort& port) {
+  phase_ = phase;
+  phase_t0_ = ctx.t_s;
+  const PipelineParams& pp = pipeline_;
+  switch (phase) {
+    case Phase::kCheckLeft:
+    case Phase::kCheckRight: {
+      SingleArmMoveParams b;
+      b.mover = phase == Phase::kCheckLeft ? Arm::kLeft : Arm::kRight;
+      // The mover moves away from the holder, which follows it (B keeps the
+      // span between them): both move away from whatever lies beyond the
+      // holder, so a fixture there pulls; back, and no drift is left.
+      const Eigen::Vector3d away = ctx.pose(b.mover).translation() -
+                                   ctx.pose(b.mover == Arm::kLeft ? Arm::kRight : Arm::kLeft).translation();
+      b.direction_B = away.normalized();
+      b.distance_m = pp.fixture_check_m;
+      b.speed_m_s = kCheckSpeed_m_s;
+      b.back_and_forth = 1;
+      b.tension_N = pp.tension_N;
+      b.extra_force_threshold_N = pp.extra_force_N;
+      port.run(std::make_unique<SingleArmMove>(b));
+      break;
+    }
+    case Phase::kCircleCcw:
+    case Phase::kCircleCw: {
+      CircleFixtureParams d;
+      d.leader = leader_;
+      d.center_B = center_;
+      d.angular_speed_rad_s = pp.circle_speed_rad_s;
+      d.tension_leader_N = d.tension_follower_N = pp.tension_N;
+      d.angle_rad = phase == Phase::kCircleCcw ? pp.theta_max_rad : -2.0 * pp.theta_max_rad;
+      port.run(std::make_unique<CircleFixture>(d));
+      break;
+    }
+  }
+}
+
+FixtureBehaviour::Result FixtureBehaviour::step(const TickContext& ctx, ContactBook& book, MotionPort& port) {
+  if (phase_ == Phase::kCircleCcw || phase_ == Phase::kCircleCw) return stepCircle(ctx, book, port);
+  const auto* b = dynamic_cast<const SingleArmMove*>(port.active());
+  if (b && b->extraForceDetected()) {
+    const Eigen::Vector3d f_fix = ctx.force(Arm::kLeft) + ctx.force(Arm::kRight);  // eq. (1)
+    // The fixture lies beyond the gripper its pull points past.
+    leader_ = f_fix.dot(ctx.X_L.translation() - ctx.X_R.translation()) > 0.0 ? Arm::kLeft : Arm::kRight;
+    center_ = ctx.pose(leader_).translation() + f_fix.normalized() * pipeline_.fixture_guess_m;
+    FeaturePoint f;
+    f.cls = FeatureClass::kFullyConstrained;
+    f.p_B = center_;
+    fixture_id_ = leader_ == Arm::kLeft ? port.graph().append(f) : port.graph().prepend(f);
+    ContactRecord rec;
+    rec.point_id = fixture_id_;
+    rec.cls = FeatureClass::kFullyConstrained;
+    rec.detected_s = ctx.t_s;
+    book.open(rec);
+    f_prev_ = ctx.force(leader_ == Arm::kLeft ? Arm::kRight : Arm::kLeft);
+    book.events.push(PipelineEvent::Kind::kFixtureDetected, ctx.t_s, fixture_id_,
+                     std::string("extra force beyond the ") + (leader_ == Arm::kLeft ? "left" : "right") + " gripper");
+    book.events.push(PipelineEvent::Kind::kClassified, ctx.t_s, fixture_id_, "F (fully constrained)");
+    port.abort("fixture found");
+    enter(Phase::kCircleCcw, ctx, port);
+  } else if (primitiveEnded(port)) {
+    if (phase_ == Phase::kCheckRight) return Result::kNoFixture;
+    enter(Phase::kCheckRight, ctx, port);
+  }
+  return Result::kRunning;
+}
+
+FixtureBehaviour::Result FixtureBehaviour::stepCircle(const TickContext& ctx, ContactBook& book, MotionPort& port) {
+  const Arm follower = leader_ == Arm::kLeft ? Arm::kRight : Arm::kLeft;
+  ContactRecord& rec = book.contacts[book.active];
+  // eq. (1) with both sensors, span by span: what the gripper-gripper span
+  // and the follower's hanging part pull on the grippers is their weight plus
+  // the follower's force, so the fixture span's pull on the leader is
+  // f_leader + f_follower - W_hanging - W_between. The estimator wants the
+  // line through the leader along the fixture span's chord, which takes half
+  // of that span's weight back out: the tension at its ends tilts down by it.
+  const double rho_g = model_.mass_per_length_kg_per_m * model_.gravity_m_per_s2;
+  const double hang = follower == Arm::kRight ? hanging_right_m_ : hanging_left_m_;
+  const double d_fix = rec.converged ? (rec.estimate_B - ctx.pose(leader_).translation()).norm()
+                                     : pipeline_.fixture_guess_m;
+  const Eigen::Vector3d f_fix = ctx.force(leader_) + ctx.force(follower) +
+                                Eigen::Vector3d(0.0, 0.0, rho_g * (hang + dlo_length_m_ + 0.5 * d_fix));
+  const Eigen::Vector3d p_lead = ctx.pose(leader_).translation();
+  if (book.est.updateOneForce(f_fix, p_lead)) {  // eq. (3)
+    rec.estimate_B = book.est.estimate();
+    rec.covariance_m2 = book.est.covariance();
+    const EstimateEvent ev = book.mon.step(ctx.t_s, book.est.estimate(), book.est.covariance(),
+                                           ctx.X_L.translation(), ctx.X_R.translation());
+    if (ev == EstimateEvent::kConverged && !rec.converged) {
+      rec.converged = true;
+      rec.converged_s = ctx.t_s;
+      book.events.push(PipelineEvent::Kind::kConverged, ctx.t_s, rec.point_id,
+                       "fixture converged at " + mmText(rec.estimate_B));
+    }
+    if (rec.converged && book.mon.converged()) {
+      if (FeaturePoint* fp = port.graph().find(fixture_id_)) {
+        fp->p_B = rec.estimate_B;
+        fp->covariance_m2 = rec.covariance_m2;
+        fp->converged = true;
+      }
+    }
+  }
+  book.publishConvergedEstimate();
+  // Algorithm 1, line 8: the follower span's force turning by alpha_max
+  // between ticks means it went slack. We compare the force low-passed over
+  // fixture_filter_s (so 10 mN of sensor noise does not turn it by a
+  // degree), and also call a span slack whose tension falls below a third of
+  // f_d; both only after fixture_settle_s of D.
+  const Eigen::Vector3d f_follow = ctx.force(follower);
+  const Eigen::Vector3d f_lp = f_prev_ + (ctx.dt_s / pipeline_.fixture_filter_s) * (f_follow - f_prev_);
+  const bool settled = ctx.t_s - phase_t0_ > pipeline_.fixture_settle_s;
+  const bool slack = settled && (angleBetween(f_prev_, f_lp) >= pipeline_.alpha_max_rad ||
+                                 f_lp.norm() < pipeline_.tension_N / 3.0);
+  f_prev_ = f_lp;
+  if (slack && port.active() && port.active()->running()) {
+    port.abort("follower span slack");
+    book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, fixture_id_,
+                     "follower span slack (alpha_max): next direction");
+  }
+  if (!primitiveEnded(port)) return Result::kRunning;
+  if (phase_ == Phase::kCircleCcw) {
+    if (rec.converged) center_ = rec.estimate_B;  // circle the estimate from now on
+    enter(Phase::kCircleCw, ctx, port);
+    return Result::kRunning;
+  }
+  // Done: fix the fixture where the estimate is.
+  if (rec.converged) {
+    rec.fixed = true;
+    rec.fixed_s = ctx.t_s;
+    if (FeaturePoint* fp = port.graph().find(fixture_id_)) {
+      fp->p_B = rec.estimate_B;
+      fp->fixed = true;
+    }
+    book.events.push(PipelineEvent::Kind::kFixed, ctx.t_s, fixture_id_, "fixture fixed at " + mmText(rec.estimate_B));
+  }
+  book.active = -1;
+  return Result::kDone;
+}
+
+}  // namespace capstan::engine

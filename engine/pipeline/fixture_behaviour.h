@@ -1,0 +1,57 @@
+#pragma once
+
+#include "engine/model/model_params.h"
+#include "engine/pipeline/contact_book.h"
+
+#include <string>
+
+namespace capstan::engine {
+
+/// The fixture check and Algorithm 1. The check moves each arm in turn away
+/// from the other with B, the other following (PipelineParams::
+/// fixture_check_m): an extra force on the mover means a DLO end clamped
+/// beyond the gripper its pull points past, classified F. Algorithm 1 then
+/// circles it with D, the leader about the guess then about the estimate,
+/// counterclockwise up to theta_max and back clockwise by 2 theta_max,
+/// estimating it with eq. (3) from the fixture span's pull (both sensors,
+/// eq. 1); the follower span going slack (its force turning by alpha_max
+/// between ticks, low-passed over fixture_filter_s, or under a third of
+/// f_d) ends a direction early.
+class FixtureBehaviour {
+ public:
+  enum class Result { kRunning, kNoFixture, kDone };
+
+  FixtureBehaviour(const ModelParams& model, const PipelineParams& pipeline) : model_(model), pipeline_(pipeline) {}
+  /// The DLO between the grippers and hanging beyond each [m] (their weight in eq. 1).
+  void setDlo(double between_m, double hanging_right_m, double hanging_left_m) {
+    dlo_length_m_ = between_m;
+    hanging_right_m_ = hanging_right_m;
+    hanging_left_m_ = hanging_left_m;
+  }
+
+  /// Starts the check with the left arm.
+  void start(const TickContext& ctx, MotionPort& port);
+  Result step(const TickContext& ctx, ContactBook& book, MotionPort& port);
+  /// D's failures are its own (a direction ends, the other follows); the
+  /// check's B failing fails the pipeline.
+  bool handlesPrimitiveFailure() const { return phase_ == Phase::kCircleCcw || phase_ == Phase::kCircleCw; }
+  std::string stateName() const;
+
+ private:
+  enum class Phase { kCheckLeft, kCheckRight, kCircleCcw, kCircleCw };
+  void enter(Phase phase, const TickContext& ctx, MotionPort& port);
+  Result stepCircle(const TickContext& ctx, ContactBook& book, MotionPort& port);
+
+  ModelParams model_;
+  PipelineParams pipeline_;
+  double dlo_length_m_ = 0.0;
+  double hanging_right_m_ = 0.0, hanging_left_m_ = 0.0;
+  Phase phase_ = Phase::kCheckLeft;
+  double phase_t0_ = 0.0;
+  Arm leader_ = Arm::kLeft;
+  Eigen::Vector3d center_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d f_prev_ = Eigen::Vector3d::Zero();  // the follower's force, low-passed
+  int fixture_id_ = -1;
+};
+
+}  // namespace capstan::engine

@@ -1,0 +1,43 @@
+#pragma once
+
+#include "engine/primitives/primitive.h"
+
+#include <memory>
+#include <string>
+
+namespace capstan::engine {
+
+class DloGraph;
+
+/// What a pipeline behaviour may do to the cell and the model: start or
+/// abort a primitive, look at the one running, read and edit the graph.
+/// The engine implements it; unit tests give a fake. Nothing else of the
+/// engine is reachable from a behaviour.
+class MotionPort {
+ public:
+  virtual ~MotionPort() = default;
+  /// Starts a primitive at this tick's step (replacing the active one).
+  virtual void run(std::unique_ptr<Primitive> primitive) = 0;
+  /// Stops the active primitive with a reason (it reports kFailed).
+  virtual void abort(const std::string& reason) = 0;
+  /// The active primitive, or nullptr.
+  virtual const Primitive* active() const = 0;
+  virtual DloGraph& graph() = 0;
+};
+
+/// No primitive, or the active one no longer runs.
+inline bool primitiveEnded(const MotionPort& port) {
+  const Primitive* p = port.active();
+  return p == nullptr || !p->running();
+}
+
+/// A wrist's force past `fraction` of the safety tension limit while a
+/// primitive runs: a search leg turns back, C circles back (ours,
+/// PipelineParams::turn_back_fraction).
+inline bool nearTensionLimit(const TickContext& ctx, const MotionPort& port, double fraction) {
+  const double limit_N = ctx.safety ? ctx.safety->max_tension_N : 0.0;
+  const Primitive* p = port.active();
+  return limit_N > 0.0 && p && p->running() && std::max(ctx.f_R_B.norm(), ctx.f_L_B.norm()) > fraction * limit_N;
+}
+
+}  // namespace capstan::engine

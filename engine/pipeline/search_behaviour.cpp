@@ -1,0 +1,102 @@
+#include "engine/pipeline/search_behaviour.h"
+
+#include "engine/pipeline/classification.h"
+#include "engine/primitives/coordinated_move.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace capstan::engine {
+namespace {
+// A's speed while it lowers the DLO to peg height [m/s] (ours).
+constexpr double kLowerSpeed_m_s = 0.02;
+// The shortest leg A is given (a leg that has nowhere to go still runs and
+// ends at once) [m].
+constexpr double kMinLeg_m = 1e-4;
+}  // namespace
+
+void SearchBehaviour::start(const TickContext& ctx, MotionPort& port) {
+  lowering_ = true;
+  const double z = 0.5 * (ctx.X_R.translation().z() + ctx.X_L.translation().z());
+  CoordinatedMoveParams a;
+  a.distance_m = std::max(0.0, z - pipeline_.search_height_m);
+  a.speed_m_s = kLowerSpeed_m_s;
+  a.tension_N = pipeline_.tension_N;
+  port.run(std::make_unique<CoordinatedMove>(a));
+}
+
+ContactTracker::Mode SearchBehaviour::trackerMode(bool searching, bool routing) const {
+  ContactTracker::Mode m;
+  m.leg = leg_;
+  m.searching = searching;
+  m.routing = routing;
+  m.two_pegs_allowed = two_pegs_done_leg_ != sweep_index_ + 1;
+  return m;
+}
+
+void SearchBehaviour::startLeg(const TickContext& ctx, MotionPort& port) {
+  // Leg k of the search goes from where the DLO is to x0 + d, x0 - d, x0:
+  // forward, back past the start, and return (both sides of a slot).
+  const PipelineParams& pp = pipeline_;
+  const double targets[3] = {pp.sweep_distance_m, -pp.sweep_distance_m, 0.0};
+  const double x = 0.5 * (ctx.X_R.translation().x() + ctx.X_L.translation().x());
+  const double togo = sweep_origin_x_m_ + targets[std::clamp(sweep_index_, 0, 2)] - x;
+  leg_ = sweep_index_ == 1 ? -1 : +1;
+  CoordinatedMoveParams a;
+  a.direction_B = Eigen::Vector3d::UnitX() * (togo >= 0.0 ? 1.0 : -1.0);
+  a.distance_m = std::max(std::abs(togo), kMinLeg_m);
+  a.speed_m_s = pp.sweep_speed_m_s;
+  a.tension_N = pp.tension_N;
+  port.run(std::make_unique<CoordinatedMove>(a));
+}
+
+SearchBehaviour::Result SearchBehaviour::step(const TickContext& ctx, ContactTracker& tracker, ContactBook& book,
+                                              MotionPort& port) {
+  if (lowering_) {
+    if (primitiveEnded(port)) {
+      lowering_ = false;
+      sweep_index_ = 0;
+      sweep_origin_x_m_ = 0.5 * (ctx.X_R.translation().x() + ctx.X_L.translation().x());
+      startLeg(ctx, port);
+    }
+    return Result::kRunning;
+  }
+  tracker.step(ctx, trackerMode(true, false), book, port);
+  if (tracker.twoPegsPending()) return Result::kTwoPegs;
+  // motion: route. Algorithm 3 once a contact converged: for the first of a
+  // leg once W has passed (the two-peg test above ran its course while A went
+  // on), for a chained one at once.
+  if (pipeline_.motion == PipelineParams::Motion::kRoute && book.active >= 0 && tracker.inContact()) {
+    const ContactRecord& rec = book.contacts[book.active];
+    if (rec.converged && !rec.routed && (book.last_fixed || ctx.t_s - rec.converged_s >= estimator_.W_s)) {
+      return Result::kRoute;
+    }
+  }
+  // Ours: a leg turns back before the tension limit would stop A. With the
+  // DLO wrapped on two posts of a two-peg hook the spans shorten faster than
+  // the relative force loop follows and the tension climbs.
+  if (nearTensionLimit(ctx, port, pipeline_.turn_back_fraction)) {
+    port.abort("tension near the limit");
+    book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, "tension near the limit: the search leg turns back");
+  }
+  if (!primitiveEnded(port)) return Result::kRunning;
+  if (sweep_index_ < 2) {
+    ++sweep_index_;
+    const int previous_leg = leg_;
+    startLeg(ctx, port);
+    if (leg_ != previous_leg && tracker.inContact()) {
+      // The sweep reversed: what this leg found is done (its contacts now
+      // unwrap and their lines lose the angle that located them).
+      book.fixActive(ctx, port, "sweep reversed");
+      book.last_fixed.reset();
+      tracker.leaveContact();
+      tracker.awaitRelease(true);  // no new contact before the DLO has left these
+    }
+    return Result::kRunning;
+  }
+  book.fixActive(ctx, port, "search done");
+  classifyContacts(ctx, pipeline_.slot_pairing_m, book, port);
+  return Result::kDone;
+}
+
+}  // namespace capstan::engine

@@ -1,0 +1,53 @@
+#pragma once
+
+#include "engine/pipeline/contact_tracker.h"
+
+#include <string>
+
+namespace capstan::engine {
+
+/// Algorithm 2's search: lower the taut DLO to peg height with A, then three
+/// legs of A along x_B about where it started, forward to +d, back to -d and
+/// forward to the start (PipelineParams::sweep_distance_m; so it can resume
+/// after the two-peg manoeuvre or a route), the ContactTracker estimating
+/// every contact met on the way. A leg turns back before the tension limit
+/// would stop A (turn_back_fraction); a leg that reverses ends what it found
+/// (its contacts unwrap). After the last leg the contacts are classified
+/// (classifyContacts). It hands over to the two-peg manoeuvre and, with
+/// motion: route, to Algorithm 3's route; both resume it with startLeg().
+class SearchBehaviour {
+ public:
+  enum class Result { kRunning, kTwoPegs, kRoute, kDone };
+
+  SearchBehaviour(const EstimatorParams& estimator, const PipelineParams& pipeline)
+      : estimator_(estimator), pipeline_(pipeline) {}
+
+  /// Lowers the DLO to search_height_m; the legs follow.
+  void start(const TickContext& ctx, MotionPort& port);
+  Result step(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port);
+  /// The current leg again, from where the DLO is (after the two-peg
+  /// manoeuvre or a route).
+  void startLeg(const TickContext& ctx, MotionPort& port);
+  /// The two-peg manoeuvre is made once per leg.
+  void markTwoPegsDone() { two_pegs_done_leg_ = sweep_index_ + 1; }
+  /// What the tracker is told while this search is the caller
+  /// (`searching`: a leg runs, not the two-peg manoeuvre or a route).
+  ContactTracker::Mode trackerMode(bool searching, bool routing) const;
+  /// The current leg's direction: +1 forward, -1 backward.
+  int leg() const { return leg_; }
+  bool lowering() const { return lowering_; }
+  std::string stateName() const {
+    return lowering_ ? "lower to peg height (A)" : "search back and forth (A)";
+  }
+
+ private:
+  EstimatorParams estimator_;
+  PipelineParams pipeline_;
+  bool lowering_ = true;
+  int leg_ = 1;
+  int sweep_index_ = 0;                   // 0, 1, 2
+  double sweep_origin_x_m_ = 0.0;         // x of the absolute TCP pose at the start [m]
+  int two_pegs_done_leg_ = 0;             // the leg the manoeuvre was last made on (sweep_index + 1)
+};
+
+}  // namespace capstan::engine

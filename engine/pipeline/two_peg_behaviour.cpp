@@ -1,0 +1,101 @@
+#include "engine/pipeline/two_peg_behaviour.h"
+
+#include "engine/model/dlo_graph.h"
+#include "engine/primitives/circle_around.h"
+
+namespace capstan::engine {
+
+std::string TwoPegBehaviour::stateName() const {
+  if (index_ >= moves_.size()) return "two pegs";
+  const Move& st = moves_[index_];
+  if (!st.arm) return "two pegs: estimate the peg left (eq. 5)";
+  return std::string("two pegs: ") + (*st.arm == Arm::kRight ? "right" : "left") + " arm " +
+         (st.turns > 0 ? "forwards" : "backwards") + " (C)";
+}
+
+void TwoPegBehaviour::start(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port) {
+  // p_i as the monitor accepted it (the peg met first): the arms circle it.
+  pivot_B_ = book.mon.accepted().value_or(book.active >= 0 ? book.contacts[book.active].estimate_B
+                                                           : Eigen::Vector3d(0.5 * (ctx.X_R.translation() +
+                                                                                    ctx.X_L.translation())));
+  // What was estimated leans on both pegs: not a feature point.
+  if (book.active >= 0) {
+    if (book.contacts[book.active].point_id >= 0) port.graph().remove(book.contacts[book.active].point_id);
+    book.eraseActive();
+  }
+  tracker.leaveContact();
+  using M = Move;
+  moves_ = {M{Arm::kRight, +1.0}, M{Arm::kLeft, -1.0}, M{std::nullopt, 0.0},
+            M{Arm::kRight, -2.0}, M{Arm::kLeft, +2.0}, M{std::nullopt, 0.0},
+            M{Arm::kRight, +1.0}, M{Arm::kLeft, -1.0}};
+  book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1,
+                   "two pegs: R forwards and L backwards by theta_d about " + mmText(pivot_B_) +
+                       ", estimate, then the mirror");
+  port.abort("two pegs at once");
+  index_ = 0;
+  startMove(ctx, tracker, book, port);
+}
+
+TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, ContactTracker& tracker,
+                                                   ContactBook& book, MotionPort& port) {
+  move_t0_ = ctx.t_s;
+  if (index_ >= moves_.size()) {
+    // Algorithm 3, line 11: the search goes on from the recovery pose; the
+    // DLO still lies on the two pegs just estimated.
+    tracker.leaveContact();
+    tracker.awaitRelease(true);
+    tracker.resetQuiet();
+    return Result::kResume;
+  }
+  const Move& st = moves_[index_];
+  if (!st.arm) {
+    // Estimate again from here, holding still (Algorithm 3, line 11).
+    book.est.reset();
+    book.mon.reset();
+    tracker.leaveContact();
+    tracker.awaitRelease(false);
+    tracker.resetQuiet();
+    return Result::kRunning;
+  }
+  // Primitive C about p_i, the other arm holding its pose, the mover its
+  // span's tension.
+  CircleAroundParams c;
+  c.mover = *st.arm;
+  c.center_B = pivot_B_;
+  const Eigen::Vector3d r = ctx.pose(c.mover).translation() - pivot_B_;
+  const double ccw_x = -r.y();  // x of z_B x r: where the counterclockwise tangent points
+  c.angle_rad = (ccw_x >= 0.0 ? 1.0 : -1.0) * st.turns * pipeline_.theta_d_rad;
+  c.angular_speed_rad_s = pipeline_.circle_speed_rad_s;
+  c.tension_N = pipeline_.tension_N;
+  port.run(std::make_unique<CircleAround>(c));
+  return Result::kRunning;
+}
+
+TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const SearchBehaviour& search,
+                                              ContactTracker& tracker, ContactBook& book, MotionPort& port) {
+  if (index_ >= moves_.size()) return Result::kRunning;
+  const Move& st = moves_[index_];
+  if (st.arm) {
+    if (primitiveEnded(port)) {
+      ++index_;
+      return startMove(ctx, tracker, book, port);
+    }
+    return Result::kRunning;
+  }
+  tracker.step(ctx, search.trackerMode(false, false), book, port);
+  // The peg left, accepted and refined for a while (or given up after 2 W),
+  // is fixed before the arms move on.
+  const bool accepted = book.active >= 0 && book.contacts[book.active].converged;
+  const bool refined = accepted && ctx.t_s - book.contacts[book.active].converged_s > pipeline_.two_peg_refine_s;
+  if (refined || ctx.t_s - move_t0_ > 2.0 * estimator_.W_s) {
+    if (book.active >= 0 && !book.contacts[book.active].converged) book.eraseActive();
+    book.fixActive(ctx, port, "two pegs: the next move");
+    book.last_fixed.reset();
+    tracker.leaveContact();
+    ++index_;
+    return startMove(ctx, tracker, book, port);
+  }
+  return Result::kRunning;
+}
+
+}  // namespace capstan::engine

@@ -1,0 +1,51 @@
+#pragma once
+
+#include "engine/pipeline/search_behaviour.h"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace capstan::engine {
+
+/// Algorithm 3's manoeuvre for two pegs met at once (lines 6-11): R
+/// forwards and L backwards by theta_d about p_i (C) turns the DLO off one
+/// peg, and the peg left is estimated with eq. (5) holding still; ours, to
+/// estimate each peg with both wrists' forces rather than one through the
+/// propagated force: then the mirror (R backwards, L forwards by theta_d
+/// from where the pegs were met) for the other peg, and back to that
+/// recovery pose, where the search resumes. A peg left is fixed once
+/// refined for two_peg_refine_s after it converged, or given up after 2 W.
+class TwoPegBehaviour {
+ public:
+  enum class Result { kRunning, kResume };
+
+  TwoPegBehaviour(const EstimatorParams& estimator, const PipelineParams& pipeline)
+      : estimator_(estimator), pipeline_(pipeline) {}
+
+  /// Drops what was estimated (it leans on both pegs) and starts the first move.
+  void start(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port);
+  Result step(const TickContext& ctx, const SearchBehaviour& search, ContactTracker& tracker, ContactBook& book,
+              MotionPort& port);
+  std::string stateName() const;
+
+ private:
+  /// One step: an arm circling p_i (C) by a multiple of theta_d, forwards
+  /// (+x_B) when positive; or, with no arm, estimating the one peg the DLO
+  /// is left on.
+  struct Move {
+    std::optional<Arm> arm;  // nullopt: estimate
+    double turns = 0.0;      // signed multiple of theta_d, + forwards
+  };
+  /// Starts moves_[index_]; kResume past the last.
+  Result startMove(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port);
+
+  EstimatorParams estimator_;
+  PipelineParams pipeline_;
+  Eigen::Vector3d pivot_B_ = Eigen::Vector3d::Zero();  // p_i the arms circle [m]
+  std::vector<Move> moves_;
+  std::size_t index_ = 0;
+  double move_t0_ = 0.0;
+};
+
+}  // namespace capstan::engine

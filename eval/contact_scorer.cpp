@@ -1,0 +1,100 @@
+#include "eval/contact_scorer.h"
+
+#include <cmath>
+
+namespace capstan::eval {
+
+Eigen::Vector3d ContactScore::windowMeanAbsErrorM() const {
+  if (scored_estimates_B.empty() || window_truth_samples == 0) return Eigen::Vector3d::Constant(-1.0);
+  const Eigen::Vector3d truth = window_truth_sum_m / static_cast<double>(window_truth_samples);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const auto& p : scored_estimates_B) sum += (p - truth).cwiseAbs();
+  return sum / static_cast<double>(scored_estimates_B.size());
+}
+
+Eigen::Vector3d ContactScore::runningMeanAbsErrorM() const {
+  if (error_samples == 0) return Eigen::Vector3d::Constant(-1.0);
+  return error_sum_m / static_cast<double>(error_samples);
+}
+
+void ContactScorer::onSnapshot(const engine::Snapshot& s) {
+  const engine::GroundTruth& truth = s.measurement.truth;
+  if (!s.converged_estimate || !truth.valid) return;
+  const engine::ConvergedEstimate& est = *s.converged_estimate;
+  ContactScore& sc = scores_[est.key];
+  if (sc.truth_index < 0) {
+    // The element the estimate is nearest to at convergence.
+    double best = 1e9;
+    for (size_t i = 0; i < truth.contacts.size(); ++i) {
+      const auto& c = truth.contacts[i];
+      if (c.contact_ticks == 0 && c.cls != engine::FeatureClass::kFullyConstrained) continue;
+      const double d = (c.contact_mean_B - est.p_B).norm();
+      if (d < best) {
+        best = d;
+        sc.truth_index = static_cast<int>(i);
+      }
+    }
+  }
+  if (sc.truth_index >= 0 && sc.truth_index < static_cast<int>(truth.contacts.size())) {
+    const engine::ContactTruth& tc = truth.contacts[sc.truth_index];
+    sc.error_sum_m += (est.p_B - tc.contact_mean_B).cwiseAbs();
+    ++sc.error_samples;
+    sc.scored_estimates_B.push_back(est.p_B);
+    if (tc.in_contact || tc.cls == engine::FeatureClass::kFullyConstrained) {
+      sc.window_truth_sum_m += tc.contact_now_B;
+      ++sc.window_truth_samples;
+    }
+  }
+}
+
+const ContactScore* ContactScorer::find(int key) const {
+  const auto it = scores_.find(key);
+  return it == scores_.end() ? nullptr : &it->second;
+}
+
+std::optional<Eigen::Vector3d> ContactScorer::activeTruthB(const engine::Snapshot& s) const {
+  if (!s.estimate.valid) return std::nullopt;
+  const ContactScore* sc = find(s.estimate.key);
+  const auto& truth = s.measurement.truth.contacts;
+  if (sc == nullptr || sc->truth_index < 0 || sc->truth_index >= static_cast<int>(truth.size())) return std::nullopt;
+  return truth[sc->truth_index].contact_mean_B;
+}
+
+Eigen::Vector3d ContactScorer::activeErrorMm(const engine::Snapshot& s) const {
+  const auto t = activeTruthB(s);
+  if (!t) return Eigen::Vector3d::Constant(std::nan(""));
+  return (s.estimate.p_B - *t) * 1e3;
+}
+
+std::vector<ScoredContact> scoreContacts(const std::vector<std::string>& expected_obstacles,
+                                         const engine::GroundTruth& truth,
+                                         const std::vector<engine::ContactRecord>& contacts,
+                                         const ContactScorer& scorer) {
+  std::vector<ScoredContact> out;
+  for (const auto& ex : expected_obstacles) {
+    for (size_t i = 0; i < truth.contacts.size(); ++i) {
+      const auto& tc = truth.contacts[i];
+      if (tc.obstacle != ex) continue;
+      ScoredContact sc_out;
+      sc_out.obstacle = tc.obstacle;
+      sc_out.element = tc.element;
+      sc_out.true_class = tc.cls;
+      sc_out.truth_B = tc.contact_mean_B;
+      for (const auto& rec : contacts) {
+        const ContactScore* score = scorer.find(rec.key);
+        if (score == nullptr || score->truth_index != static_cast<int>(i) || !rec.converged) continue;
+        sc_out.classified = std::string(engine::toString(rec.cls));
+        sc_out.converged = true;
+        sc_out.convergence_s = rec.converged_s - rec.detected_s;
+        sc_out.estimate_B = rec.estimate_B;
+        sc_out.mean_abs_error_m = score->windowMeanAbsErrorM();
+        sc_out.running_truth_error_m = score->runningMeanAbsErrorM();
+        break;
+      }
+      out.push_back(sc_out);
+    }
+  }
+  return out;
+}
+
+}  // namespace capstan::eval
