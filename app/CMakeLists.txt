@@ -1,5 +1,5 @@
 # capstan-run: the headless runner (demo, scripts, eval). No Qt.
-add_executable(capstan-run capstan_run.cpp hw_check.cpp hw_calibrate.cpp rt_check.cpp)
+add_executable(capstan-run capstan_run.cpp hw_check.cpp hw_calibrate.cpp rt_check.cpp cell_scene.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(capstan-run PRIVATE capstan::engine capstan::hardware capstan::sim Threads::Threads capstan::warnings)
 if(CAPSTAN_BUILD_GUI)
@@ -12,6 +12,6 @@ endif()
 
 if(CAPSTAN_BUILD_GUI)
   set(CMAKE_AUTOMOC ON)
-  add_executable(capstan-console capstan_console.cpp engine_runner.cpp engine_runner.h)
+  add_executable(capstan-console capstan_console.cpp engine_runner.cpp engine_runner.h cell_scene.cpp)
   target_link_libraries(capstan-console PRIVATE capstan::ui capstan::sim capstan::hardware Threads::Threads capstan::warnings)
 endif()

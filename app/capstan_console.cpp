@@ -10,7 +10,7 @@
 #include "engine/io/run_log.h"
 #include "engine/control/robot_model.h"
 #include "engine/io/config_error.h"
-#include "engine/io/params.h"
+#include "engine/config/params.h"
 #include "engine/pipeline/pipeline.h"
 #include "sim/engine_setup.h"
 #include "sim/pipeline_run.h"
@@ -18,7 +18,8 @@
 #include "engine/io/session_script.h"
 #include "sim/session_runner.h"
 #include "sim/sim_backend.h"
-#include "ui/cell_scene.h"
+#include "app/cell_scene.h"
+#include "ui/console_scene.h"
 #include "ui/main_window.h"
 #include "widgets/scene_view.h"
 
@@ -101,7 +102,7 @@ int runScript(QApplication& app, const std::string& script_file, const std::stri
   const sim::Scenario sc = sim::loadScenario(sim::resolveScenario(first));
   const auto robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
   SessionBridge bridge;
-  ui::MainWindow window(bridge, robot, ui::cellScene(sc), sc.max_tension_N);
+  ui::MainWindow window(bridge, robot, app::cellScene(sc), sc.max_tension_N);
   window.resize(1400, 900);
   window.show();
   sim::SessionHooks hooks;
@@ -263,7 +264,7 @@ int main(int argc, char** argv) {
       if (!rec.meta.scenario_file.empty() || scenario_given) {
         const sim::Scenario sc = sim::loadScenario(scenario_given ? scenario_file : rec.meta.scenario_file);
         config = sim::engineConfig(sc, params);
-        cell = ui::cellScene(sc);
+        cell = app::cellScene(sc);
         max_tension_N = sc.max_tension_N;
       } else {
         config = hardware::hardwareEngineConfig(hardware::loadHardwareConfig(rec.meta.hw_config_file), params);
@@ -274,7 +275,7 @@ int main(int argc, char** argv) {
       const sim::Scenario sc = sim::loadScenario(scenario_file);
       backend = std::make_unique<sim::SimBackend>(sc, robot);
       config = sim::engineConfig(sc, params);
-      cell = ui::cellScene(sc);
+      cell = app::cellScene(sc);
       max_tension_N = sc.max_tension_N;
       meta = sim::runLogMeta(sc, *backend);
     }

@@ -1,10 +1,13 @@
 // capstan-run: the headless runner.
 //   capstan-run demo [--scenario FILE] [--params FILE] [--out DIR]
 #include "engine/estimation/contact_estimator.h"
+#include "engine/record/graph_writer.h"
+#include "engine/run/run_driver.h"
+#include "engine/pipeline/contact_geometry.h"
 #include "engine/estimation/convergence_monitor.h"
 #include "engine/io/config_error.h"
 #include "engine/io/json.h"
-#include "engine/io/params.h"
+#include "engine/config/params.h"
 #include "engine/model/dlo_graph.h"
 #include "engine/model/frames.h"
 #include "engine/control/robot_model.h"
@@ -15,7 +18,8 @@
 #include "sim/session_runner.h"
 #ifdef CAPSTAN_WITH_PLOTS
 #include "app/run_plots.h"
-#include "ui/cell_scene.h"
+#include "app/cell_scene.h"
+#include "ui/console_scene.h"
 #include "ui/console_bridge.h"
 #include "widgets/offscreen_renderer.h"
 #endif
@@ -228,22 +232,21 @@ Options parse(int argc, char** argv) {
 }
 
 // The demo on the simulated cell: the scripted pull lays the cable in the
-// scenario's obstacles and holds it taut; meanwhile the engine compensates
-// both wrists, updates the graph (eq. 1) and runs estimator (5) on the first
-// contact, which it compares with the simulator's ground truth.
+// scenario's obstacles and holds it taut (ScriptedArms); meanwhile the
+// engine ticks on it through the run driver as in every run (compensation,
+// graph, eq. 1) and an observer runs estimator (5) on the first contact with
+// the pipeline's own span lines (engine/pipeline/contact_geometry.h), which
+// it compares with the simulator's ground truth.
 int demo(const Options& o) {
   const engine::Params params = engine::loadParams(o.params);
   sim::Scenario sc = sim::loadScenario(o.scenario);
   if (o.seed) sc.seed = *o.seed;
   const auto robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
-  sim::SimBackend backend(sc, robot);
-  const sim::TautScript script(backend);
-  engine::ToolParams tool{sc.sensor.tool_mass_kg, sc.sensor.tool_com_S_m, sc.sensor.force_bias_N,
-                          sc.sensor.torque_bias_Nm};
-  engine::ModelParams model = params.model;
-  model.mass_per_length_kg_per_m = sc.cable.mass_per_length_kg_per_m;
-  const Eigen::Quaterniond I = Eigen::Quaterniond::Identity();
-  auto graph = engine::DloGraph::betweenGrippers(model, {}, I, {}, I);
+  sim::SimBackend sim_backend(sc, robot);
+  sim::ScriptedArms backend(sim_backend);
+  const engine::EngineConfig config = sim::engineConfig(sc, params);
+  engine::Engine eng(robot, config);
+  engine::RunDriver driver(eng, backend);
   engine::ContactEstimator est(params.estimator);
   engine::ConvergenceMonitor mon(params.estimator);
   std::filesystem::create_directories(o.out);
@@ -252,9 +255,10 @@ int demo(const Options& o) {
   csv << "t_s,f_R_x,f_R_y,f_R_z,f_L_x,f_L_y,f_L_z,tension_N,p_hat_x,p_hat_y,p_hat_z,lambda_max_m2,"
          "truth_x,truth_y,truth_z,err_x_mm,err_y_mm,err_z_mm,converged\n";
   std::printf("capstan demo: %s (%s) on the simulated cell, %d cable segments\n", sc.name.c_str(),
-              sc.description.c_str(), backend.cell().segments());
+              sc.description.c_str(), sim_backend.cell().segments());
   const double estimate_from_s = 5.0, end_s = 12.0;
-  int contact_id = -1;
+  bool converged_once = false;
+  engine::FeaturePoint contact;
   Eigen::Vector3d err_sum = Eigen::Vector3d::Zero();
   long err_n = 0;
   Eigen::Vector3d truth = Eigen::Vector3d::Zero();
@@ -263,18 +267,10 @@ int demo(const Options& o) {
   plotted.scenario = sc.name;
   plotted.seed = sc.seed;
   plotted.log_base = o.out + "/demo";
-  for (;;) {
-    const engine::Measurement m = backend.read();
-    if (m.status != engine::BackendStatus::kOk) {
-      std::fprintf(stderr, "capstan-run: backend fault: %s\n", m.status_text.c_str());
-      return 1;
-    }
-    if (m.t_s >= end_s) break;
-    const auto wR = engine::compensateTool(m.right.wrench_S, m.right.X_BS, m.right.X_BT.translation(), tool);
-    const auto wL = engine::compensateTool(m.left.wrench_S, m.left.X_BS, m.left.X_BT.translation(), tool);
-    graph.setGripperPose(engine::Arm::kRight, m.right.X_BT.translation(), Eigen::Quaterniond(m.right.X_BT.rotation()));
-    graph.setGripperPose(engine::Arm::kLeft, m.left.X_BT.translation(), Eigen::Quaterniond(m.left.X_BT.rotation()));
-    graph.update(wR.force_B_N, wL.force_B_N);
+  const engine::ModelParams& model = config.params.model;
+  const double rho_g = model.mass_per_length_kg_per_m * model.gravity_m_per_s2;
+  engine::CallbackObserver estimator([&](const engine::Snapshot& s) {
+    const engine::Measurement& m = s.measurement;
     // The first post the cable touches, as the simulator sees it.
     for (const auto& c : m.truth.contacts) {
       if (c.contact_ticks > 0) {
@@ -283,31 +279,25 @@ int demo(const Options& o) {
       }
     }
     if (m.t_s >= estimate_from_s) {
-      // Weight-compensated, as the pipeline's (Algorithm 2, line 3): the line
-      // through a gripper along its span's chord, half the span's weight up.
+      // The pipeline's lines of eq. (5): weight-compensated chords through
+      // where the wrists' torques put them, moved by the elastica's offset.
       const Eigen::Vector3d p_R = m.right.X_BT.translation(), p_L = m.left.X_BT.translation();
-      const Eigen::Vector3d p_mid = contact_id >= 0 ? est.estimate() : Eigen::Vector3d(0.5 * (p_R + p_L));
-      const double rho_g = model.mass_per_length_kg_per_m * model.gravity_m_per_s2;
-      const Eigen::Vector3d fR = engine::chordForce(wR.force_B_N, p_R, p_mid, rho_g);
-      const Eigen::Vector3d fL = engine::chordForce(wL.force_B_N, p_L, p_mid, rho_g);
-      est.updateTwoForces(fL, p_L, fR, p_R);
-      const auto ev = mon.step(m.t_s, est.estimate(), est.covariance(), m.left.X_BT.translation(),
-                               m.right.X_BT.translation());
-      if (ev == engine::EstimateEvent::kConverged) {
-        engine::FeaturePoint c;
-        c.cls = engine::FeatureClass::kUnilateral;
-        c.p_B = est.estimate();
-        contact_id = *graph.insertBetween(graph.points()[0].id, graph.points().back().id, c);
-        plotted.events.push_back({engine::PipelineEvent::Kind::kConverged, m.t_s, contact_id, "converged"});
+      const Eigen::Vector3d p_mid = converged_once ? est.estimate() : Eigen::Vector3d(0.5 * (p_R + p_L));
+      const engine::SpanLines lines =
+          engine::spanLines(p_R, p_L, s.f_R_B, s.f_L_B, s.tau_R_B, s.tau_L_B, p_mid, rho_g, model.bending_stiffness_Nm2);
+      est.updateTwoForces(lines.f_L, lines.o_L, lines.f_R, lines.o_R);
+      const auto ev = mon.step(m.t_s, est.estimate(), est.covariance(), p_L, p_R);
+      if (ev == engine::EstimateEvent::kConverged && !converged_once) {
+        converged_once = true;
+        plotted.events.push_back({engine::PipelineEvent::Kind::kConverged, m.t_s, 0, "converged"});
         std::printf("t=%6.3f s  contact converged at [%.1f %.1f %.1f] mm (truth [%.1f %.1f %.1f] mm)\n", m.t_s,
-                    c.p_B.x() * 1e3, c.p_B.y() * 1e3, c.p_B.z() * 1e3, truth.x() * 1e3, truth.y() * 1e3,
-                    truth.z() * 1e3);
+                    est.estimate().x() * 1e3, est.estimate().y() * 1e3, est.estimate().z() * 1e3, truth.x() * 1e3,
+                    truth.y() * 1e3, truth.z() * 1e3);
       }
-      if (contact_id >= 0) {
-        auto* c = graph.find(contact_id);
-        c->p_B = est.estimate();
-        c->covariance_m2 = est.covariance();
-        c->converged = mon.converged();
+      if (converged_once) {
+        contact.p_B = est.estimate();
+        contact.covariance_m2 = est.covariance();
+        contact.converged = mon.converged();
         err_sum += (est.estimate() - truth).cwiseAbs();
         ++err_n;
         const Eigen::Vector3d e_mm = (est.estimate() - truth) * 1e3;
@@ -315,13 +305,21 @@ int demo(const Options& o) {
       }
     }
     const Eigen::Vector3d e = (est.estimate() - truth) * 1e3;
-    csv << m.t_s << ',' << wR.force_B_N.x() << ',' << wR.force_B_N.y() << ',' << wR.force_B_N.z() << ','
-        << wL.force_B_N.x() << ',' << wL.force_B_N.y() << ',' << wL.force_B_N.z() << ','
-        << graph.edges().front().tension_N << ',' << est.estimate().x() << ',' << est.estimate().y() << ','
-        << est.estimate().z() << ',' << est.eigenvalues().maxCoeff() << ',' << truth.x() << ',' << truth.y() << ','
-        << truth.z() << ',' << e.x() << ',' << e.y() << ',' << e.z() << ',' << (mon.converged() ? 1 : 0) << '\n';
-    backend.write(script.command(m));
+    csv << m.t_s << ',' << s.f_R_B.x() << ',' << s.f_R_B.y() << ',' << s.f_R_B.z() << ',' << s.f_L_B.x() << ','
+        << s.f_L_B.y() << ',' << s.f_L_B.z() << ',' << s.graph.edges().front().tension_N << ',' << est.estimate().x()
+        << ',' << est.estimate().y() << ',' << est.estimate().z() << ',' << est.eigenvalues().maxCoeff() << ','
+        << truth.x() << ',' << truth.y() << ',' << truth.z() << ',' << e.x() << ',' << e.y() << ',' << e.z() << ','
+        << (mon.converged() ? 1 : 0) << '\n';
+  });
+  driver.addObserver(estimator);
+  while (backend.read().t_s < end_s) {
+    const engine::Snapshot& s = driver.tick();
+    if (s.status == engine::EngineStatus::kFault) {
+      std::fprintf(stderr, "capstan-run: %s\n", s.status_text.c_str());
+      return 1;
+    }
   }
+  engine::DloGraph graph = eng.snapshot().graph;
   std::printf("tension %.2f N (f_d %.2f N); capstan ratio %.3f\n", graph.edges().front().tension_N,
               sc.desired_tension_N, graph.capstanRatio());
   if (err_n > 0) {
@@ -329,8 +327,12 @@ int demo(const Options& o) {
     std::printf("mean |error| after convergence: [%.2f %.2f %.2f] mm over %.2f s\n", mean.x(), mean.y(), mean.z(),
                 err_n / sc.sim.control_hz);
   }
+  if (converged_once) {
+    contact.cls = engine::FeatureClass::kUnilateral;
+    graph.insertBetween(graph.points().front().id, graph.points().back().id, contact);
+  }
   const std::string path = o.out + "/graph.json";
-  std::ofstream(path) << graph.toJsonString() << "\n";
+  std::ofstream(path) << engine::graphJsonString(graph) << "\n";
   std::printf("log: %s\ngraph: %s\n", csv_path.c_str(), path.c_str());
 #ifdef CAPSTAN_WITH_PLOTS
   if (!plotted.error_mm.empty()) {
@@ -637,7 +639,7 @@ int main(int argc, char** argv) {
           if (st.kind == engine::ScriptStep::Kind::kLoadScenario) {
             // A bad scenario is the session's to report, with the script's line.
             try {
-              cell = ui::cellScene(sim::loadScenario(sim::resolveScenario(st.text)));
+              cell = app::cellScene(sim::loadScenario(sim::resolveScenario(st.text)));
             } catch (const engine::ConfigError&) {
             }
             break;

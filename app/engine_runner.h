@@ -2,7 +2,7 @@
 
 #include "engine/backend/backend.h"
 #include "engine/backend/replay_backend.h"
-#include "engine/io/run_log.h"
+#include "engine/record/run_log_writer.h"
 #include "engine/engine.h"
 #include "engine/run/run_driver.h"
 #include "eval/contact_scorer.h"

@@ -2,6 +2,9 @@
 # primitives, pipeline, backend interface, io. Links Eigen, yaml-cpp and
 # urdfdom's model parser (plain C++, needed for the robot's kinematics).
 file(GLOB CAPSTAN_ENGINE_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/config/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/record/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/model/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/estimation/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/control/*.cpp

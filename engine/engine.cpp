@@ -151,6 +151,8 @@ void Engine::tickUnsafe(Backend& backend) {
   }
   s.f_R_B = wR.force_B_N;
   s.f_L_B = wL.force_B_N;
+  s.tau_R_B = wR.torque_T_B_Nm;
+  s.tau_L_B = wL.torque_T_B_Nm;
   graph_.setGripperPose(Arm::kRight, m.right.X_BT.translation(), Eigen::Quaterniond(m.right.X_BT.rotation()));
   graph_.setGripperPose(Arm::kLeft, m.left.X_BT.translation(), Eigen::Quaterniond(m.left.X_BT.rotation()));
   graph_.update(s.f_R_B, s.f_L_B);

@@ -3,7 +3,7 @@
 #include "engine/backend/backend.h"
 #include "engine/control/differential_ik.h"
 #include "engine/control/robot_model.h"
-#include "engine/io/params.h"
+#include "engine/config/params.h"
 #include "engine/model/dlo_graph.h"
 #include "engine/model/tool_compensation.h"
 #include "engine/pipeline/motion_port.h"

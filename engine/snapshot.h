@@ -42,6 +42,8 @@ struct Snapshot {
   Measurement measurement;                          ///< as read from the backend.
   Eigen::Vector3d f_R_B = Eigen::Vector3d::Zero();  ///< compensated DLO force on the right gripper [N].
   Eigen::Vector3d f_L_B = Eigen::Vector3d::Zero();  ///< on the left gripper [N].
+  Eigen::Vector3d tau_R_B = Eigen::Vector3d::Zero();  ///< its torque about the right TCP, in {B} [N m].
+  Eigen::Vector3d tau_L_B = Eigen::Vector3d::Zero();  ///< about the left TCP [N m].
   ArmTwists twists;                                 ///< the Cartesian command after the speed limits.
   Command command;                                  ///< what was written to the backend.
   std::string primitive;                            ///< active primitive name ("" none).

@@ -2,7 +2,7 @@
 // to one loader; a loader may refuse it (ConfigError, with the field named)
 // but never crash, hang or throw anything else.
 #include "engine/io/config_error.h"
-#include "engine/io/params.h"
+#include "engine/config/params.h"
 #include "engine/io/session_script.h"
 #include "engine/hardware/hardware_config.h"
 #include "sim/scenario.h"

@@ -1,4 +1,6 @@
+#include "engine/record/run_log_writer.h"
 #include "runner/pipeline_run.h"
+#include "engine/record/graph_writer.h"
 
 #include "engine/control/robot_model.h"
 #include "engine/io/config_error.h"
@@ -93,7 +95,7 @@ RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& co
 
   // Score per expected truth element.
   res.contacts = eval::scoreContacts(setup.meta.expected_obstacles, last.measurement.truth, last.contacts, scorer);
-  res.graph_json = eng.graph().toJsonString();
+  res.graph_json = engine::graphJsonString(eng.graph());
   res.log_base = base;
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (!base.empty()) {

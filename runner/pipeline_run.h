@@ -2,7 +2,7 @@
 
 #include "engine/backend/backend.h"
 #include "engine/engine.h"
-#include "engine/io/params.h"
+#include "engine/config/params.h"
 #include "engine/io/run_log.h"
 #include "eval/contact_scorer.h"
 

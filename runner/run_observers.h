@@ -1,6 +1,6 @@
 #pragma once
 
-#include "engine/io/run_log.h"
+#include "engine/record/run_log_writer.h"
 #include "engine/run/run_driver.h"
 #include "eval/contact_scorer.h"
 

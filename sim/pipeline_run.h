@@ -1,6 +1,6 @@
 #pragma once
 
-#include "engine/io/params.h"
+#include "engine/config/params.h"
 #include "engine/pipeline/contact_record.h"
 #include "runner/pipeline_run.h"
 #include "sim/scenario.h"

@@ -1,10 +1,11 @@
 #include "sim/session_runner.h"
+#include "engine/record/graph_writer.h"
 
 #include "engine/control/robot_model.h"
 #include "engine/engine.h"
 #include "engine/io/config_error.h"
-#include "engine/io/params.h"
-#include "engine/io/run_log.h"
+#include "engine/config/params.h"
+#include "engine/record/run_log_writer.h"
 #include "engine/run/run_driver.h"
 #include "eval/contact_scorer.h"
 #include "runner/run_observers.h"
@@ -181,7 +182,7 @@ SessionResult runSession(const engine::SessionScript& script, const std::string&
   // No stale graph of an earlier session left beside this one's log.
   std::error_code ignored;
   if (s.engine) {
-    std::ofstream(out_dir + "/graph.json") << s.engine->graph().toJsonString() << "\n";
+    std::ofstream(out_dir + "/graph.json") << engine::graphJsonString(s.engine->graph()) << "\n";
     res.wrote_graph = true;
   } else {
     std::filesystem::remove(out_dir + "/graph.json", ignored);

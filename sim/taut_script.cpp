@@ -52,4 +52,17 @@ engine::Command TautScript::command(const engine::Measurement& m) const {
   return cmd;
 }
 
+ScriptedArms::ScriptedArms(SimBackend& backend) : backend_(backend), script_(backend) {}
+
+engine::BackendCapabilities ScriptedArms::capabilities() const { return backend_.capabilities(); }
+
+engine::Measurement ScriptedArms::read() {
+  last_ = backend_.read();
+  return last_;
+}
+
+void ScriptedArms::write(const engine::Command&) { backend_.write(script_.command(last_)); }
+
+void ScriptedArms::stop() { backend_.stop(); }
+
 }  // namespace capstan::sim

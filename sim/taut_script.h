@@ -34,4 +34,22 @@ class TautScript {
   double k_f_ = 0.0;
 };
 
+/// A backend whose arms follow a TautScript, whatever the engine commands:
+/// the engine ticks on it as on any backend (compensation, graph, snapshot)
+/// while the script holds the cable taut (the demo).
+class ScriptedArms : public engine::Backend {
+ public:
+  explicit ScriptedArms(SimBackend& backend);
+  engine::BackendCapabilities capabilities() const override;
+  engine::Measurement read() override;
+  /// Writes the script's command for the last measurement, not `command`.
+  void write(const engine::Command& command) override;
+  void stop() override;
+
+ private:
+  SimBackend& backend_;
+  TautScript script_;
+  engine::Measurement last_;
+};
+
 }  // namespace capstan::sim

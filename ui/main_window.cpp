@@ -1,6 +1,7 @@
 #include "ui/main_window.h"
+#include "engine/record/graph_writer.h"
 
-#include "ui/cell_scene.h"
+#include "ui/console_scene.h"
 
 #include "engine/primitives/primitive_factory.h"
 #include "widgets/scene_view.h"
@@ -564,7 +565,7 @@ bool MainWindow::saveScreenshot(const QString& file) {
 
 bool MainWindow::saveGraph(const QString& file) {
   QFile out(file);
-  const QByteArray json = QByteArray::fromStdString(state_.graph.toJsonString() + "\n");
+  const QByteArray json = QByteArray::fromStdString(engine::graphJsonString(state_.graph) + "\n");
   const bool ok = out.open(QIODevice::WriteOnly | QIODevice::Truncate) && out.write(json) == json.size();
   message(ok ? "graph (" + QString::number(state_.graph.points().size()) + " points) saved to " + file
              : "could not write the graph " + file + ": " + out.errorString());

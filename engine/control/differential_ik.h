@@ -1,6 +1,6 @@
 #pragma once
 
-#include "engine/backend/backend.h"
+#include "engine/core/types.h"
 #include "engine/control/robot_model.h"
 
 #include <Eigen/Core>

@@ -1,6 +1,6 @@
 #pragma once
 
-#include "engine/backend/backend.h"
+#include "engine/core/types.h"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

@@ -1,16 +1,14 @@
 #pragma once
 
-#include "engine/backend/backend.h"
+#include "engine/core/types.h"
 
 #include <Eigen/Core>
 
-#include <fstream>
 #include <string>
 #include <vector>
 
 namespace capstan::engine {
 
-struct Snapshot;
 
 /// What a recording says about itself, in `<base>.meta.json` beside the CSV.
 struct RunLogMeta {
@@ -30,26 +28,16 @@ struct RunLogMeta {
   std::vector<ContactTruth> truth;
 };
 
-/// The log of one run: one CSV row per engine tick, time first, that
-/// PlotJuggler opens as it is, carrying everything the engine read (the
-/// Measurement: wrenches, poses, joints, twists, sensor frames, status and,
-/// in sim, the ground truth), so `--backend replay` can run the engine on
-/// it again. Numbers are written with 12 significant digits.
-class RunLogWriter {
- public:
-  /// Opens `<base>.csv` and writes `<base>.meta.json`. False with error set.
-  bool open(const std::string& base, const RunLogMeta& meta, std::string& error);
-  bool isOpen() const { return csv_.is_open(); }
-  /// One row after a tick: the snapshot's measurement and outputs, its
-  /// graph's end tensions, its active estimate and its events; the error
-  /// against the truth [mm] (NaN none: what the evaluation's scorer says).
-  void write(const Snapshot& snapshot, const Eigen::Vector3d& error_mm);
-  void close() { csv_.close(); }
-
- private:
-  std::ofstream csv_;
-  std::size_t truth_count_ = 0;
-};
+/// The run log's column names, shared by its writer and its reader.
+namespace run_log_columns {
+extern const char* const kArms[2];     ///< "R", "L".
+extern const char* const kWrench[6];
+extern const char* const kPose[7];
+extern const char* const kTwist[6];
+constexpr int kJoints = 7;
+/// A CSV field quoted as the writer quotes it (inner quotes become ').
+std::string quoted(const std::string& s);
+}  // namespace run_log_columns
 
 /// A recording read back: its meta data and the measurement of every tick.
 struct RecordedRun {

@@ -1,40 +1,11 @@
 #include "engine/model/dlo_graph.h"
 
-#include "engine/io/json.h"
 #include "engine/model/frames.h"
 
 #include <algorithm>
 #include <cmath>
 
 namespace capstan::engine {
-
-std::string_view toString(FeatureClass c) {
-  switch (c) {
-    case FeatureClass::kGripper: return "G";
-    case FeatureClass::kUnilateral: return "U";
-    case FeatureClass::kBilateral: return "B";
-    case FeatureClass::kFullyConstrained: return "F";
-  }
-  return "?";
-}
-
-bool parseFeatureClass(std::string_view text, FeatureClass* out) {
-  struct Name { std::string_view a, b; FeatureClass c; };
-  static constexpr Name kNames[] = {
-      {"G", "gripper", FeatureClass::kGripper},
-      {"U", "unilateral", FeatureClass::kUnilateral},
-      {"B", "bilateral", FeatureClass::kBilateral},
-      {"F", "fully_constrained", FeatureClass::kFullyConstrained},
-      {"F", "fixture", FeatureClass::kFullyConstrained},
-  };
-  for (const auto& n : kNames) {
-    if (text == n.a || text == n.b) {
-      *out = n.c;
-      return true;
-    }
-  }
-  return false;
-}
 
 DloGraph::DloGraph(ModelParams params) : params_(params) {}
 
@@ -384,72 +355,5 @@ bool DloGraph::increaseTension() const {
   }
   return false;
 }
-
-namespace {
-YAML::Node vec(const Eigen::Vector3d& v) {
-  YAML::Node n(YAML::NodeType::Sequence);
-  for (int i = 0; i < 3; ++i) n.push_back(v[i]);
-  return n;
-}
-}  // namespace
-
-YAML::Node DloGraph::toYaml() const {
-  YAML::Node root;
-  YAML::Node pts(YAML::NodeType::Sequence);
-  for (size_t i = 0; i < points_.size(); ++i) {
-    const auto& p = points_[i];
-    YAML::Node n;
-    n["index"] = static_cast<int>(i);
-    n["id"] = p.id;
-    n["class"] = std::string(toString(p.cls));
-    if (p.cls == FeatureClass::kGripper) n["arm"] = p.arm == Arm::kRight ? "right" : "left";
-    n["p_m"] = vec(p.p_B);
-    YAML::Node q(YAML::NodeType::Sequence);
-    q.push_back(p.Q_B.w()); q.push_back(p.Q_B.x()); q.push_back(p.Q_B.y()); q.push_back(p.Q_B.z());
-    n["q_wxyz"] = q;
-    n["mass_kg"] = p.mass_kg;
-    if (p.cls == FeatureClass::kBilateral) {
-      n["j"] = p.bilateral_index;
-      n["constraint"] = p.constraint_id;
-      n["thickness_m"] = p.thickness_m;
-      n["width_m"] = p.width_m;
-    }
-    if (p.isContact()) {
-      YAML::Node cov(YAML::NodeType::Sequence);
-      for (int r = 0; r < 3; ++r) for (int c = 0; c < 3; ++c) cov.push_back(p.covariance_m2(r, c));
-      n["covariance_m2"] = cov;
-      n["converged"] = p.converged;
-      n["held"] = p.held;
-      n["fixed"] = p.fixed;
-    }
-    n["linked"] = p.linked;
-    pts.push_back(n);
-  }
-  root["points"] = pts;
-  YAML::Node eds(YAML::NodeType::Sequence);
-  for (const auto& e : edges_) {
-    YAML::Node n;
-    n["from"] = e.from_id;
-    n["to"] = e.to_id;
-    n["length_m"] = e.length_m;
-    n["sag_m"] = std::isfinite(e.sag_m) ? e.sag_m : -1.0;
-    n["tension_N"] = e.tension_N;
-    n["elasticity_N_per_m"] = e.elasticity_N_per_m;
-    n["increase_tension"] = e.increase_tension;
-    eds.push_back(n);
-  }
-  root["edges"] = eds;
-  root["capstan_ratio"] = capstan_ratio_;
-  return root;
-}
-
-std::string DloGraph::toYamlString() const {
-  YAML::Emitter out;
-  out.SetDoublePrecision(9);
-  out << toYaml();
-  return out.c_str();
-}
-
-std::string DloGraph::toJsonString() const { return toJson(toYaml()); }
 
 }  // namespace capstan::engine

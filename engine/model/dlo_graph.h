@@ -5,7 +5,6 @@
 #include "engine/model/model_params.h"
 
 #include <Eigen/Core>
-#include <yaml-cpp/yaml.h>
 
 #include <optional>
 #include <string>
@@ -89,9 +88,6 @@ class DloGraph {
   /// True when some edge between the grippers sags above s_bar.
   bool increaseTension() const;
 
-  YAML::Node toYaml() const;
-  std::string toYamlString() const;
-  std::string toJsonString() const;
 
  private:
   int addId();

@@ -1,29 +1,11 @@
 #pragma once
 
+#include "engine/core/types.h"
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include <string>
-#include <string_view>
-
 namespace capstan::engine {
-
-/// Semantic class S of a feature point v_{i,S} (paper Section III-A).
-enum class FeatureClass {
-  kGripper,           ///< G: a gripper holding the DLO; pose from forward kinematics.
-  kUnilateral,        ///< U: a peg blocking one direction of motion.
-  kBilateral,         ///< B: one point of a one-peg (j=1,2) or two-peg (j=1..4) hook.
-  kFullyConstrained,  ///< F: a fixture clamping the DLO (all DoFs of the inserted part).
-};
-
-/// One-letter name of a class: "G", "U", "B" or "F".
-std::string_view toString(FeatureClass c);
-/// Parses "G"/"U"/"B"/"F" (or the long names "gripper", "unilateral",
-/// "bilateral", "fixture"/"fully_constrained"). Returns false if unknown.
-bool parseFeatureClass(std::string_view text, FeatureClass* out);
-
-/// Which arm a gripper feature point is.
-enum class Arm { kNone, kRight, kLeft };
 
 /// A feature point v_i = (p_i, Q_i, m_i, S_i) of the DLO path graph, all in
 /// the base frame {B} (z up), SI units.

@@ -16,12 +16,18 @@ double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 }
 
 SpanLines spanLines(const TickContext& ctx, const Eigen::Vector3d& p_mid, double rho_g, double EI) {
-  const Eigen::Vector3d p_R = ctx.X_R.translation(), p_L = ctx.X_L.translation();
+  return spanLines(ctx.X_R.translation(), ctx.X_L.translation(), ctx.f_R_B, ctx.f_L_B, ctx.tau_R_B, ctx.tau_L_B, p_mid,
+                   rho_g, EI);
+}
+
+SpanLines spanLines(const Eigen::Vector3d& p_R, const Eigen::Vector3d& p_L, const Eigen::Vector3d& f_R_B,
+                    const Eigen::Vector3d& f_L_B, const Eigen::Vector3d& tau_R_B, const Eigen::Vector3d& tau_L_B,
+                    const Eigen::Vector3d& p_mid, double rho_g, double EI) {
   SpanLines s;
-  s.f_R = chordForce(ctx.f_R_B, p_R, p_mid, rho_g);
-  s.f_L = chordForce(ctx.f_L_B, p_L, p_mid, rho_g);
-  s.o_R = chordLineOrigin(p_R, s.f_R, ctx.tau_R_B) + elasticaLineShift(EI, s.f_R, s.f_L);
-  s.o_L = chordLineOrigin(p_L, s.f_L, ctx.tau_L_B) + elasticaLineShift(EI, s.f_L, s.f_R);
+  s.f_R = chordForce(f_R_B, p_R, p_mid, rho_g);
+  s.f_L = chordForce(f_L_B, p_L, p_mid, rho_g);
+  s.o_R = chordLineOrigin(p_R, s.f_R, tau_R_B) + elasticaLineShift(EI, s.f_R, s.f_L);
+  s.o_L = chordLineOrigin(p_L, s.f_L, tau_L_B) + elasticaLineShift(EI, s.f_L, s.f_R);
   return s;
 }
 

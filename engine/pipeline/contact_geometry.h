@@ -30,6 +30,11 @@ struct SpanLines {
 /// midpoint before it converged) [m]; rho_g: the DLO's weight per length
 /// [N/m]; EI [N m^2], 0 for the paper's straight spans.
 SpanLines spanLines(const TickContext& ctx, const Eigen::Vector3d& p_mid, double rho_g_N_per_m, double EI_Nm2);
+/// The same from the grippers' positions p_R, p_L [m], the DLO's pulls
+/// f_R, f_L [N] and its torques about the TCPs tau_R, tau_L [N m], in {B}.
+SpanLines spanLines(const Eigen::Vector3d& p_R, const Eigen::Vector3d& p_L, const Eigen::Vector3d& f_R_B,
+                    const Eigen::Vector3d& f_L_B, const Eigen::Vector3d& tau_R_B, const Eigen::Vector3d& tau_L_B,
+                    const Eigen::Vector3d& p_mid, double rho_g_N_per_m, double EI_Nm2);
 
 /// The paper's force propagated past a fixed contact (Algorithm 2, line 14):
 /// [-f_x, -f_y, f_z] of the near wrist's force.

@@ -3,7 +3,7 @@
 // is not blank and shows the class colours; the e-stop halts the arms.
 #include "app/engine_runner.h"
 #include "engine/control/robot_model.h"
-#include "engine/io/params.h"
+#include "engine/config/params.h"
 #include "../hardware/cell_fakes.h"
 #include "engine/backend/replay_backend.h"
 #include "engine/hardware/hardware_backend.h"
@@ -12,7 +12,8 @@
 #include "sim/pipeline_run.h"
 #include "sim/scenario.h"
 #include "sim/sim_backend.h"
-#include "ui/cell_scene.h"
+#include "app/cell_scene.h"
+#include "ui/console_scene.h"
 #include "ui/main_window.h"
 #include "widgets/offscreen_renderer.h"
 #include "widgets/time_series_plot.h"
@@ -246,7 +247,7 @@ TEST(Console, AReplayHasATimelineThatSeeksBothWays) {
   engine::Engine eng(robot, sim::engineConfig(sc, params));
   app::EngineRunner runner(eng, backend);
   runner.setReplayPipeline(true);
-  ui::MainWindow window(runner, robot, ui::cellScene(sc), sc.max_tension_N);
+  ui::MainWindow window(runner, robot, app::cellScene(sc), sc.max_tension_N);
   window.resize(1280, 800);
   window.show();
   runner.setSpeed(4.0);
@@ -371,7 +372,7 @@ TEST(Plot, PausedItScrollsBackAndZooms) {
 // system at all. The picture is not blank and shows a U point's blue.
 TEST(Offscreen, RendersTheSceneWithoutADisplay) {
   const sim::Scenario sc = sim::loadScenario(sim::scenarioPath("config1"));
-  widgets::SceneData d = ui::cellScene(sc);
+  widgets::SceneData d = app::cellScene(sc);
   widgets::SceneData::Point u;
   u.p = Eigen::Vector3d(0.44, -0.05, 0.03);
   u.cls = 'U';
@@ -417,7 +418,7 @@ TEST(Console, TheSceneMatchesItsReferenceImage) {
   ui::ConsoleState state;
   ui::fillConsoleState(eng.snapshot(), scorer.activeTruthB(eng.snapshot()), 0.0, 0.0, 0, &state);
   FixedBridge bridge(state);
-  ui::MainWindow window(bridge, robot, ui::cellScene(sc), sc.max_tension_N);
+  ui::MainWindow window(bridge, robot, app::cellScene(sc), sc.max_tension_N);
   window.resize(1280, 800);
   window.show();
   window.refresh();

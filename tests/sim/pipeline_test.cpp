@@ -1,7 +1,7 @@
 // The Section VI pipeline end to end on the simulated cell, sized for CI:
 // configurations 1 (two pegs), 3 (a two-peg hook) and 4 (a fixture), two
 // experiments each.
-#include "engine/io/params.h"
+#include "engine/config/params.h"
 #include "sim/pipeline_run.h"
 
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // The primitives A-E in the simulated cell, through the engine tick.
 #include "engine/engine.h"
-#include "engine/io/params.h"
+#include "engine/config/params.h"
 #include "engine/primitives/align_to_point.h"
 #include "engine/primitives/circle_around.h"
 #include "engine/primitives/circle_fixture.h"

@@ -3,7 +3,7 @@
 // with the file, the line and the column.
 #include "engine/backend/replay_backend.h"
 #include "engine/io/config_error.h"
-#include "engine/io/params.h"
+#include "engine/config/params.h"
 #include "engine/io/run_log.h"
 #include "sim/engine_setup.h"
 #include "sim/pipeline_run.h"

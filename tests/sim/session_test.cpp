@@ -1,5 +1,5 @@
 // The default demo session, headless, end to end.
-#include "engine/io/params.h"
+#include "engine/config/params.h"
 #include "engine/io/session_script.h"
 #include "sim/session_runner.h"
 

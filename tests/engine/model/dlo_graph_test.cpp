@@ -1,4 +1,5 @@
 #include "engine/model/dlo_graph.h"
+#include "engine/record/graph_writer.h"
 #include "engine/model/frames.h"
 
 #include <gtest/gtest.h>
@@ -216,7 +217,7 @@ TEST(DloGraph, SerialisesToYamlAndJson) {
   ASSERT_TRUE(g.insertBetween(g.points()[0].id, g.points()[1].id,
                               contact(FeatureClass::kUnilateral, {0.1, 0, 0.1})));
   g.update(Eigen::Vector3d(0.1, 1, 0), Eigen::Vector3d(0.1, -1, 0));
-  for (const std::string& text : {g.toYamlString(), g.toJsonString()}) {
+  for (const std::string& text : {engine::graphYamlString(g), engine::graphJsonString(g)}) {
     const YAML::Node n = YAML::Load(text);  // JSON is read by the YAML parser too
     ASSERT_EQ(n["points"].size(), 3u);
     EXPECT_EQ(n["points"][1]["class"].as<std::string>(), "U");
@@ -224,7 +225,7 @@ TEST(DloGraph, SerialisesToYamlAndJson) {
     EXPECT_EQ(n["edges"].size(), 2u);
     EXPECT_EQ(n["points"][0]["arm"].as<std::string>(), "right");
   }
-  EXPECT_EQ(g.toJsonString().front(), '{');
+  EXPECT_EQ(engine::graphJsonString(g).front(), '{');
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-#include "engine/io/params.h"
+#include "engine/config/params.h"
 #include "engine/io/config_error.h"
 
 #include <numbers>

@@ -1,4 +1,4 @@
-#include "engine/io/params.h"
+#include "engine/config/params.h"
 
 #include "engine/io/yaml_reader.h"
 

@@ -1,15 +1,10 @@
 #pragma once
 
 #include "engine/control/robot_model.h"
-#include "sim/scenario.h"
 #include "ui/console_bridge.h"
 #include "widgets/scene_data.h"
 
 namespace capstan::ui {
-
-/// The static part of the 3D scene from a scenario: pegs and hook posts as
-/// cylinders, fixtures as blocks (the same layout as the simulated cell).
-widgets::SceneData cellScene(const sim::Scenario& scenario);
 
 /// What the 3D view draws of one console state: the cell, the cable and the
 /// ground truth (sim), both arms from the measured joints, the wrist forces,

@@ -1,0 +1,147 @@
+// The geometry the pipeline's estimates share (engine/pipeline/contact_geometry.h)
+// against analytic answers.
+
+#include "engine/pipeline/contact_geometry.h"
+
+#include "fake_port.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace capstan::engine {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+using V = Eigen::Vector3d;
+
+TEST(ContactGeometry, AngleBetweenKnownPairs) {
+  EXPECT_NEAR(angleBetween(V::UnitX(), V::UnitY()), kPi / 2, 1e-12);
+  EXPECT_NEAR(angleBetween(V::UnitX(), 3.0 * V::UnitX()), 0.0, 1e-7);
+  EXPECT_NEAR(angleBetween(V::UnitX(), -2.0 * V::UnitX()), kPi, 1e-7);
+  EXPECT_NEAR(angleBetween(V(1, 0, 0), V(0.5, std::sqrt(3.0) / 2, 0)), kPi / 3, 1e-12);
+  // Scale-free, and symmetric.
+  const V a(0.3, -1.2, 0.7), b(-2.0, 0.1, 0.4);
+  EXPECT_NEAR(angleBetween(a, b), angleBetween(5.0 * a, 0.01 * b), 1e-12);
+  EXPECT_NEAR(angleBetween(a, b), angleBetween(b, a), 1e-12);
+  EXPECT_NEAR(angleBetween(a, b), std::acos(a.dot(b) / (a.norm() * b.norm())), 1e-12);
+}
+
+TEST(ContactGeometry, AngleBetweenAZeroVectorIsZero) {
+  EXPECT_EQ(angleBetween(V::Zero(), V::UnitX()), 0.0);
+  EXPECT_EQ(angleBetween(V::UnitY(), V::Zero()), 0.0);
+  EXPECT_EQ(angleBetween(V(1e-7, 0, 0), V(0, 1e-7, 0)), 0.0);  // |a||b| < 1e-12
+}
+
+TEST(ContactGeometry, StretchedLengthUnderTension) {
+  EXPECT_NEAR(stretchedLength(0.30, 2.0, 800.0), 0.30 * (1.0 + 2.0 / 800.0), 1e-15);
+  EXPECT_DOUBLE_EQ(stretchedLength(0.30, 2.0, 0.0), 0.30);    // inextensible
+  EXPECT_DOUBLE_EQ(stretchedLength(0.30, 2.0, -5.0), 0.30);   // EA <= 0: inextensible
+  EXPECT_DOUBLE_EQ(stretchedLength(0.30, 0.0, 800.0), 0.30);  // no tension, no stretch
+}
+
+TEST(ContactGeometry, LengthConstrainedPointRecoversTheContactOnTheNearLine) {
+  // DLO: far gripper -> p_prev (fixed contact) -> p (new contact) -> near gripper p_n.
+  const V p_far(0.40, -0.15, 0.03), p_prev(0.37, -0.05, 0.03), p(0.36, 0.06, 0.03), p_n(0.41, 0.15, 0.03);
+  const double length = (p_far - p_prev).norm() + (p_prev - p).norm() + (p - p_n).norm();
+  const V u = (p - p_n).normalized();
+  const auto got = lengthConstrainedPoint(p_n, u, p_far, p_prev, length);
+  ASSERT_TRUE(got.has_value());
+  EXPECT_LT((*got - p).norm(), 1e-12);
+  // Longer DLO: the point moves on along the near line, still on it.
+  const auto longer = lengthConstrainedPoint(p_n, u, p_far, p_prev, length + 0.01);
+  ASSERT_TRUE(longer.has_value());
+  EXPECT_GT((*longer - p_n).dot(u), (p - p_n).dot(u));
+  EXPECT_LT(((*longer - p_n) - (*longer - p_n).dot(u) * u).norm(), 1e-12);
+  const double s = (*longer - p_n).norm();
+  EXPECT_NEAR((p_far - p_prev).norm() + (p_prev - *longer).norm() + s, length + 0.01, 1e-12);
+}
+
+TEST(ContactGeometry, LengthConstrainedPointNoneWhenTheDloIsTooShort) {
+  const V p_far(0.40, -0.15, 0.03), p_prev(0.37, -0.05, 0.03), p_n(0.41, 0.15, 0.03);
+  const V u = (V(0.36, 0.06, 0.03) - p_n).normalized();
+  // Shorter than far -> prev -> near gripper in straight lines: no point fits.
+  const double too_short = (p_far - p_prev).norm() + (p_prev - p_n).norm() - 0.005;
+  EXPECT_FALSE(lengthConstrainedPoint(p_n, u, p_far, p_prev, too_short).has_value());
+}
+
+TEST(ContactGeometry, NearLineTriangulationCrossesAtTheKnownPoint) {
+  const V q(0.36, 0.06, 0.03);
+  NearLineTriangulation tri;
+  EXPECT_EQ(tri.lines(), 0);
+  // The near gripper pivoting about q (as A makes it): lines from p_n through q.
+  for (int k = 0; k <= 10; ++k) {
+    const double a = 0.02 * k;  // up to 0.2 rad
+    const V p_n = q + 0.12 * V(std::sin(a), std::cos(a), 0.0);
+    tri.add((q - p_n).normalized(), p_n);
+  }
+  EXPECT_EQ(tri.lines(), 11);
+  EXPECT_NEAR(tri.spread_rad(), 0.2, 1e-9);
+  const auto c = tri.crossing();
+  ASSERT_TRUE(c.has_value());
+  EXPECT_LT((*c - q).norm(), 1e-9);
+  tri.reset();
+  EXPECT_EQ(tri.lines(), 0);
+  EXPECT_EQ(tri.spread_rad(), 0.0);
+}
+
+TEST(ContactGeometry, NearLineTriangulationIsTheLeastSquaresPointOfSkewLines) {
+  // The x axis and a line along y through (0, 0, 1) never meet: the point
+  // nearest both is the middle of their common perpendicular.
+  NearLineTriangulation tri;
+  tri.add(V::UnitX(), V(0.3, 0, 0));
+  tri.add(V::UnitY(), V(0, -0.2, 1));
+  EXPECT_NEAR(tri.spread_rad(), kPi / 2, 1e-12);
+  const auto c = tri.crossing();
+  ASSERT_TRUE(c.has_value());
+  EXPECT_LT((*c - V(0, 0, 0.5)).norm(), 1e-12);
+}
+
+TEST(ContactGeometry, PaperPropagatedForceMirrorsTheHorizontalPart) {
+  EXPECT_EQ(paperPropagatedForce(V(1.0, -2.0, 0.5)), V(-1.0, 2.0, 0.5));
+}
+
+TEST(ContactGeometry, SpanLinesOfStraightWeightlessSpansAreTheWristLines) {
+  test::Scene s;
+  s.rho_g_N_per_m = 0.0;
+  const V peg(0.38, 0.0, 0.03);
+  const TickContext ctx = s.peg(peg);
+  const SpanLines l = spanLines(ctx, V(0.40, 0.0, 0.03), 0.0, 0.0);
+  EXPECT_LT((l.f_R - ctx.f_R_B).norm(), 1e-15);
+  EXPECT_LT((l.f_L - ctx.f_L_B).norm(), 1e-15);
+  EXPECT_LT((l.o_R - s.p_R).norm(), 1e-15);
+  EXPECT_LT((l.o_L - s.p_L).norm(), 1e-15);
+}
+
+TEST(ContactGeometry, SpanLinesAddHalfTheSpanWeightBack) {
+  test::Scene s;
+  const TickContext ctx = s.peg(V(0.38, 0.0, 0.03));
+  const V p_mid(0.40, 0.0, 0.03);
+  const double rho_g = 0.02 * 9.81;
+  const SpanLines l = spanLines(ctx, p_mid, rho_g, 0.0);
+  EXPECT_NEAR(l.f_R.z() - ctx.f_R_B.z(), 0.5 * rho_g * (s.p_R - p_mid).norm(), 1e-15);
+  EXPECT_NEAR(l.f_L.z() - ctx.f_L_B.z(), 0.5 * rho_g * (s.p_L - p_mid).norm(), 1e-15);
+  EXPECT_LT((l.f_R - ctx.f_R_B).head<2>().norm(), 1e-15);
+}
+
+TEST(ContactGeometry, SpanLinesElasticaShiftIsMomentOverTensionAwayFromThePush) {
+  // A symmetric bend round a peg behind (-x) the grippers: both lines move by
+  // M / T = 2 sqrt(EI T) sin(bend / 4) / T, across each line, towards +x.
+  test::Scene s;
+  s.rho_g_N_per_m = 0.0;
+  const V peg(0.38, 0.0, 0.03);
+  const TickContext ctx = s.peg(peg);
+  const double EI = 2.0e-5, T = s.tension_N;
+  const SpanLines l = spanLines(ctx, peg, 0.0, EI);
+  const double bend = kPi - angleBetween(ctx.f_R_B, ctx.f_L_B);
+  const double d = 2.0 * std::sqrt(EI * T) * std::sin(0.25 * bend) / T;
+  EXPECT_NEAR((l.o_R - s.p_R).norm(), d, 1e-12);
+  EXPECT_NEAR((l.o_L - s.p_L).norm(), d, 1e-12);
+  EXPECT_GT((l.o_R - s.p_R).x(), 0.0);
+  EXPECT_NEAR((l.o_R - s.p_R).dot(ctx.f_R_B), 0.0, 1e-15);  // across the line
+  EXPECT_GT(d, 1e-4);                                       // it is not nothing
+}
+
+}  // namespace
+}  // namespace capstan::engine

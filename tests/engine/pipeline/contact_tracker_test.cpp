@@ -1,0 +1,257 @@
+// ContactTracker (Algorithm 2's contact step) on synthetic forces: the
+// grippers at known poses, each wrist pulled with f_d towards where the DLO
+// leaving it next touches (the other gripper or a peg at a known point).
+
+#include "engine/pipeline/contact_tracker.h"
+
+#include "fake_port.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace capstan::engine {
+namespace {
+
+using test::countEvents;
+using K = PipelineEvent::Kind;
+using V = Eigen::Vector3d;
+
+// Grippers at x = 0.40 (Scene); the first peg behind (-x) the DLO, met moving
+// forward. The second lies between it and the left gripper, touched once the
+// grippers moved on to x = 0.46 (then the DLO bends 30 deg at it).
+const V kPeg1(0.37, -0.03, 0.03);
+const V kPeg2(0.395, 0.08, 0.03);
+const V kOnToPeg2(0.06, 0.0, 0.0);
+
+struct Rig {
+  explicit Rig(const Params& p = test::defaultParams(), EstimatorKind kind = EstimatorKind::kTwoSensor)
+      : params(p), port(scene.graph(p.model)), book(p.estimator), tracker(p.model, p.estimator, p.pipeline, kind) {}
+
+  /// One tick with the context `make` builds from the scene now.
+  template <class F>
+  void tick(F make) {
+    TickContext c = make();
+    c.graph = &port.graph();
+    tracker.step(c, mode, book, port);
+    scene.advance();
+  }
+  template <class F>
+  void run(int n, F make) {
+    for (int k = 0; k < n; ++k) tick(make);
+  }
+  /// Ticks until an event of kind k appears (at most max); the ticks it took, -1 if none.
+  template <class F>
+  int runUntil(K k, int max, F make) {
+    const int before = countEvents(book.events, k);
+    for (int n = 1; n <= max; ++n) {
+      tick(make);
+      if (countEvents(book.events, k) > before) return n;
+    }
+    return -1;
+  }
+  auto peg(const V& p) {
+    return [this, p] { return scene.peg(p); };
+  }
+  auto straight() {
+    return [this] { return scene.straight(); };
+  }
+  auto pegs(const V& p1, const V& p2) {
+    return [this, p1, p2] { return scene.pegs(p1, p2); };
+  }
+
+  Params params;
+  test::Scene scene;
+  test::FakePort port;
+  ContactBook book;
+  ContactTracker tracker;
+  ContactTracker::Mode mode;
+};
+
+// Converges the first contact on kPeg1; returns the ticks it took.
+int convergeOnPeg1(Rig& r) { return r.runUntil(K::kConverged, 200, r.peg(kPeg1)); }
+
+TEST(ContactTracker, StraightDloIsNoContact) {
+  Rig r;
+  r.run(300, r.straight());
+  EXPECT_FALSE(r.tracker.inContact());
+  EXPECT_TRUE(r.book.contacts.empty());
+  EXPECT_TRUE(r.book.events.all().empty());
+}
+
+TEST(ContactTracker, ContactDetectedWhenAForceLeavesTheGripperLineByContactAngle) {
+  const double a = Rig().params.pipeline.contact_angle_rad;
+  for (double factor : {0.8, 1.2}) {
+    Rig r;
+    // A peg at the grippers' midpoint, behind them: each force turns by atan(dx / 0.15).
+    const V peg(0.40 - 0.15 * std::tan(factor * a), 0.0, 0.03);
+    r.run(5, r.peg(peg));
+    EXPECT_EQ(r.tracker.inContact(), factor > 1.0) << "factor " << factor;
+    EXPECT_EQ(countEvents(r.book.events, K::kContactDetected), factor > 1.0 ? 1 : 0) << "factor " << factor;
+  }
+}
+
+TEST(ContactTracker, ContactSideGivesTheLegItIsMetOn) {
+  Rig behind, ahead;
+  behind.run(3, behind.peg(kPeg1));                    // pushed back (-x): met moving forward
+  ahead.run(3, ahead.peg(V(0.43, -0.03, 0.03)));       // pushed forward: met moving backward
+  ASSERT_EQ(behind.book.contacts.size(), 1u);
+  ASSERT_EQ(ahead.book.contacts.size(), 1u);
+  EXPECT_EQ(behind.book.contacts[0].sweep_leg, +1);
+  EXPECT_EQ(ahead.book.contacts[0].sweep_leg, -1);
+}
+
+TEST(ContactTracker, StaticPegConvergesToAUnilateralPointAtThePeg) {
+  Rig r;
+  const int ticks = convergeOnPeg1(r);
+  const int T_n = r.params.estimator.T_n;
+  EXPECT_GT(ticks, T_n);  // accepted only after more than T_n good steps
+  EXPECT_LE(ticks, T_n + 10);
+  ASSERT_EQ(r.book.active, 0);
+  const ContactRecord& rec = r.book.contacts[0];
+  EXPECT_TRUE(rec.converged);
+  EXPECT_FALSE(rec.fixed);
+  const auto u = test::contactPoints(r.port.graph());
+  ASSERT_EQ(u.size(), 1u);
+  EXPECT_EQ(u[0].cls, FeatureClass::kUnilateral);
+  EXPECT_EQ(u[0].id, rec.point_id);
+  EXPECT_EQ(r.port.graph().indexOf(u[0].id), 1);  // between the grippers
+  EXPECT_LT((u[0].p_B - kPeg1).norm(), 1e-3);
+  // Refined on a static peg, and published as this tick's converged estimate.
+  r.run(200, r.peg(kPeg1));
+  EXPECT_LT((r.book.contacts[0].estimate_B - kPeg1).norm(), 1e-3);
+  ASSERT_TRUE(r.book.converged_estimate.has_value());
+  EXPECT_EQ(r.book.converged_estimate->key, rec.key);
+  EXPECT_EQ(countEvents(r.book.events, K::kNewContact), 0);
+}
+
+TEST(ContactTracker, LeftForceTurningOffTheAcceptedPointIsANewContact) {
+  Rig r;
+  ASSERT_GT(convergeOnPeg1(r), 0);
+  const double W = r.params.estimator.W_s;
+  r.run(static_cast<int>(W / r.scene.dt_s) + 10, r.peg(kPeg1));  // past W: no longer two pegs
+  EXPECT_EQ(countEvents(r.book.events, K::kNewContact), 0);
+  const V accepted = *r.book.mon.accepted();
+  r.scene.moveBy(kOnToPeg2);
+  r.tick(r.pegs(kPeg1, kPeg2));
+  EXPECT_EQ(countEvents(r.book.events, K::kNewContact), 1);
+  EXPECT_EQ(countEvents(r.book.events, K::kFixed), 1);
+  ASSERT_EQ(r.book.contacts.size(), 2u);
+  EXPECT_TRUE(r.book.contacts[0].fixed);
+  EXPECT_LT((r.book.contacts[0].estimate_B - accepted).norm(), 1e-9);  // fixed where it was accepted
+  EXPECT_TRUE(r.port.graph().find(r.book.contacts[0].point_id)->fixed);
+  ASSERT_TRUE(r.book.last_fixed.has_value());
+  EXPECT_EQ(r.book.active, 1);
+  EXPECT_FALSE(r.book.contacts[1].converged);
+  EXPECT_EQ(r.book.contacts[1].sweep_leg, r.book.contacts[0].sweep_leg);
+  EXPECT_EQ(r.book.chain_side, Arm::kLeft);
+  EXPECT_FALSE(r.tracker.twoPegsPending());
+}
+
+TEST(ContactTracker, SmallTurnOfTheLeftForceIsNoNewContact) {
+  Rig r;
+  ASSERT_GT(convergeOnPeg1(r), 0);
+  r.run(static_cast<int>(r.params.estimator.W_s / r.scene.dt_s) + 10, r.peg(kPeg1));
+  // The left force turned from p_i by half new_contact_angle about the left gripper.
+  const double a = 0.5 * r.params.pipeline.new_contact_angle_rad;
+  const V off = r.scene.p_L + Eigen::AngleAxisd(a, V::UnitZ()) * (kPeg1 - r.scene.p_L);
+  r.run(100, r.pegs(kPeg1, off));
+  EXPECT_EQ(countEvents(r.book.events, K::kNewContact), 0);
+  EXPECT_EQ(r.book.contacts.size(), 1u);
+  EXPECT_FALSE(r.book.contacts[0].fixed);
+}
+
+TEST(ContactTracker, ChainedContactConvergesBetweenTheFixedOneAndTheLeftGripper) {
+  // The paper's straight spans (EI = 0): the first point then sits on the peg,
+  // and the chained one's propagated line starts there.
+  Params p = test::defaultParams();
+  p.model.bending_stiffness_Nm2 = 0.0;
+  Rig r(p);
+  ASSERT_GT(convergeOnPeg1(r), 0);
+  r.run(static_cast<int>(p.estimator.W_s / r.scene.dt_s) + 10, r.peg(kPeg1));
+  r.scene.moveBy(kOnToPeg2);
+  const double length = (r.scene.p_R - kPeg1).norm() + (kPeg1 - kPeg2).norm() + (kPeg2 - r.scene.p_L).norm();
+  r.tracker.setDloLength(length, 0.0);
+  ASSERT_GT(r.runUntil(K::kConverged, 300, r.pegs(kPeg1, kPeg2)), 0);
+  ASSERT_EQ(r.book.contacts.size(), 2u);
+  EXPECT_LT((r.book.contacts[1].estimate_B - kPeg2).norm(), 1e-3);
+  // In the graph in DLO order: R, p1, p2, L.
+  const DloGraph& g = r.port.graph();
+  EXPECT_EQ(g.indexOf(r.book.contacts[0].point_id), 1);
+  EXPECT_EQ(g.indexOf(r.book.contacts[1].point_id), 2);
+}
+
+TEST(ContactTracker, SecondContactWithinWWhileSearchingIsTwoPegs) {
+  Rig r;
+  r.mode.searching = true;
+  r.mode.two_pegs_allowed = true;
+  ASSERT_GT(convergeOnPeg1(r), 0);
+  r.scene.moveBy(kOnToPeg2);  // well within W of the first estimate
+  r.tick(r.pegs(kPeg1, kPeg2));
+  EXPECT_TRUE(r.tracker.twoPegsPending());
+  EXPECT_EQ(countEvents(r.book.events, K::kTwoPegs), 1);
+  EXPECT_EQ(countEvents(r.book.events, K::kNewContact), 0);
+  EXPECT_EQ(r.book.contacts.size(), 1u);
+  EXPECT_FALSE(r.book.contacts[0].fixed);  // the caller's manoeuvre drops it
+  r.tracker.clearTwoPegs();
+  EXPECT_FALSE(r.tracker.twoPegsPending());
+}
+
+TEST(ContactTracker, SecondContactWithinWOnceTheManoeuvreWasMadeIsANewContact) {
+  Rig r;
+  r.mode.searching = true;
+  r.mode.two_pegs_allowed = false;  // made on this leg already
+  ASSERT_GT(convergeOnPeg1(r), 0);
+  r.scene.moveBy(kOnToPeg2);
+  // The monitor's T_c2 jump may come first (its event is logged, nothing
+  // pending); the left span's turn is the new contact a tick later.
+  r.run(3, r.pegs(kPeg1, kPeg2));
+  EXPECT_FALSE(r.tracker.twoPegsPending());
+  EXPECT_EQ(countEvents(r.book.events, K::kNewContact), 1);
+  EXPECT_TRUE(r.book.contacts[0].fixed);
+}
+
+TEST(ContactTracker, ReleaseAfterReleaseTicksFixesTheConvergedContact) {
+  Rig r;
+  ASSERT_GT(convergeOnPeg1(r), 0);
+  r.run(50, r.peg(kPeg1));
+  const int release = r.params.pipeline.release_ticks;
+  r.run(release, r.straight());
+  EXPECT_TRUE(r.tracker.inContact());
+  EXPECT_EQ(countEvents(r.book.events, K::kContactLost), 0);
+  r.tick(r.straight());  // quiet for more than release_ticks
+  EXPECT_FALSE(r.tracker.inContact());
+  EXPECT_EQ(countEvents(r.book.events, K::kContactLost), 1);
+  ASSERT_GE(r.book.contacts.size(), 1u);
+  EXPECT_TRUE(r.book.contacts[0].fixed);
+  EXPECT_LT((r.book.contacts[0].estimate_B - kPeg1).norm(), 1e-3);
+  EXPECT_EQ(r.book.active, -1);
+  EXPECT_FALSE(r.book.last_fixed.has_value());
+  EXPECT_EQ(test::contactPoints(r.port.graph()).size(), 1u);
+}
+
+TEST(ContactTracker, AwaitReleaseHoldsOffANewContactUntilTheDloLeftIt) {
+  Rig r;
+  r.tracker.awaitRelease(true);
+  r.run(100, r.peg(kPeg1));
+  EXPECT_FALSE(r.tracker.inContact());
+  r.run(r.params.pipeline.release_ticks + 1, r.straight());
+  r.run(3, r.peg(kPeg1));
+  EXPECT_TRUE(r.tracker.inContact());
+  EXPECT_EQ(countEvents(r.book.events, K::kContactDetected), 1);
+}
+
+TEST(ContactTracker, SameContactMetAgainIsNotANewPoint) {
+  Rig r;
+  ASSERT_GT(convergeOnPeg1(r), 0);
+  r.run(r.params.pipeline.release_ticks + 1, r.straight());
+  ASSERT_FALSE(r.tracker.inContact());
+  ASSERT_GT(r.runUntil(K::kContactDetected, 5, r.peg(kPeg1)), 0);
+  r.run(100, r.peg(kPeg1));
+  EXPECT_EQ(countEvents(r.book.events, K::kConverged), 1);
+  EXPECT_EQ(r.book.active, -1);
+  EXPECT_EQ(test::contactPoints(r.port.graph()).size(), 1u);
+}
+
+}  // namespace
+}  // namespace capstan::engine

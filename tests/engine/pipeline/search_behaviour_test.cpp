@@ -1,0 +1,211 @@
+// SearchBehaviour (Algorithm 2's search) through a fake MotionPort: the
+// lowering, the three legs of A, turning back near the tension limit, the
+// hand-overs to the two-peg manoeuvre and the route, and the classification.
+
+#include "engine/pipeline/search_behaviour.h"
+
+#include "fake_port.h"
+
+#include <gtest/gtest.h>
+
+namespace capstan::engine {
+namespace {
+
+using test::countEvents;
+using K = PipelineEvent::Kind;
+using R = SearchBehaviour::Result;
+using V = Eigen::Vector3d;
+
+struct Rig {
+  explicit Rig(const Params& p = test::defaultParams())
+      : params(p),
+        port(scene.graph(p.model)),
+        book(p.estimator),
+        tracker(p.model, p.estimator, p.pipeline, EstimatorKind::kTwoSensor),
+        search(p.estimator, p.pipeline) {}
+
+  TickContext ctx(TickContext c) {
+    c.graph = &port.graph();
+    c.safety = &safety;
+    return c;
+  }
+  /// One engine tick: the behaviour, then the primitive.
+  template <class F>
+  R tick(F make) {
+    const TickContext c = ctx(make());
+    const R r = search.step(c, tracker, book, port);
+    port.tick(c);
+    scene.advance();
+    return r;
+  }
+  template <class F>
+  R run(int n, F make) {
+    R r = R::kRunning;
+    for (int k = 0; k < n && r == R::kRunning; ++k) r = tick(make);
+    return r;
+  }
+  auto straight() {
+    return [this] { return scene.straight(); };
+  }
+  auto peg(const V& p) {
+    return [this, p] { return scene.peg(p); };
+  }
+  /// The search's start on an engine tick (the primitive starts after it).
+  void begin() {
+    const TickContext c = ctx(scene.straight());
+    search.start(c, port);
+    port.tick(c);
+    scene.advance();
+  }
+  /// Starts the search at search height and ends the lowering: the first leg runs.
+  void startLegs() {
+    begin();
+    port.endActive(ctx(scene.straight()));
+    tick(straight());
+  }
+  /// Ends the running leg on a tick with the forces `make` gives; the
+  /// behaviour starts the next one.
+  template <class F>
+  R endLeg(F make) {
+    port.endActive(ctx(make()));
+    return tick(make);
+  }
+  R endLeg() { return endLeg(straight()); }
+  bool converged() const { return countEvents(book.events, K::kConverged) > 0; }
+
+  Params params;
+  SafetyLimits safety;
+  test::Scene scene;
+  test::FakePort port;
+  ContactBook book;
+  ContactTracker tracker;
+  SearchBehaviour search;
+};
+
+TEST(SearchBehaviour, StartLowersTheDloToSearchHeightWithA) {
+  Rig r;
+  r.scene.moveBy(V(0, 0, 0.07));  // grippers 70 mm above search height
+  r.begin();
+  EXPECT_EQ(r.port.started, (std::vector<std::string>{"A"}));
+  EXPECT_TRUE(r.search.lowering());
+  EXPECT_EQ(r.search.stateName(), "lower to peg height (A)");
+  // A at 20 mm/s for 70 mm: still lowering at 3.4 s, the first leg at 3.5 s.
+  r.run(static_cast<int>(3.4 / r.scene.dt_s), r.straight());
+  EXPECT_TRUE(r.search.lowering());
+  EXPECT_EQ(r.port.started.size(), 1u);
+  r.run(static_cast<int>(0.2 / r.scene.dt_s), r.straight());
+  EXPECT_FALSE(r.search.lowering());
+  EXPECT_EQ(r.port.started, (std::vector<std::string>{"A", "A"}));
+  EXPECT_EQ(r.search.leg(), +1);
+  EXPECT_EQ(r.search.stateName(), "search back and forth (A)");
+}
+
+TEST(SearchBehaviour, LegsGoForwardBackForwardThenTheSearchIsDone) {
+  Rig r;
+  r.startLegs();
+  EXPECT_EQ(r.search.leg(), +1);
+  EXPECT_EQ(r.run(100, r.straight()), R::kRunning);  // a leg runs on until it ends
+  EXPECT_EQ(r.port.countStarted("A"), 2);
+  EXPECT_EQ(r.endLeg(), R::kRunning);
+  EXPECT_EQ(r.search.leg(), -1);
+  EXPECT_EQ(r.endLeg(), R::kRunning);
+  EXPECT_EQ(r.search.leg(), +1);
+  EXPECT_EQ(r.port.countStarted("A"), 4);  // lowering and three legs
+  EXPECT_EQ(r.endLeg(), R::kDone);
+  EXPECT_EQ(r.port.countStarted("A"), 4);
+}
+
+TEST(SearchBehaviour, ForwardAndBackwardSidesOfASlotAreClassifiedBilateral) {
+  Rig r;
+  r.startLegs();
+  // Leg 1, forward: the DLO pushed back by the slot's near side.
+  const V front(0.37, 0.0, 0.03), back(0.39, 0.0, 0.03);
+  r.run(60, r.peg(front));
+  ASSERT_TRUE(r.converged());
+  // Reversing fixes what the leg found; nothing new before the DLO left it.
+  r.endLeg(r.peg(front));
+  ASSERT_EQ(r.book.contacts.size(), 1u);
+  EXPECT_TRUE(r.book.contacts[0].fixed);
+  EXPECT_FALSE(r.tracker.inContact());
+  EXPECT_FALSE(r.book.last_fixed.has_value());
+  r.run(10, r.peg(front));  // still on it: no new contact
+  EXPECT_EQ(r.book.contacts.size(), 1u);
+  // Leg 2, backward: off the near side, then pushed forward by the far one.
+  r.scene.moveBy(V(-0.04, 0, 0));
+  r.run(r.params.pipeline.release_ticks + 5, r.straight());
+  r.run(60, r.peg(back));
+  ASSERT_EQ(r.book.contacts.size(), 2u);
+  EXPECT_TRUE(r.book.contacts[1].converged);
+  EXPECT_EQ(r.book.contacts[1].sweep_leg, -1);
+  r.endLeg(r.peg(back));  // to leg 3
+  r.run(r.params.pipeline.release_ticks + 5, r.straight());
+  EXPECT_EQ(r.endLeg(), R::kDone);
+  EXPECT_EQ(r.book.contacts[0].cls, FeatureClass::kBilateral);
+  EXPECT_EQ(r.book.contacts[0].bilateral_index, 1);
+  EXPECT_EQ(r.book.contacts[1].cls, FeatureClass::kBilateral);
+  EXPECT_EQ(r.book.contacts[1].bilateral_index, 2);
+  EXPECT_EQ(countEvents(r.book.events, K::kClassified), 2);
+  EXPECT_TRUE(r.book.contacts[1].fixed);
+}
+
+TEST(SearchBehaviour, TensionNearTheLimitTurnsTheLegBack) {
+  Rig r;
+  r.startLegs();
+  const double limit = r.safety.max_tension_N, fraction = r.params.pipeline.turn_back_fraction;
+  r.scene.tension_N = 0.95 * fraction * limit;  // below the turn-back tension: A goes on
+  r.run(20, r.straight());
+  EXPECT_TRUE(r.port.aborted.empty());
+  EXPECT_EQ(r.search.leg(), +1);
+  r.scene.tension_N = 1.05 * fraction * limit;  // past it, still under the limit
+  ASSERT_LT(r.scene.tension_N, limit);
+  r.tick(r.straight());
+  EXPECT_TRUE(r.port.wasAborted("tension near the limit"));
+  EXPECT_EQ(countEvents(r.book.events, K::kRecovery), 1);
+  EXPECT_EQ(r.search.leg(), -1);  // the next leg, backwards
+  EXPECT_EQ(r.port.countStarted("A"), 3);
+  ASSERT_NE(r.port.active(), nullptr);
+  EXPECT_TRUE(r.port.active()->running());
+}
+
+TEST(SearchBehaviour, TwoPegsAtOnceHandOverToTheManoeuvreOncePerLeg) {
+  Rig r;
+  r.startLegs();
+  EXPECT_TRUE(r.search.trackerMode(true, false).two_pegs_allowed);
+  const V peg1(0.37, -0.03, 0.03), peg2(0.395, 0.08, 0.03);
+  r.run(60, r.peg(peg1));
+  ASSERT_TRUE(r.converged());
+  r.scene.moveBy(V(0.06, 0, 0));
+  EXPECT_EQ(r.run(3, [&] { return r.scene.pegs(peg1, peg2); }), R::kTwoPegs);
+  r.tracker.clearTwoPegs();
+  r.search.markTwoPegsDone();
+  EXPECT_FALSE(r.search.trackerMode(true, false).two_pegs_allowed);
+  r.endLeg([&] { return r.scene.pegs(peg1, peg2); });  // the next leg may have its own
+  EXPECT_TRUE(r.search.trackerMode(true, false).two_pegs_allowed);
+}
+
+TEST(SearchBehaviour, RouteMotionHandsOverOnceWPassedAfterConvergence) {
+  Params p = test::defaultParams();
+  p.pipeline.motion = PipelineParams::Motion::kRoute;
+  Rig r(p);
+  r.startLegs();
+  const V peg(0.37, -0.03, 0.03);
+  r.run(60, r.peg(peg));
+  ASSERT_TRUE(r.converged());
+  const double converged_s = r.book.contacts[0].converged_s;
+  // Within W the search goes on (the two-peg test runs its course).
+  EXPECT_EQ(r.run(static_cast<int>((p.estimator.W_s - 0.3) / r.scene.dt_s), r.peg(peg)), R::kRunning);
+  const R res = r.run(static_cast<int>(0.6 / r.scene.dt_s), r.peg(peg));
+  EXPECT_EQ(res, R::kRoute);
+  EXPECT_GE(r.scene.t_s - r.scene.dt_s - converged_s, p.estimator.W_s);
+}
+
+TEST(SearchBehaviour, SearchMotionNeverRoutes) {
+  Rig r;  // motion: search (default.yaml)
+  r.startLegs();
+  const V peg(0.37, -0.03, 0.03);
+  EXPECT_EQ(r.run(static_cast<int>((r.params.estimator.W_s + 1.0) / r.scene.dt_s), r.peg(peg)), R::kRunning);
+  EXPECT_TRUE(r.converged());
+}
+
+}  // namespace
+}  // namespace capstan::engine

@@ -1,0 +1,191 @@
+// TwoPegBehaviour (Algorithm 3, lines 6-11: two pegs met at once) through a
+// fake MotionPort: it drops the estimate that leaned on both pegs, turns the
+// DLO off one peg with C, estimates the one left, then the mirror, and
+// hands back to the search at the recovery pose.
+
+#include "engine/pipeline/two_peg_behaviour.h"
+
+#include "fake_port.h"
+
+#include <gtest/gtest.h>
+
+namespace capstan::engine {
+namespace {
+
+using test::countEvents;
+using K = PipelineEvent::Kind;
+using R = TwoPegBehaviour::Result;
+using V = Eigen::Vector3d;
+
+// As in contact_tracker_test: the second peg touched once the grippers moved
+// on from x = 0.40 to 0.46, within W of the first's estimate.
+const V kPeg1(0.37, -0.03, 0.03);
+const V kPeg2(0.395, 0.08, 0.03);
+
+// The paper's straight spans (EI = 0): the synthetic lines through a peg are
+// then exactly what the estimator expects even where the DLO bends 60 deg
+// (with the default EI its lines are moved by the elastica's offset, 1.6 mm
+// there; contact_tracker_test covers the defaults at milder bends).
+Params straightSpans() {
+  Params p = test::defaultParams();
+  p.model.bending_stiffness_Nm2 = 0.0;
+  return p;
+}
+
+struct Rig {
+  Rig()
+      : params(straightSpans()),
+        port(scene.graph(params.model)),
+        book(params.estimator),
+        tracker(params.model, params.estimator, params.pipeline, EstimatorKind::kTwoSensor),
+        search(params.estimator, params.pipeline),
+        two_pegs(params.estimator, params.pipeline) {}
+
+  TickContext ctx(TickContext c) {
+    c.graph = &port.graph();
+    return c;
+  }
+  /// The search's tracker until two pegs are pending, then the manoeuvre
+  /// starts as the pipeline starts it.
+  void meetTwoPegs() {
+    ContactTracker::Mode m = search.trackerMode(true, false);
+    for (int k = 0; k < 60; ++k, scene.advance()) tracker.step(ctx(scene.peg(kPeg1)), m, book, port);
+    scene.moveBy(V(0.06, 0, 0));
+    for (int k = 0; k < 3 && !tracker.twoPegsPending(); ++k, scene.advance()) {
+      tracker.step(ctx(scene.pegs(kPeg1, kPeg2)), m, book, port);
+    }
+    ASSERT_TRUE(tracker.twoPegsPending());
+    tracker.clearTwoPegs();
+    search.markTwoPegsDone();
+    const TickContext c = ctx(scene.pegs(kPeg1, kPeg2));
+    two_pegs.start(c, tracker, book, port);
+    twists = port.tick(c);
+    scene.advance();
+  }
+  template <class F>
+  R tick(F make) {
+    const TickContext c = ctx(make());
+    const R r = two_pegs.step(c, search, tracker, book, port);
+    twists = port.tick(c);
+    scene.advance();
+    return r;
+  }
+  /// Ends the running C; the next tick starts what follows.
+  template <class F>
+  R endMove(F make) {
+    port.endActive(ctx(make()));
+    return tick(make);
+  }
+  auto peg(const V& p) {
+    return [this, p] { return scene.peg(p); };
+  }
+  auto straight() {
+    return [this] { return scene.straight(); };
+  }
+
+  Params params;
+  test::Scene scene;
+  test::FakePort port;
+  ContactBook book;
+  ContactTracker tracker;
+  SearchBehaviour search;
+  TwoPegBehaviour two_pegs;
+  ArmTwists twists;
+};
+
+TEST(TwoPegBehaviour, StartDropsTheEstimateOnBothPegsAndTurnsTheRightArmForwards) {
+  Rig r;
+  r.meetTwoPegs();
+  EXPECT_TRUE(test::contactPoints(r.port.graph()).empty());  // leaned on both pegs: not a point
+  EXPECT_TRUE(r.book.contacts.empty());
+  EXPECT_EQ(r.book.active, -1);
+  EXPECT_FALSE(r.tracker.inContact());
+  EXPECT_TRUE(r.port.wasAborted("two pegs at once"));
+  EXPECT_EQ(countEvents(r.book.events, K::kRecovery), 1);
+  EXPECT_EQ(r.port.started, (std::vector<std::string>{"C"}));
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm forwards (C)");
+  EXPECT_GT(r.twists.V_R.x(), 0.0);
+}
+
+TEST(TwoPegBehaviour, MovesThenEstimatesThePegLeftAndFixesItBeforeTheMirror) {
+  Rig r;
+  r.meetTwoPegs();
+  EXPECT_EQ(r.tick(r.peg(kPeg2)), R::kRunning);  // C runs: no estimate meanwhile
+  EXPECT_TRUE(r.book.contacts.empty());
+  r.endMove(r.peg(kPeg2));
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: left arm backwards (C)");
+  EXPECT_LT(r.twists.V_L.x(), 0.0);
+  r.endMove(r.peg(kPeg2));
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: estimate the peg left (eq. 5)");
+  EXPECT_EQ(r.port.countStarted("C"), 2);
+  // The DLO is left on one peg, holding still: it converges, is refined
+  // for two_peg_refine_s, then fixed, and the mirror starts.
+  const int converged_before = countEvents(r.book.events, K::kConverged);
+  int ticks = 0;
+  while (r.port.countStarted("C") == 2 && ticks < 2000) {
+    EXPECT_EQ(r.tick(r.peg(kPeg2)), R::kRunning);
+    ++ticks;
+  }
+  EXPECT_EQ(countEvents(r.book.events, K::kConverged), converged_before + 1);
+  ASSERT_EQ(r.book.contacts.size(), 1u);
+  const ContactRecord& rec = r.book.contacts[0];
+  EXPECT_TRUE(rec.fixed);
+  EXPECT_GE(rec.fixed_s - rec.converged_s, r.params.pipeline.two_peg_refine_s);
+  EXPECT_LT(rec.fixed_s - rec.converged_s, r.params.pipeline.two_peg_refine_s + 0.05);
+  EXPECT_LT((rec.estimate_B - kPeg2).norm(), 0.5e-3);
+  const FeaturePoint* fp = r.port.graph().find(rec.point_id);
+  ASSERT_NE(fp, nullptr);
+  EXPECT_TRUE(fp->fixed);
+  EXPECT_FALSE(r.book.last_fixed.has_value());
+  EXPECT_FALSE(r.tracker.inContact());
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm backwards (C)");
+  EXPECT_LT(r.twists.V_R.x(), 0.0);
+}
+
+TEST(TwoPegBehaviour, FullManoeuvreGivesUpPegsNotFoundAndResumesTheSearch) {
+  Rig r;
+  r.meetTwoPegs();
+  std::vector<std::string> states{r.two_pegs.stateName()};
+  std::vector<double> mover_x;  // the mover's forward speed at each C's first tick
+  mover_x.push_back(r.twists.V_R.x());
+  R res = R::kRunning;
+  double estimate_s = 0.0;
+  for (int guard = 0; guard < 20 && res == R::kRunning; ++guard) {
+    if (r.two_pegs.stateName() == "two pegs: estimate the peg left (eq. 5)") {
+      // Nothing found holding still: given up after 2 W.
+      const double t0 = r.scene.t_s;
+      while (res == R::kRunning && r.two_pegs.stateName() == states.back()) res = r.tick(r.straight());
+      estimate_s = r.scene.t_s - t0;
+    } else {
+      res = r.endMove(r.straight());
+    }
+    if (res != R::kRunning) break;
+    const std::string s = r.two_pegs.stateName();
+    states.push_back(s);
+    if (s.find("right arm") != std::string::npos) mover_x.push_back(r.twists.V_R.x());
+    if (s.find("left arm") != std::string::npos) mover_x.push_back(r.twists.V_L.x());
+  }
+  EXPECT_EQ(res, R::kResume);
+  const std::vector<std::string> expected{
+      "two pegs: right arm forwards (C)", "two pegs: left arm backwards (C)",
+      "two pegs: estimate the peg left (eq. 5)", "two pegs: right arm backwards (C)",
+      "two pegs: left arm forwards (C)", "two pegs: estimate the peg left (eq. 5)",
+      "two pegs: right arm forwards (C)", "two pegs: left arm backwards (C)"};
+  EXPECT_EQ(states, expected);
+  // Forwards is +x_B, backwards -x_B, whichever side of p_i the arm is on.
+  const std::vector<int> sign{+1, -1, -1, +1, +1, -1};
+  ASSERT_EQ(mover_x.size(), sign.size());
+  for (size_t k = 0; k < sign.size(); ++k) EXPECT_GT(sign[k] * mover_x[k], 0.0) << "move " << k;
+  EXPECT_NEAR(estimate_s, 2.0 * r.params.estimator.W_s, 0.01);
+  EXPECT_EQ(r.port.countStarted("C"), 6);
+  EXPECT_TRUE(r.book.contacts.empty());
+  EXPECT_EQ(countEvents(r.book.events, K::kFixed), 0);
+  // Back at the recovery pose the DLO still lies on the pegs: no new contact
+  // before it left them.
+  ContactTracker::Mode m = r.search.trackerMode(true, false);
+  for (int k = 0; k < 20; ++k, r.scene.advance()) r.tracker.step(r.ctx(r.scene.pegs(kPeg1, kPeg2)), m, r.book, r.port);
+  EXPECT_FALSE(r.tracker.inContact());
+}
+
+}  // namespace
+}  // namespace capstan::engine
