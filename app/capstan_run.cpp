@@ -1,7 +1,10 @@
-// capstan-run: the headless runner.
+// capstan-run: the headless runner. Above 400 lines: one command line
+// (options, usage, every command's entry); the work of each command lives in
+// runner/, sim/, eval/ and app/hw_*.
 //   capstan-run demo [--scenario FILE] [--params FILE] [--out DIR]
 #include "engine/estimation/contact_estimator.h"
 #include "engine/record/graph_writer.h"
+#include "eval/paper_figures.h"
 #include "engine/run/run_driver.h"
 #include "engine/pipeline/contact_geometry.h"
 #include "engine/estimation/convergence_monitor.h"
@@ -343,21 +346,6 @@ int demo(const Options& o) {
   return mon.converged() ? 0 : 1;
 }
 
-// The paper's simulated errors (METHOD.md section 8), per configuration and contact [mm].
-std::optional<Eigen::Vector3d> paperSim(const std::string& config, int contact) {
-  struct Row { const char* config; int contact; double x, y, z; };
-  static constexpr Row kRows[] = {
-      {"config1", 1, 0.6, 1.0, 0.4}, {"config1", 2, 2.1, 2.3, 0.2}, {"config2", 1, 1.1, 2.0, 0.9},
-      {"config2", 2, 2.4, 2.7, 2.4}, {"config3", 1, 1.8, 3.1, 0.4}, {"config3", 2, 0.9, 2.9, 0.4},
-      {"config3", 3, 2.0, 1.8, 0.3}, {"config3", 4, 1.6, 1.9, 0.2}, {"config4", 1, 5.1, 3.1, 2.0},
-      {"config4", 2, 4.8, 2.9, 2.3}, {"config5", 1, 4.9, 4.2, 3.2}, {"config5", 2, 3.8, 3.2, 2.9},
-  };
-  for (const auto& r : kRows) {
-    if (config == r.config && contact == r.contact) return Eigen::Vector3d(r.x, r.y, r.z);
-  }
-  return std::nullopt;
-}
-
 // The params file, with --motion over its pipeline.motion.
 engine::Params loadRunParams(const Options& o) {
   engine::Params params = engine::loadParams(o.params);
@@ -459,7 +447,7 @@ int evaluate(const Options& o) {
         cn["mean_abs_error_running_truth_mm"].push_back(converged ? YAML::Node(err_running[k] * 1e3)
                                                                   : YAML::Node(YAML::NodeType::Null));
       }
-      const auto paper = paperSim(scenarios[s].name, static_cast<int>(c + 1));
+      const auto paper = eval::paperSimulatedErrorMm(scenarios[s].name, static_cast<int>(c + 1));
       if (paper) {
         for (int k = 0; k < 3; ++k) cn["paper_sim_mm"].push_back((*paper)[k]);
       }

@@ -1,3 +1,7 @@
+// Above 400 lines on purpose: one ODE world (the cable's capsule chain and
+// joints, the obstacles, the kinematic grippers with their sensor joints,
+// the contact callback and the truth it keeps) whose parts share the world's
+// handles and step together; split, they would pass the world around.
 #include "sim/sim_cell.h"
 
 #include "engine/io/config_error.h"

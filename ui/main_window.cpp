@@ -1,3 +1,6 @@
+// Above 400 lines on purpose: the window's construction and its signal
+// wiring (menus, docks, the primitive panel, the hardware bar, refresh);
+// what it draws is in widgets/ and ui/console_scene.cpp.
 #include "ui/main_window.h"
 #include "engine/record/graph_writer.h"
 

@@ -2,6 +2,7 @@
 // configurations 1 (two pegs), 3 (a two-peg hook) and 4 (a fixture), two
 // experiments each.
 #include "engine/config/params.h"
+#include "eval/paper_figures.h"
 #include "sim/pipeline_run.h"
 
 #include <gtest/gtest.h>
@@ -12,6 +13,10 @@
 
 namespace capstan::sim {
 namespace {
+
+// The paper's simulated figure of a configuration's contact [mm].
+Eigen::Vector3d paper(const char* config, int contact) { return *eval::paperSimulatedErrorMm(config, contact); }
+
 
 struct Case {
   std::string config;
@@ -52,10 +57,10 @@ TEST_P(PipelineEndToEnd, ClassifiesAndLocalisesEveryContact) {
 // in y and configuration 3's post 2 1.4 mm in x, above these bounds.
 INSTANTIATE_TEST_SUITE_P(
     Configurations, PipelineEndToEnd,
-    ::testing::Values(Case{"config1", {1.5 * Eigen::Vector3d(0.6, 1.0, 0.4), 1.5 * Eigen::Vector3d(2.1, 2.3, 0.2)}},
-                      Case{"config3", {1.5 * Eigen::Vector3d(1.8, 3.1, 0.4), 1.5 * Eigen::Vector3d(0.9, 2.9, 0.4),
-                                       1.5 * Eigen::Vector3d(2.0, 1.8, 0.3), 1.5 * Eigen::Vector3d(1.6, 1.9, 0.2)}},
-                      Case{"config4", {Eigen::Vector3d(1.5 * 5.1, 1.5 * 3.1, 1.5 * 2.0)}}),
+    ::testing::Values(Case{"config1", {1.5 * paper("config1", 1), 1.5 * paper("config1", 2)}},
+                      Case{"config3", {1.5 * paper("config3", 1), 1.5 * paper("config3", 2), 1.5 * paper("config3", 3),
+                                       1.5 * paper("config3", 4)}},
+                      Case{"config4", {1.5 * paper("config4", 1)}}),
     [](const auto& param_info) { return param_info.param.config; });
 
 // Configuration 1 with the chained contact's propagated force from the DLO's
@@ -117,8 +122,8 @@ TEST(PipelineEndToEnd, RoutingAroundPegOneMeetsPegTwoAndLocatesIt) {
     EXPECT_TRUE(has(K::kRecovery, "new contact while routing"));
     EXPECT_TRUE(has(K::kRecovery, "theta_max circled"));
     EXPECT_TRUE(has(K::kFixed, "(new contact)"));
-    const std::vector<Eigen::Vector3d> bound_mm = {1.5 * Eigen::Vector3d(0.6, 1.0, 0.4),
-                                                   Eigen::Vector3d(1.5 * 2.1, 5.0, 0.6)};
+    const std::vector<Eigen::Vector3d> bound_mm = {1.5 * paper("config1", 1),
+                                                   Eigen::Vector3d(1.5 * paper("config1", 2).x(), 5.0, 0.6)};
     for (size_t k = 0; k < 2; ++k) {
       const eval::ScoredContact& c = r.contacts[k];
       SCOPED_TRACE(c.obstacle);
