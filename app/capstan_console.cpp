@@ -263,7 +263,7 @@ int main(int argc, char** argv) {
       meta.backend = "replay";
       if (!rec.meta.scenario_file.empty() || scenario_given) {
         const sim::Scenario sc = sim::loadScenario(scenario_given ? scenario_file : rec.meta.scenario_file);
-        config = sim::engineConfig(sc, params);
+        config = sim::recordedEngineConfig(rec.meta, log_file, sc, params);
         cell = app::cellScene(sc);
         max_tension_N = sc.max_tension_N;
       } else {

@@ -90,12 +90,13 @@ struct Options {
   double duration_s = 5.0;       // hw-check; hw-calibrate: its timeout; rt-check (default 60)
   bool duration_s_given = false;
   int poses = 6;                 // hw-calibrate
+  bool perfect_knowledge = false;  // --perfect-knowledge: the engine told the simulated world exactly (ablation)
 };
 
 void printUsage(std::ostream& os) {
   os << "usage: capstan-run demo [--scenario FILE] [--params FILE] [--seed N] [--out DIR]\n"
             << "       capstan-run pipeline [--scenario FILE] [--params FILE] [--seed N] [--out DIR]\n"
-            << "                        [--estimator two-sensor|one-sensor|two-sensor-length] [--motion search|route]\n"
+            << "                        [--estimator two-sensor|one-sensor|two-sensor-length] [--motion search|route] [--perfect-knowledge]\n"
             << "       capstan-run pipeline --backend hardware --hw-config FILE [--params FILE] [--out DIR]\n"
             << "       capstan-run pipeline --backend replay --log FILE.csv [--params FILE] [--scenario FILE] [--out DIR]\n"
             << "                        [--estimator KIND] [--motion M]   (default: what the recording ran)\n"
@@ -105,7 +106,7 @@ void printUsage(std::ostream& os) {
             << "       capstan-run script FILE [--out DIR] [--params FILE]\n"
             << "       capstan-run eval [--scenario FILE ...] [--experiments N] [--seed S]   (default: config1..config5)\n"
             << "                        [--out DIR] [--estimator two-sensor|one-sensor|two-sensor-length] [--jobs J] [--params FILE]\n"
-            << "                        [--motion search|route]\n"
+            << "                        [--motion search|route] [--perfect-knowledge]\n"
             << "defaults: --scenario config1 (demo: config2); --out out/pipeline, out/replay, out/cell, out/eval,\n"
             << "          out/session (script), out/demo, out/calibration.yaml (hw-calibrate); --params default.yaml\n";
 }
@@ -121,8 +122,10 @@ void printUsage(std::ostream& os) {
 const std::map<std::string, std::set<std::string>>& commandOptions() {
   static const std::map<std::string, std::set<std::string>> m = {
       {"demo", {"--scenario", "--params", "--seed", "--out"}},
-      {"pipeline", {"--scenario", "--params", "--seed", "--out", "--estimator", "--motion", "--backend", "--hw-config", "--log"}},
-      {"eval", {"--scenario", "--params", "--seed", "--out", "--estimator", "--motion", "--experiments", "--jobs"}},
+      {"pipeline", {"--scenario", "--params", "--seed", "--out", "--estimator", "--motion", "--backend", "--hw-config", "--log",
+                    "--perfect-knowledge"}},
+      {"eval", {"--scenario", "--params", "--seed", "--out", "--estimator", "--motion", "--experiments", "--jobs",
+                "--perfect-knowledge"}},
       {"script", {"--params", "--out"}},
       {"hw-check", {"--hw-config", "--duration-s"}},
       {"rt-check", {"--duration-s"}},
@@ -151,6 +154,10 @@ Options parse(int argc, char** argv) {
         usage(known ? o.command + " takes no " + a : "unknown option '" + a + "'");
       }
       if (!given.insert(a).second && !(a == "--scenario" && o.command == "eval")) usage(a + " is given twice");
+    }
+    if (a == "--perfect-knowledge") {
+      o.perfect_knowledge = true;
+      continue;
     }
     auto value = [&]() -> std::string {
       if (i + 1 >= argc) usage(a + " needs a value");
@@ -353,6 +360,10 @@ engine::Params loadRunParams(const Options& o) {
   return params;
 }
 
+sim::Knowledge knowledgeOf(const Options& o) {
+  return o.perfect_knowledge ? sim::Knowledge::kPerfect : sim::Knowledge::kOperator;
+}
+
 engine::EstimatorKind estimatorKind(const Options& o) {
   return engine::parseEstimatorKind(o.estimator).value_or(engine::EstimatorKind::kTwoSensor);
 }
@@ -375,7 +386,7 @@ int evaluate(const Options& o) {
   auto worker = [&] {
     for (size_t i = next++; i < jobs.size(); i = next++) {
       Job& j = jobs[i];
-      j.result = sim::runPipeline(scenarios[j.scenario], params, j.seed, kind, o.out + "/runs");
+      j.result = sim::runPipeline(scenarios[j.scenario], params, j.seed, kind, o.out + "/runs", 150.0, knowledgeOf(o));
       int right = 0, converged = 0;
       for (const auto& c : j.result.contacts) {
         right += c.classified == engine::toString(c.true_class) ? 1 : 0;
@@ -517,7 +528,7 @@ runner::RunResult replayRun(const Options& o, const engine::Params& given) {
   engine::EngineConfig config;
   if (o.scenario_given || !rec.meta.scenario_file.empty()) {
     const sim::Scenario sc = sim::loadScenario(o.scenario_given ? o.scenario : rec.meta.scenario_file);
-    config = sim::engineConfig(sc, params);
+    config = sim::recordedEngineConfig(rec.meta, o.log, sc, params);
   } else if (!rec.meta.hw_config_file.empty()) {
     config = hardware::hardwareEngineConfig(hardware::loadHardwareConfig(rec.meta.hw_config_file), params);
   } else {
@@ -570,7 +581,7 @@ int pipeline(const Options& o) {
     r = hardwareRun(o, params);
   } else {
     sim::Scenario sc = sim::loadScenario(o.scenario);
-    r = sim::runPipeline(sc, params, o.seed.value_or(sc.seed), estimatorKind(o), o.out);
+    r = sim::runPipeline(sc, params, o.seed.value_or(sc.seed), estimatorKind(o), o.out, 150.0, knowledgeOf(o));
   }
   plotRun(r);
   for (const auto& e : r.events) std::printf("t=%7.3f s  %-16s %s\n", e.t_s, std::string(engine::toString(e.kind)).c_str(), e.text.c_str());

@@ -12,6 +12,21 @@ Eigen::Vector3d ContactScore::windowMeanAbsErrorM() const {
   return sum / static_cast<double>(scored_estimates_B.size());
 }
 
+Eigen::Vector3d ContactScore::meanAbsErrorM(std::size_t i, Truth kind, const engine::GroundTruth& truth) const {
+  if (i >= elements.size() || scored_estimates_B.empty()) return Eigen::Vector3d::Constant(-1.0);
+  const ElementWindow& w = elements[i];
+  const double n = static_cast<double>(scored_estimates_B.size());
+  if (kind == Truth::kRunningCentre) return w.running_abs_sum_m / n;
+  if (w.touched == 0) return Eigen::Vector3d::Constant(-1.0);
+  Eigen::Vector3d ref = (kind == Truth::kCentreLine ? w.centre_sum_m : w.surface_sum_m) / static_cast<double>(w.touched);
+  if (kind == Truth::kAxis && i < truth.contacts.size() && truth.contacts[i].surface_radius_m > 0.0) {
+    ref.head<2>() = truth.contacts[i].surface_axis_point_B.head<2>();
+  }
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const auto& p : scored_estimates_B) sum += (p - ref).cwiseAbs();
+  return sum / n;
+}
+
 Eigen::Vector3d ContactScore::runningMeanAbsErrorM() const {
   if (error_samples == 0) return Eigen::Vector3d::Constant(-1.0);
   return error_sum_m / static_cast<double>(error_samples);
@@ -36,6 +51,17 @@ void ContactScorer::onSnapshot(const engine::Snapshot& s) {
     }
   }
   if (sc.truth_index >= 0 && sc.truth_index < static_cast<int>(truth.contacts.size())) {
+    if (sc.elements.size() < truth.contacts.size()) sc.elements.resize(truth.contacts.size());
+    for (size_t i = 0; i < truth.contacts.size(); ++i) {
+      const engine::ContactTruth& tc = truth.contacts[i];
+      ContactScore::ElementWindow& w = sc.elements[i];
+      w.running_abs_sum_m += (est.p_B - tc.contact_mean_B).cwiseAbs();
+      if (tc.in_contact || tc.cls == engine::FeatureClass::kFullyConstrained) {
+        w.centre_sum_m += tc.contact_now_B;
+        w.surface_sum_m += tc.surface_now_B;
+        ++w.touched;
+      }
+    }
     const engine::ContactTruth& tc = truth.contacts[sc.truth_index];
     sc.error_sum_m += (est.p_B - tc.contact_mean_B).cwiseAbs();
     ++sc.error_samples;

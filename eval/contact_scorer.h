@@ -31,6 +31,23 @@ struct ContactScore {
   /// of the contacted point over that same window (the evaluation's
   /// metric); -1 without samples.
   Eigen::Vector3d windowMeanAbsErrorM() const;
+  /// Per truth element (the strict match scores against the element a
+  /// point is matched to, not the one nearest at convergence): over the
+  /// scored window, the sums of the element's DLO centre-line point and of
+  /// its contacted surface point on the ticks it was touched.
+  struct ElementWindow {
+    Eigen::Vector3d centre_sum_m = Eigen::Vector3d::Zero();
+    Eigen::Vector3d surface_sum_m = Eigen::Vector3d::Zero();
+    long touched = 0;
+    Eigen::Vector3d running_abs_sum_m = Eigen::Vector3d::Zero();  ///< sum |p_hat - running centre mean|.
+  };
+  std::vector<ElementWindow> elements;
+  /// What an error is measured against.
+  enum class Truth { kSurface, kCentreLine, kAxis, kRunningCentre };
+  /// Mean |p_hat - truth| per axis over the scored window against element
+  /// `i` of `truth` (for kAxis: the post's axis at the surface's mean height);
+  /// -1 without samples.
+  Eigen::Vector3d meanAbsErrorM(std::size_t i, Truth kind, const engine::GroundTruth& truth) const;
   /// The same with p_true the running mean at each tick; -1 without samples.
   Eigen::Vector3d runningMeanAbsErrorM() const;
 };

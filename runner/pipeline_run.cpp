@@ -90,11 +90,19 @@ RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& co
   res.sim_s = last.t_s;
   res.events = pl->events();
   res.pipeline_ok = pl->done() && !pl->failed() && res.failure.empty();
-  if (!pl->done() && res.failure.empty()) res.failure = "pipeline did not finish within " + std::to_string(max_sim_s) + " s";
+  if (!pl->done() && res.failure.empty()) {
+    res.failure = "pipeline did not finish within " + std::to_string(max_sim_s) + " s";
+    res.timed_out = true;
+  }
   if (pl->failed()) res.failure = pl->events().back().text;
 
   // Score per expected truth element.
   res.contacts = eval::scoreContacts(setup.meta.expected_obstacles, last.measurement.truth, last.contacts, scorer);
+  if (last.measurement.truth.valid) {
+    res.judged = true;
+    res.verdict = eval::judgeRun(res.pipeline_ok, res.timed_out, res.failure, setup.meta.expected_obstacles,
+                                 last.measurement.truth, last.graph, last.contacts, scorer);
+  }
   res.graph_json = engine::graphJsonString(eng.graph());
   res.log_base = base;
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -103,6 +111,7 @@ RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& co
     n["scenario"] = res.scenario;
     n["backend"] = setup.meta.backend;
     n["seed"] = res.seed;
+    n["knowledge"] = setup.meta.knowledge;
     n["estimator"] = std::string(engine::toString(estimator));
     n["motion"] = std::string(engine::toString(setup.params.pipeline.motion));
     n["pipeline_ok"] = res.pipeline_ok;
@@ -120,6 +129,34 @@ RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& co
       for (int k = 0; k < 3; ++k) cn["estimate_m"].push_back(c.estimate_B[k]);
       for (int k = 0; k < 3; ++k) cn["truth_m"].push_back(c.truth_B[k]);
       n["contacts"].push_back(cn);
+    }
+    if (res.judged) {
+      YAML::Node v;
+      v["success"] = res.verdict.success;
+      v["failures"] = YAML::Node(YAML::NodeType::Sequence);
+      for (const auto& f : res.verdict.failures) {
+        YAML::Node fn;
+        fn["mode"] = std::string(eval::toString(f.mode));
+        fn["detail"] = f.detail;
+        v["failures"].push_back(fn);
+      }
+      for (const auto& e : res.verdict.elements) {
+        YAML::Node en;
+        en["element"] = e.obstacle + "/" + e.element;
+        en["true_class"] = std::string(engine::toString(e.true_class));
+        en["matched"] = e.matched;
+        if (e.matched) {
+          en["class"] = std::string(engine::toString(e.cls));
+          en["j"] = e.j;
+          en["converged"] = e.converged;
+          en["distance_mm"] = e.distance_m * 1e3;
+          for (int k = 0; k < 3; ++k) en["error_surface_mm"].push_back(e.error_surface_m[k] * 1e3);
+          for (int k = 0; k < 3; ++k) en["error_centre_mm"].push_back(e.error_centre_m[k] * 1e3);
+          for (int k = 0; k < 3; ++k) en["error_axis_mm"].push_back(e.error_axis_m[k] * 1e3);
+        }
+        v["elements"].push_back(en);
+      }
+      n["verdict"] = v;
     }
     for (const auto& e : res.events) {
       YAML::Node en;

@@ -5,6 +5,7 @@
 #include "engine/config/params.h"
 #include "engine/io/run_log.h"
 #include "eval/contact_scorer.h"
+#include "eval/strict_score.h"
 
 #include <array>
 #include <string>
@@ -21,7 +22,14 @@ struct RunResult {
   bool pipeline_ok = false;
   std::string failure;
   double sim_s = 0.0, wall_s = 0.0;
-  std::vector<ScoredContact> contacts;    ///< one per expected truth element, in scenario order.
+  bool timed_out = false;                 ///< the pipeline did not finish within RunSetup::max_s.
+  /// One per expected truth element, in scenario order, each with the
+  /// contact whose estimate was nearest it at convergence (the association
+  /// before strict scoring; kept beside it for the Fig. 6 table).
+  std::vector<ScoredContact> contacts;
+  /// Strict scoring of the final graph (where the backend has a truth).
+  bool judged = false;
+  eval::RunVerdict verdict;
   std::vector<engine::PipelineEvent> events;
   std::string graph_json;
   /// Per tick: t [s] and the active estimate's error against the truth per

@@ -15,7 +15,8 @@ const engine::RobotModel& robot() {
 }  // namespace
 
 runner::RunResult runPipeline(const Scenario& scenario_in, const engine::Params& params, unsigned seed,
-                      engine::EstimatorKind estimator, const std::string& out_dir, double max_sim_s) {
+                      engine::EstimatorKind estimator, const std::string& out_dir, double max_sim_s,
+                      Knowledge knowledge) {
   Scenario sc = scenario_in;
   sc.seed = seed;
   SimBackend backend(sc, robot());
@@ -25,7 +26,8 @@ runner::RunResult runPipeline(const Scenario& scenario_in, const engine::Params&
   setup.estimator = estimator;
   setup.out_dir = out_dir;
   setup.max_s = max_sim_s;
-  return runner::runPipelineOn(backend, engineConfig(sc, params), setup);
+  setup.meta.knowledge = std::string(toString(knowledge));
+  return runner::runPipelineOn(backend, engineConfig(sc, params, knowledge), setup);
 }
 
 }  // namespace capstan::sim

@@ -58,6 +58,21 @@ SensorSpec readSensor(YamlMap m) {
   return s;
 }
 
+KnowledgeSpec readKnowledge(YamlMap m) {
+  KnowledgeSpec k;
+  k.force_bias_residual_N = m.nonNegative("force_bias_residual_N");
+  k.torque_bias_residual_Nm = m.nonNegative("torque_bias_residual_Nm");
+  k.tool_mass_rel = m.numberIn("tool_mass_rel", 0.0, 0.5);
+  k.tool_com_m = m.nonNegative("tool_com_m");
+  k.mass_per_length_factor = m.numberIn("mass_per_length_factor", 1.0, 10.0);
+  k.bending_stiffness_factor = m.numberIn("bending_stiffness_factor", 1.0, 10.0);
+  k.axial_stiffness_rel = m.numberIn("axial_stiffness_rel", 0.0, 0.9);
+  k.friction_guess = m.numberIn("friction_guess", 0.0, 2.0);
+  k.length_m = m.nonNegative("length_m");
+  m.done();
+  return k;
+}
+
 SimSpec readSim(YamlMap m) {
   SimSpec s;
   s.physics_hz = m.positive("physics_hz");
@@ -204,6 +219,7 @@ Scenario parseScenario(const std::string& text, const std::string& name) {
   {
     YamlMap sm = root.map("sensor");
     s.sensor = readSensor(sm);
+    if (root.has("knowledge")) s.knowledge = readKnowledge(root.map("knowledge"));
     YamlMap simm = root.map("sim");
     s.sim = readSim(simm);
     if (s.sensor.rate_hz > s.sim.physics_hz) {

@@ -51,6 +51,23 @@ struct SensorSpec {
   Eigen::Vector3d tool_com_S_m = Eigen::Vector3d(0, 0, 0.05);  ///< its centre of mass in {S} [m].
 };
 
+/// How far what the engine is told of the cell (engine::CellKnowledge) is
+/// off this world, drawn per seed by sim::operatorKnowledge: the residuals of
+/// a real calibration and a data sheet's tolerances (issue "An evaluation a
+/// user can trust"; docs/method.md "What the engine knows"). The scenario's
+/// optional `knowledge:` section; these defaults when it is absent.
+struct KnowledgeSpec {
+  double force_bias_residual_N = 0.02;     ///< per sensor and axis, uniform within +- [N].
+  double torque_bias_residual_Nm = 0.0005; ///< per sensor and axis, uniform within +- [N m].
+  double tool_mass_rel = 0.02;             ///< tool mass within +- this fraction [-].
+  double tool_com_m = 0.002;               ///< tool centre of mass within +- this per axis [m].
+  double mass_per_length_factor = 1.5;     ///< data sheet's rho within a factor (log-uniform) [-].
+  double bending_stiffness_factor = 1.5;   ///< data sheet's EI within a factor (log-uniform) [-].
+  double axial_stiffness_rel = 0.2;        ///< data sheet's EA within +- this fraction [-].
+  double friction_guess = 0.1;             ///< the operator's guess, whatever the world's [-].
+  double length_m = 0.002;                 ///< cable lengths measured within +- this [m].
+};
+
 /// The simulator's numerics.
 struct SimSpec {
   double physics_hz = 1000.0;    ///< ODE step rate [Hz].
@@ -86,6 +103,7 @@ struct Scenario {
   double pull_drop_m = 0.0;              ///< scripted pull (TautScript): lower by this [m] ...
   double pull_push_m = 0.0;              ///< ... then move +x by this [m].
   SensorSpec sensor;
+  KnowledgeSpec knowledge;               ///< `knowledge:` (optional): the engine's errors.
   SimSpec sim;
   std::vector<ObstacleSpec> obstacles;
   std::vector<ExpectedContact> expected;

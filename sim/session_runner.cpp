@@ -64,14 +64,19 @@ SessionResult runSession(const engine::SessionScript& script, const std::string&
     if (hooks.estop) s.engine->setEstop(hooks.estop());
     s.driver->tick();
   };
+  Knowledge knowledge = Knowledge::kOperator;  // what the engine is told of the cell
   for (const auto& st : script.steps) {
     if (!res.ok) break;
     using K = engine::ScriptStep::Kind;
-    if (st.kind != K::kLoadScenario && !s.engine) {
+    if (st.kind != K::kLoadScenario && st.kind != K::kKnowledge && !s.engine) {
       failAt(st, "no scenario loaded yet (load_scenario first)");
       break;
     }
     switch (st.kind) {
+      case K::kKnowledge:
+        knowledge = st.text == "perfect" ? Knowledge::kPerfect : Knowledge::kOperator;
+        log << "knowledge " << st.text << "\n";
+        break;
       case K::kLoadScenario: {
         try {
           s.driver.reset();
@@ -80,7 +85,7 @@ SessionResult runSession(const engine::SessionScript& script, const std::string&
           scorer.reset();
           s.scenario = std::make_unique<Scenario>(loadScenario(resolveScenario(st.text)));
           s.backend = std::make_unique<SimBackend>(*s.scenario, robot);
-          s.engine = std::make_unique<engine::Engine>(robot, engineConfig(*s.scenario, params));
+          s.engine = std::make_unique<engine::Engine>(robot, engineConfig(*s.scenario, params, knowledge));
           s.driver = std::make_unique<engine::RunDriver>(*s.engine, *s.backend);
           s.driver->addObserver(scorer);
           s.driver->addObserver(printer);
@@ -89,7 +94,9 @@ SessionResult runSession(const engine::SessionScript& script, const std::string&
           log << "load_scenario " << s.scenario->name << "\n";
           std::string error;
           const std::string base = out_dir + "/" + s.scenario->name + "_session";
-          if (s.run_log.open(base, runLogMeta(*s.scenario, *s.backend), error)) {
+          engine::RunLogMeta meta = runLogMeta(*s.scenario, *s.backend);
+          meta.knowledge = std::string(toString(knowledge));
+          if (s.run_log.open(base, meta, error)) {
             log << "run log " << base << ".csv\n";
           } else {
             log << "no run log: " << error << "\n";

@@ -625,6 +625,7 @@ engine::GroundTruth SimCell::truth() const {
   const Impl& m = *impl_;
   engine::GroundTruth t;
   t.valid = true;
+  t.cable_radius_m = 0.5 * scenario_.cable.diameter_m;
   t.contacts = m.truth;
   const int n = static_cast<int>(m.seg.size());
   t.cable_B.reserve(n + 1);

@@ -81,6 +81,7 @@ struct GroundTruth {
   double cable_tension_left_N = 0.0;           ///< internal cable force next to the left grasp [N].
   double max_segment_gap_m = 0.0;              ///< largest joint separation in the chain [m].
   double max_stretch = 0.0;                    ///< elongation of the whole chain: sum of joint gaps / length [-].
+  double cable_radius_m = 0.0;                 ///< the cable's radius [m] (the scoring gate's allowance).
 };
 
 /// Health of a backend.

@@ -114,6 +114,8 @@ HardwareConfig readConfig(engine::YamlMap root, const std::string& file) {
     engine::YamlMap cable = root.map("cable");
     c.dlo_between_grippers_m = cable.positive("length_between_grippers_m");
     c.mass_per_length_kg_per_m = cable.nonNegative("mass_per_length_kg_per_m");
+    c.diameter_m = cable.positive("diameter_m");
+    c.bending_stiffness_Nm2 = cable.numberIn("bending_stiffness_Nm2", 0.0, 0.01);
     c.dlo_axial_stiffness_N = cable.nonNegative("axial_stiffness_N");
     c.friction_mu = cable.nonNegative("friction_mu");
     c.hanging_right_m = cable.nonNegative("hanging_right_m");
@@ -163,19 +165,24 @@ std::string calibrationYaml(const WristCalibration& right, const WristCalibratio
   return o.str();
 }
 
+engine::CellKnowledge cellKnowledge(const HardwareConfig& hw) {
+  engine::CellKnowledge k;
+  k.between_grippers_m = hw.dlo_between_grippers_m;
+  k.hanging_right_m = hw.hanging_right_m;
+  k.hanging_left_m = hw.hanging_left_m;
+  k.diameter_m = hw.diameter_m;
+  k.mass_per_length_kg_per_m = hw.mass_per_length_kg_per_m;
+  k.bending_stiffness_Nm2 = hw.bending_stiffness_Nm2;
+  k.axial_stiffness_N = hw.dlo_axial_stiffness_N;
+  k.friction_mu = hw.friction_mu;
+  k.tool_right = hw.right.calibration.tool;
+  k.tool_left = hw.left.calibration.tool;
+  k.safety = hw.safety;
+  return k;
+}
+
 engine::EngineConfig hardwareEngineConfig(const HardwareConfig& hw, const engine::Params& params) {
-  engine::EngineConfig c;
-  c.params = params;
-  c.params.model.mass_per_length_kg_per_m = hw.mass_per_length_kg_per_m;
-  c.params.model.friction_mu = hw.friction_mu;
-  c.tool_right = hw.right.calibration.tool;
-  c.tool_left = hw.left.calibration.tool;
-  c.safety = hw.safety;
-  c.dlo_between_grippers_m = hw.dlo_between_grippers_m;
-  c.dlo_axial_stiffness_N = hw.dlo_axial_stiffness_N;
-  c.hanging_right_m = hw.hanging_right_m;
-  c.hanging_left_m = hw.hanging_left_m;
-  return c;
+  return engine::engineConfig(cellKnowledge(hw), params);
 }
 
 }  // namespace capstan::hardware

@@ -1,5 +1,7 @@
 #pragma once
 
+#include "engine/cell_knowledge.h"
+
 #include "engine/engine.h"
 #include "engine/hardware/egm_client.h"
 #include "engine/hardware/netft_client.h"
@@ -43,6 +45,8 @@ struct HardwareConfig {
   double dlo_axial_stiffness_N = 0.0;
   double hanging_right_m = 0.0, hanging_left_m = 0.0;
   double mass_per_length_kg_per_m = 0.0;
+  double diameter_m = 0.006;                ///< `cable.diameter_m` [m].
+  double bending_stiffness_Nm2 = 2e-5;      ///< `cable.bending_stiffness_Nm2`: the data sheet's EI [N m^2].
   double friction_mu = 0.1;
 };
 
@@ -58,6 +62,9 @@ void loadCalibration(const std::string& file, WristCalibration& right, WristCali
 std::string calibrationYaml(const WristCalibration& right, const WristCalibration& left);
 
 /// The engine configuration for the real cell.
+/// What the operator of this cell knows of it (engine::CellKnowledge): the
+/// `cable:` section and the wrists' calibration.
+engine::CellKnowledge cellKnowledge(const HardwareConfig& hw);
 engine::EngineConfig hardwareEngineConfig(const HardwareConfig& hw, const engine::Params& params);
 
 }  // namespace capstan::hardware

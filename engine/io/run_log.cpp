@@ -80,6 +80,7 @@ RecordedRun loadRunLog(const std::string& file) {
     run.meta.seed = metaField("seed").as<unsigned>();
     if (meta["estimator"]) run.meta.estimator = meta["estimator"].as<std::string>();
     if (meta["motion"]) run.meta.motion = meta["motion"].as<std::string>();
+    if (meta["knowledge"]) run.meta.knowledge = meta["knowledge"].as<std::string>();
     for (const auto& e : metaField("expected_obstacles")) run.meta.expected_obstacles.push_back(e.as<std::string>());
     for (const auto& t : metaField("truth")) {
       ContactTruth ct;

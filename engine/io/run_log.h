@@ -22,6 +22,9 @@ struct RunLogMeta {
   /// logs written before these were recorded ran two-sensor and search.
   std::string estimator = "two-sensor";
   std::string motion = "search";
+  /// What the engine was told of a simulated cell: "operator" (drawn with
+  /// the seed) or "perfect"; logs written before it were "perfect".
+  std::string knowledge = "perfect";
   std::vector<std::string> expected_obstacles;  ///< scored obstacles (scenario's `expected`).
   /// The static part of each ground-truth element (name, class, geometry);
   /// its per-tick part is in the CSV. Empty without truth.

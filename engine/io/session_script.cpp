@@ -60,6 +60,12 @@ SessionScript parseSessionScript(const std::string& text, const std::string& nam
     if (key == "load_scenario") {
       s.kind = ScriptStep::Kind::kLoadScenario;
       s.text = scalar();
+    } else if (key == "knowledge") {
+      s.kind = ScriptStep::Kind::kKnowledge;
+      s.text = scalar();
+      if (s.text != "operator" && s.text != "perfect") {
+        throw ConfigError(name, field + ".knowledge", "value '" + s.text + "' is not operator or perfect" + at(line));
+      }
     } else if (key == "run_pipeline") {
       s.kind = ScriptStep::Kind::kRunPipeline;
       s.text = "two-sensor";

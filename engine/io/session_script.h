@@ -12,6 +12,7 @@ namespace capstan::engine {
 struct ScriptStep {
   enum class Kind {
     kLoadScenario,  ///< load_scenario: NAME or FILE
+    kKnowledge,     ///< knowledge: operator | perfect (what the engine is told of the next scenario's cell)
     kRunPipeline,   ///< run_pipeline: {} (optional estimator: two-sensor | one-sensor)
     kPrimitive,     ///< primitive: {type: A|B|C|D|E, ...params}
     kWaitEvent,     ///< wait: {event: converged|classified|fixed|done|..., timeout_s}

@@ -59,6 +59,7 @@ bool RunLogWriter::open(const std::string& base, const RunLogMeta& meta, std::st
   n["seed"] = meta.seed;
   n["estimator"] = meta.estimator;
   n["motion"] = meta.motion;
+  n["knowledge"] = meta.knowledge;
   n["expected_obstacles"] = YAML::Node(YAML::NodeType::Sequence);
   for (const auto& e : meta.expected_obstacles) n["expected_obstacles"].push_back(e);
   n["truth"] = YAML::Node(YAML::NodeType::Sequence);

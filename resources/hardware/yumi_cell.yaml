@@ -42,7 +42,9 @@ arms:
     torque_limit_Nm: 0.5
 cable:                            # the DLO held between the grippers
   length_between_grippers_m: 0.30
-  mass_per_length_kg_per_m: 0.02
+  mass_per_length_kg_per_m: 0.02    # nominal, from the data sheet
+  diameter_m: 0.006
+  bending_stiffness_Nm2: 2.0e-5     # EI from the data sheet (0: the paper's straight spans)
   axial_stiffness_N: 0            # EA; 0: inextensible
   friction_mu: 0.1
   hanging_right_m: 0.0            # free DLO beyond each grasp

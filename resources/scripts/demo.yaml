@@ -1,5 +1,11 @@
 # The default demo session: configuration 1, the whole pipeline, checked.
 # capstan-run script resources/scripts/demo.yaml --out out/demo   (headless)
+# The engine is told the simulated world exactly here (an ablation, not a
+# result): with an operator's knowledge of the cell (calibration residuals,
+# data-sheet tolerances) the pipeline does not yet pass configuration 1
+# reliably (docs/measurements.md "Operator knowledge"). Remove this line to
+# see it as a real cell would.
+- knowledge: perfect
 - load_scenario: config1
 - camera: front
 - run_pipeline: {}

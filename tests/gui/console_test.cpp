@@ -63,7 +63,7 @@ struct Console {
       : scenario(sim::loadScenario(sim::scenarioPath("config1"))),
         robot(engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath())),
         backend(scenario, robot),
-        eng(robot, sim::engineConfig(scenario, engine::loadParams(engine::defaultParamsPath()))),
+        eng(robot, sim::engineConfig(scenario, engine::loadParams(engine::defaultParamsPath()), sim::Knowledge::kPerfect)),
         runner(eng, backend),
         window(runner, robot, {}, scenario.max_tension_N) {
     window.resize(1280, 800);
@@ -241,10 +241,11 @@ TEST(Console, AReplayHasATimelineThatSeeksBothWays) {
   const engine::Params params = engine::loadParams(engine::defaultParamsPath());
   const auto dir = std::filesystem::temp_directory_path() / "capstan_gui_replay";
   std::filesystem::remove_all(dir);
-  const runner::RunResult rec = sim::runPipeline(sc, params, 5, engine::EstimatorKind::kTwoSensor, dir.string(), 60.0);
+  const runner::RunResult rec =
+      sim::runPipeline(sc, params, 5, engine::EstimatorKind::kTwoSensor, dir.string(), 60.0, sim::Knowledge::kPerfect);
   const auto robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
   engine::ReplayBackend backend(engine::loadRunLog(rec.log_base + ".csv"));
-  engine::Engine eng(robot, sim::engineConfig(sc, params));
+  engine::Engine eng(robot, sim::engineConfig(sc, params, sim::Knowledge::kPerfect));
   app::EngineRunner runner(eng, backend);
   runner.setReplayPipeline(true);
   ui::MainWindow window(runner, robot, app::cellScene(sc), sc.max_tension_N);
@@ -409,7 +410,7 @@ TEST(Console, TheSceneMatchesItsReferenceImage) {
   const sim::Scenario sc = sim::loadScenario(sim::scenarioPath("config1"));
   const auto robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
   sim::SimBackend backend(sc, robot);
-  engine::Engine eng(robot, sim::engineConfig(sc, engine::loadParams(engine::defaultParamsPath())));
+  engine::Engine eng(robot, sim::engineConfig(sc, engine::loadParams(engine::defaultParamsPath()), sim::Knowledge::kPerfect));
   eng.startPipeline();
   engine::RunDriver driver(eng, backend);
   eval::ContactScorer scorer;  // the active estimate's truth marker

@@ -14,6 +14,11 @@
 namespace capstan::sim {
 namespace {
 
+// These end-to-end runs keep the paper's configurations as a regression
+// with the engine told the world exactly (Knowledge::kPerfect: an ablation,
+// not a result); the benchmark's figures with the operator's knowledge are
+// eval's (docs/measurements.md).
+
 // The paper's simulated figure of a configuration's contact [mm].
 Eigen::Vector3d paper(const char* config, int contact) { return *eval::paperSimulatedErrorMm(config, contact); }
 
@@ -30,7 +35,7 @@ TEST_P(PipelineEndToEnd, ClassifiesAndLocalisesEveryContact) {
   const Scenario sc = loadScenario(scenarioPath(c.config));
   const engine::Params params = engine::loadParams(engine::defaultParamsPath());
   for (unsigned seed : {1u, 2u}) {
-    const runner::RunResult r = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensor, "");
+    const runner::RunResult r = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kPerfect);
     ASSERT_TRUE(r.pipeline_ok) << c.config << " seed " << seed << ": " << r.failure;
     ASSERT_EQ(r.contacts.size(), c.bound_mm.size());
     for (size_t k = 0; k < r.contacts.size(); ++k) {
@@ -76,8 +81,8 @@ TEST(PipelineEndToEnd, LengthOnlyPropagationLocatesTheChainedPegWorseOrNotAtAll)
   const engine::Params params = engine::loadParams(engine::defaultParamsPath());
   for (unsigned seed : {1u, 2u}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
-    const runner::RunResult len = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensorLength, "");
-    const runner::RunResult tri = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensor, "");
+    const runner::RunResult len = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensorLength, "", 150.0, Knowledge::kPerfect);
+    const runner::RunResult tri = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kPerfect);
     ASSERT_TRUE(len.pipeline_ok) << len.failure;
     ASSERT_TRUE(tri.pipeline_ok) << tri.failure;
     ASSERT_EQ(len.contacts.size(), 2u);
@@ -110,7 +115,7 @@ TEST(PipelineEndToEnd, RoutingAroundPegOneMeetsPegTwoAndLocatesIt) {
   for (unsigned seed : {1u, 2u}) {
     // With route the pipeline propagates by the DLO's length (the near lines
     // pass beside a contact C wraps the DLO round): either kind is the same.
-    const runner::RunResult r = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensor, "");
+    const runner::RunResult r = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kPerfect);
     SCOPED_TRACE("seed " + std::to_string(seed));
     ASSERT_TRUE(r.pipeline_ok) << r.failure;
     ASSERT_EQ(r.contacts.size(), 2u);
@@ -143,7 +148,7 @@ TEST(PipelineEndToEnd, RoutingInASlotKeepsItsTwoBilateralPoints) {
   const Scenario sc = loadScenario(scenarioPath("config2"));
   engine::Params params = engine::loadParams(engine::defaultParamsPath());
   params.pipeline.motion = engine::PipelineParams::Motion::kRoute;
-  const runner::RunResult r = runPipeline(sc, params, 2u, engine::EstimatorKind::kTwoSensor, "");
+  const runner::RunResult r = runPipeline(sc, params, 2u, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kPerfect);
   ASSERT_TRUE(r.pipeline_ok) << r.failure;
   ASSERT_EQ(r.contacts.size(), 2u);
   for (const eval::ScoredContact& c : r.contacts) {
@@ -167,9 +172,9 @@ TEST(PipelineEndToEnd, RoutingInASlotKeepsItsTwoBilateralPoints) {
 TEST(PipelineEndToEnd, APointHoldsOnceTheDloWrapsIt) {
   const Scenario sc = loadScenario(scenarioPath("config2"));
   engine::Params params = engine::loadParams(engine::defaultParamsPath());
-  const runner::RunResult held = runPipeline(sc, params, 1u, engine::EstimatorKind::kTwoSensor, "");
+  const runner::RunResult held = runPipeline(sc, params, 1u, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kPerfect);
   params.estimator.hold_bend_rad = std::numbers::pi;
-  const runner::RunResult never = runPipeline(sc, params, 1u, engine::EstimatorKind::kTwoSensor, "");
+  const runner::RunResult never = runPipeline(sc, params, 1u, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kPerfect);
   ASSERT_TRUE(held.pipeline_ok) << held.failure;
   ASSERT_TRUE(never.pipeline_ok) << never.failure;
   using K = engine::PipelineEvent::Kind;
@@ -214,7 +219,7 @@ TEST(PipelineEndToEnd, APointHoldsOnceTheDloWrapsIt) {
 TEST(PipelineEndToEnd, TwoPegHookGivesFourBilateralPointsWithThicknessAndWidth) {
   const Scenario sc = loadScenario(scenarioPath("config3"));
   const engine::Params params = engine::loadParams(engine::defaultParamsPath());
-  const runner::RunResult r = runPipeline(sc, params, 3u, engine::EstimatorKind::kTwoSensor, "");
+  const runner::RunResult r = runPipeline(sc, params, 3u, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kPerfect);
   ASSERT_TRUE(r.pipeline_ok) << r.failure;
   using K = engine::PipelineEvent::Kind;
   const auto count = [&](K k) {

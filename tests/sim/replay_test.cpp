@@ -35,8 +35,9 @@ runner::RunResult replay(const std::string& csv, const engine::Params& params, c
   setup.out_dir = out;
   setup.suffix = "_replay";
   setup.max_s = 1e9;
+  const engine::EngineConfig config = recordedEngineConfig(rec.meta, csv, sc, params);
   engine::ReplayBackend backend(std::move(rec));
-  return runner::runPipelineOn(backend, engineConfig(sc, params), setup);
+  return runner::runPipelineOn(backend, config, setup);
 }
 
 TEST(Replay, ARecordedSimRunReproducesItsClassificationAndEstimates) {
@@ -91,8 +92,9 @@ TEST(Replay, ARouteRunReplaysAsARouteRunFromItsLog) {
   setup.params = replay_params;
   setup.estimator = kind;
   setup.max_s = 1e9;
+  const engine::EngineConfig config = recordedEngineConfig(rec.meta, original.log_base + ".csv", sc, replay_params);
   engine::ReplayBackend backend(std::move(rec));
-  const runner::RunResult again = runner::runPipelineOn(backend, engineConfig(sc, replay_params), setup);
+  const runner::RunResult again = runner::runPipelineOn(backend, config, setup);
   ASSERT_TRUE(again.pipeline_ok) << again.failure;
   ASSERT_EQ(again.events.size(), original.events.size());
   for (std::size_t i = 0; i < original.events.size(); ++i) {

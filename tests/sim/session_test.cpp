@@ -21,11 +21,12 @@ TEST(Session, TheDemoScriptPassesHeadless) {
 
 TEST(Session, AFailedAssertionNamesTheLine) {
   const auto script = engine::parseSessionScript(
-      "- load_scenario: config2\n- run_pipeline: {}\n- wait: {event: done, timeout_s: 200}\n- assert_classes: {U: 2}\n",
+      "- knowledge: perfect\n- load_scenario: config2\n- run_pipeline: {}\n- wait: {event: done, timeout_s: 200}\n"
+      "- assert_classes: {U: 2}\n",
       "check.yaml");
   const SessionResult r = runSession(script, engine::defaultParamsPath(), ::testing::TempDir() + "/capstan_session2");
   EXPECT_FALSE(r.ok);
-  EXPECT_NE(r.failure.find("check.yaml:4"), std::string::npos) << r.failure;
+  EXPECT_NE(r.failure.find("check.yaml:5"), std::string::npos) << r.failure;
   EXPECT_NE(r.failure.find("found 0"), std::string::npos) << r.failure;
 }
 

@@ -18,8 +18,9 @@ std::string errorOf(const std::string& text) {
 TEST(SessionScript, TheDemoParses) {
   const SessionScript s = loadSessionScript(std::string(CAPSTAN_RESOURCE_DIR) + "/scripts/demo.yaml");
   ASSERT_GE(s.steps.size(), 5u);
-  EXPECT_EQ(s.steps[0].kind, ScriptStep::Kind::kLoadScenario);
-  EXPECT_EQ(s.steps[0].text, "config1");
+  EXPECT_EQ(s.steps[0].kind, ScriptStep::Kind::kKnowledge);  // the demo states what the engine is told
+  EXPECT_EQ(s.steps[1].kind, ScriptStep::Kind::kLoadScenario);
+  EXPECT_EQ(s.steps[1].text, "config1");
   bool asserts = false;
   for (const auto& st : s.steps) {
     if (st.kind == ScriptStep::Kind::kAssertClass) {
@@ -60,6 +61,20 @@ TEST(SessionScript, ABadStepNamesTheLine) {
   EXPECT_NE(errorOf("load_scenario: config1\n").find("list"), std::string::npos);
   EXPECT_NE(errorOf("- [unclosed\n").find("YAML"), std::string::npos);
   EXPECT_NE(errorOf("- {load_scenario: a, camera: top}\n").find("one key"), std::string::npos);
+}
+
+TEST(SessionScript, KnowledgeIsOperatorOrPerfect) {
+  const SessionScript s = parseSessionScript("- knowledge: perfect\n- load_scenario: config1\n", "k.yaml");
+  ASSERT_EQ(s.steps.size(), 2u);
+  EXPECT_EQ(s.steps[0].kind, ScriptStep::Kind::kKnowledge);
+  EXPECT_EQ(s.steps[0].text, "perfect");
+  try {
+    parseSessionScript("- knowledge: exact\n", "k.yaml");
+    FAIL() << "accepted knowledge: exact";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("exact"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("k.yaml"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
