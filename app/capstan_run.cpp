@@ -28,6 +28,8 @@
 #endif
 #include "sim/sim_backend.h"
 #include "sim/taut_script.h"
+#include "sim/scenario_generator.h"
+#include "eval/campaign.h"
 #include "app/hw_calibrate.h"
 #include "app/hw_check.h"
 #include "app/rt_check.h"
@@ -91,6 +93,11 @@ struct Options {
   bool duration_s_given = false;
   int poses = 6;                 // hw-calibrate
   bool perfect_knowledge = false;  // --perfect-knowledge: the engine told the simulated world exactly (ablation)
+  int shard = 1, shards = 1;       // eval --shard i/N
+  std::string keep_logs = "failed";  // eval --keep-logs failed|all
+  std::string family;              // generate --family
+  int count = 40;                  // generate --count
+  std::vector<std::string> inputs;  // merge: shard folders
 };
 
 void printUsage(std::ostream& os) {
@@ -106,7 +113,10 @@ void printUsage(std::ostream& os) {
             << "       capstan-run script FILE [--out DIR] [--params FILE]\n"
             << "       capstan-run eval [--scenario FILE ...] [--experiments N] [--seed S]   (default: config1..config5)\n"
             << "                        [--out DIR] [--estimator two-sensor|one-sensor|two-sensor-length] [--jobs J] [--params FILE]\n"
-            << "                        [--motion search|route] [--perfect-knowledge]\n"
+            << "                        [--motion search|route] [--perfect-knowledge] [--shard i/N] [--keep-logs failed|all]\n"
+            << "                        (--scenario DIR: every *.yaml in it)\n"
+            << "       capstan-run generate --family pegs|hook|two-slot|fixture|mixed --count N [--seed S] [--out DIR] [--jobs J]\n"
+            << "       capstan-run merge SHARD_OUT_DIR ... [--out DIR]   (joins eval --shard results into one report)\n"
             << "defaults: --scenario config1 (demo: config2); --out out/pipeline, out/replay, out/cell, out/eval,\n"
             << "          out/session (script), out/demo, out/calibration.yaml (hw-calibrate); --params default.yaml\n";
 }
@@ -125,7 +135,9 @@ const std::map<std::string, std::set<std::string>>& commandOptions() {
       {"pipeline", {"--scenario", "--params", "--seed", "--out", "--estimator", "--motion", "--backend", "--hw-config", "--log",
                     "--perfect-knowledge"}},
       {"eval", {"--scenario", "--params", "--seed", "--out", "--estimator", "--motion", "--experiments", "--jobs",
-                "--perfect-knowledge"}},
+                "--perfect-knowledge", "--shard", "--keep-logs"}},
+      {"generate", {"--family", "--count", "--seed", "--out", "--params", "--jobs"}},
+      {"merge", {"--out"}},
       {"script", {"--params", "--out"}},
       {"hw-check", {"--hw-config", "--duration-s"}},
       {"rt-check", {"--duration-s"}},
@@ -183,6 +195,27 @@ Options parse(int argc, char** argv) {
       o.scenario_given = true;
       o.scenario = value();
       o.scenarios.push_back(o.scenario);
+    } else if (a == "--shard") {
+      const std::string v = value();
+      int i = 0, n = 0;
+      char extra = 0;
+      if (std::sscanf(v.c_str(), "%d/%d%c", &i, &n, &extra) != 2 || n < 1 || i < 1 || i > n) {
+        usage("--shard: '" + v + "' is not i/N with 1 <= i <= N");
+      }
+      o.shard = i;
+      o.shards = n;
+    } else if (a == "--keep-logs") {
+      o.keep_logs = value();
+      if (o.keep_logs != "failed" && o.keep_logs != "all") usage("--keep-logs: '" + o.keep_logs + "' is not failed or all");
+    } else if (a == "--family") {
+      o.family = value();
+      if (!sim::parseCellFamily(o.family)) usage("--family: '" + o.family + "' is not pegs, hook, two-slot, fixture or mixed");
+    } else if (a == "--count") {
+      const std::string v = value();
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (v.empty() || *end != '\0' || n < 1 || n > 100000) usage("--count: '" + v + "' is not a whole number from 1 to 100000");
+      o.count = static_cast<int>(n);
     } else if (a == "--poses") {
       const std::string v = value();
       char* end = nullptr;
@@ -218,6 +251,7 @@ Options parse(int argc, char** argv) {
       printUsage(std::cout);
       std::exit(0);
     } else if (!a.empty() && a[0] != '-' && o.positional.empty() && o.command == "script") o.positional = a;
+    else if (!a.empty() && a[0] != '-' && o.command == "merge") o.inputs.push_back(a);
     else if (!a.empty() && a[0] != '-') usage(o.command + ": unexpected argument '" + a + "'");
     else usage("unknown option '" + a + "'");
   }
@@ -228,8 +262,28 @@ Options parse(int argc, char** argv) {
   if (o.command == "eval" && o.scenarios.empty()) {
     for (const char* c : {"config1", "config2", "config3", "config4", "config5"}) o.scenarios.push_back(sim::scenarioPath(c));
   }
+  // eval --scenario DIR: every scenario file in it, in name order.
+  if (o.command == "eval") {
+    std::vector<std::string> files;
+    for (const auto& f : o.scenarios) {
+      if (!std::filesystem::is_directory(f)) {
+        files.push_back(f);
+        continue;
+      }
+      std::vector<std::string> in_dir;
+      for (const auto& e : std::filesystem::directory_iterator(f)) {
+        if (e.path().extension() == ".yaml") in_dir.push_back(e.path().string());
+      }
+      std::sort(in_dir.begin(), in_dir.end());
+      if (in_dir.empty()) usage("--scenario: the folder '" + f + "' has no *.yaml scenario");
+      files.insert(files.end(), in_dir.begin(), in_dir.end());
+    }
+    o.scenarios = files;
+  }
+  if (o.command == "generate" && o.family.empty()) usage("generate needs --family");
+  if (o.command == "merge" && o.inputs.empty()) usage("merge needs the output folders of the eval shards");
   if (o.out.empty()) {
-    o.out = o.command == "pipeline" ? (o.backend == "replay" ? "out/replay" : o.backend == "hardware" ? "out/cell" : "out/pipeline")
+    o.out = o.command == "generate" ? "out/cells/" + o.family : o.command == "merge" ? "out/campaign" : o.command == "pipeline" ? (o.backend == "replay" ? "out/replay" : o.backend == "hardware" ? "out/cell" : "out/pipeline")
             : o.command == "eval"   ? "out/eval"
             : o.command == "script" ? "out/session"
             : o.command == "hw-calibrate" ? "out/calibration.yaml"
@@ -368,6 +422,71 @@ engine::EstimatorKind estimatorKind(const Options& o) {
   return engine::parseEstimatorKind(o.estimator).value_or(engine::EstimatorKind::kTwoSensor);
 }
 
+// The family a scenario belongs to: a generated cell's by its name, the
+// paper's configurations "paper".
+std::string familyOf(const std::string& name) {
+  if (name.rfind("config", 0) == 0) return "paper";
+  const auto us = name.find('_');
+  if (us != std::string::npos && sim::parseCellFamily(name.substr(0, us))) return name.substr(0, us);
+  return "other";
+}
+
+// What a campaign keeps of a run (eval::RunRecord).
+eval::RunRecord recordOf(const sim::Scenario& sc, unsigned seed, const runner::RunResult& r) {
+  eval::RunRecord rec;
+  rec.scenario = sc.name;
+  rec.family = familyOf(sc.name);
+  rec.seed = seed;
+  rec.sim_s = r.sim_s;
+  rec.wall_s = r.wall_s;
+  rec.success = r.judged && r.verdict.success;
+  if (!r.judged) {
+    rec.modes.push_back("pipeline_failed");
+    rec.details.push_back("no truth to score against");
+  }
+  for (const auto& f : r.verdict.failures) {
+    const std::string m(eval::toString(f.mode));
+    if (std::find(rec.modes.begin(), rec.modes.end(), m) == rec.modes.end()) rec.modes.push_back(m);
+    rec.details.push_back(m + ": " + f.detail);
+  }
+  for (const auto& e : r.verdict.elements) {
+    eval::RunRecord::Element el;
+    el.element = e.obstacle + "/" + e.element;
+    el.true_class = std::string(engine::toString(e.true_class));
+    el.matched = e.matched;
+    el.cls = e.matched ? std::string(engine::toString(e.cls)) : "";
+    for (int k = 0; k < 3; ++k) {
+      el.error_surface_mm[k] = e.error_surface_m[k] < 0 ? -1.0 : e.error_surface_m[k] * 1e3;
+      el.error_centre_mm[k] = e.error_centre_m[k] < 0 ? -1.0 : e.error_centre_m[k] * 1e3;
+    }
+    rec.elements.push_back(el);
+  }
+  // The drawn parameters (the report's success against each).
+  rec.drawn["cable_length_m"] = sc.cable.length_m;
+  rec.drawn["cable_diameter_mm"] = sc.cable.diameter_m * 1e3;
+  rec.drawn["bending_stiffness_Nm2"] = sc.cable.bending_stiffness_Nm2;
+  rec.drawn["mass_per_length_kg_per_m"] = sc.cable.mass_per_length_kg_per_m;
+  rec.drawn["friction_mu"] = sc.cable.friction_mu;
+  rec.drawn["force_noise_N"] = sc.sensor.force_noise_N;
+  rec.drawn["desired_tension_N"] = sc.desired_tension_N;
+  double r_sum = 0.0;
+  int n_posts = 0;
+  for (const auto& ob : sc.obstacles) {
+    if (ob.type == sim::ObstacleSpec::Type::kFixture) continue;
+    r_sum += ob.radius_m;
+    ++n_posts;
+  }
+  if (n_posts) rec.drawn["post_radius_mm"] = 1e3 * r_sum / n_posts;
+  rec.drawn["obstacles"] = static_cast<double>(sc.obstacles.size());
+  return rec;
+}
+
+// A run's log files (the CSV, its meta data and error plot); its summary is kept.
+void removeRunLogs(const std::string& base) {
+  std::error_code ec;
+  for (const char* ext : {".csv", ".meta.json", "_error.png"}) std::filesystem::remove(base + ext, ec);
+}
+
 // capstan-run eval: N runs per scenario on J threads, summary.json / .md.
 int evaluate(const Options& o) {
   const engine::Params params = loadRunParams(o);
@@ -376,12 +495,18 @@ int evaluate(const Options& o) {
   const auto kind = estimatorKind(o);
   const unsigned seed0 = o.seed.value_or(1);
   struct Job { size_t scenario; unsigned seed; runner::RunResult result; };
-  std::vector<Job> jobs;
+  // Every run of the campaign, in a fixed order; a shard i/N takes every
+  // N-th from the i-th (deterministic, so N machines split it without talking).
+  std::vector<Job> all_jobs, jobs;
   for (size_t s = 0; s < scenarios.size(); ++s) {
-    for (int e = 0; e < o.experiments; ++e) jobs.push_back({s, seed0 + static_cast<unsigned>(e), {}});
+    for (int e = 0; e < o.experiments; ++e) all_jobs.push_back({s, seed0 + static_cast<unsigned>(e), {}});
+  }
+  for (size_t k = 0; k < all_jobs.size(); ++k) {
+    if (static_cast<int>(k % static_cast<size_t>(o.shards)) == o.shard - 1) jobs.push_back(all_jobs[k]);
   }
   const auto t0 = std::chrono::steady_clock::now();
   std::atomic<size_t> next{0}, finished{0};
+  size_t failed_so_far = 0;  // under print
   std::mutex print;
   auto worker = [&] {
     for (size_t i = next++; i < jobs.size(); i = next++) {
@@ -392,11 +517,28 @@ int evaluate(const Options& o) {
         right += c.classified == engine::toString(c.true_class) ? 1 : 0;
         converged += c.converged ? 1 : 0;
       }
+      const bool success = j.result.judged && j.result.verdict.success;
+      if (success && o.keep_logs == "failed" && !j.result.log_base.empty()) {
+        removeRunLogs(j.result.log_base);
+        j.result.log_base.clear();  // no plot either
+      }
+      std::string modes;
+      for (const auto& f : j.result.verdict.failures) {
+        const std::string m(eval::toString(f.mode));
+        if (modes.find(m) == std::string::npos) modes += (modes.empty() ? "" : ", ") + m;
+      }
       const std::lock_guard<std::mutex> lock(print);
-      std::fprintf(stderr, "[%zu/%zu] %s seed %u: %s, %d of %zu contacts classified right, %d converged (%.1f s simulated, %.1f s wall)\n",
-                   ++finished, jobs.size(), j.result.scenario.c_str(), j.seed,
-                   j.result.pipeline_ok ? "pipeline done" : j.result.failure.c_str(), right, j.result.contacts.size(),
-                   converged, j.result.sim_s, j.result.wall_s);
+      failed_so_far += success ? 0 : 1;
+      const size_t done = ++finished;
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double left = elapsed / static_cast<double>(done) * static_cast<double>(jobs.size() - done);
+      std::fprintf(stderr,
+                   "[%zu/%zu] %s seed %u: %s (%s), %d of %zu contacts classified right, %d converged (%.1f s simulated, "
+                   "%.1f s wall); %zu failed so far, about %.0f s left\n",
+                   done, jobs.size(), j.result.scenario.c_str(), j.seed, success ? "SUCCESS" : "FAILED",
+                   success ? (j.result.pipeline_ok ? "pipeline done" : "?")
+                           : (modes + (j.result.failure.empty() ? "" : "; " + j.result.failure)).c_str(),
+                   right, j.result.contacts.size(), converged, j.result.sim_s, j.result.wall_s, failed_so_far, left);
     }
   };
   std::vector<std::thread> threads;
@@ -504,11 +646,181 @@ int evaluate(const Options& o) {
   std::ofstream(o.out + "/summary.json") << engine::toJson(root) << "\n";
   std::ofstream(o.out + "/summary.md") << md.str();
   std::printf("%s", md.str().c_str());
-  std::printf("\nsummary: %s/summary.json, %s/summary.md; per-run logs in %s/runs\n", o.out.c_str(), o.out.c_str(),
-              o.out.c_str());
+  // Strict scoring: this shard's runs, written atomically for merge, and
+  // (one shard) the campaign report.
+  std::vector<eval::RunRecord> records;
+  YAML::Node shard;
+  shard["format"] = "capstan-eval-shard 1";
+  shard["shard"] = o.shard;
+  shard["shards"] = o.shards;
+  shard["knowledge"] = std::string(sim::toString(knowledgeOf(o)));
+  shard["estimator"] = o.estimator;
+  shard["motion"] = std::string(engine::toString(params.pipeline.motion));
+  for (size_t k = 0; k < all_jobs.size(); ++k) {
+    YAML::Node jn;
+    jn["index"] = static_cast<int>(k);
+    jn["scenario"] = scenarios[all_jobs[k].scenario].name;
+    jn["seed"] = all_jobs[k].seed;
+    shard["campaign"].push_back(jn);
+  }
+  shard["runs"] = YAML::Node(YAML::NodeType::Sequence);
+  for (const auto& j : jobs) {
+    records.push_back(recordOf(scenarios[j.scenario], j.seed, j.result));
+    shard["runs"].push_back(eval::toYaml(records.back()));
+    if (!records.back().success) {
+      all_ok = false;
+      failures.push_back(records.back().scenario + " seed " + std::to_string(j.seed) + ": " +
+                         (records.back().details.empty() ? "failed" : records.back().details.front()));
+    }
+  }
+  std::filesystem::create_directories(o.out + "/shards");
+  const std::string shard_file =
+      o.out + "/shards/shard-" + std::to_string(o.shard) + "-of-" + std::to_string(o.shards) + ".json";
+  eval::writeFileAtomically(shard_file, engine::toJson(shard) + "\n");
+  YAML::Node about;
+  about["knowledge"] = shard["knowledge"];
+  about["estimator"] = o.estimator;
+  about["motion"] = shard["motion"];
+  about["experiments"] = o.experiments;
+  about["first_seed"] = seed0;
+  about["shard"] = std::to_string(o.shard) + "/" + std::to_string(o.shards);
+  const std::string report = eval::writeCampaignReport(records, o.out + "/report", about);
+  std::printf("\n%s", report.c_str());
+  std::printf("\nsummary: %s/summary.json, %s/summary.md (Fig. 6 table); strict report: %s/report/summary.md; "
+              "shard results: %s; per-run logs (%s) in %s/runs\n",
+              o.out.c_str(), o.out.c_str(), o.out.c_str(), shard_file.c_str(),
+              o.keep_logs == "all" ? "all runs" : "failed runs only", o.out.c_str());
   std::fflush(stdout);  // the reasons come after the table
   for (const auto& f : failures) std::fprintf(stderr, "FAIL: %s\n", f.c_str());
   return all_ok ? 0 : 1;
+}
+
+// capstan-run generate: N scenarios of a family that pass the screen.
+int generate(const Options& o) {
+  const sim::CellFamily family = *sim::parseCellFamily(o.family);
+  const unsigned seed = o.seed.value_or(1);
+  std::filesystem::create_directories(o.out);
+  std::vector<std::string> kept;
+  std::vector<std::pair<std::string, std::string>> dropped;
+  std::mutex m;
+  std::atomic<int> next{0};
+  std::atomic<bool> enough{false};
+  auto worker = [&] {
+    while (!enough) {
+      const int index = next++;
+      if (index > 20 * o.count) break;  // a family that cannot be screened in stops
+      sim::Scenario sc = sim::generateCell(family, seed, index);
+      const std::string text = sim::scenarioYaml(sc);
+      std::string why;
+      try {
+        sim::parseScenario(text, sc.name + ".yaml");  // the loader's checks
+        const sim::ScreenResult r = sim::screenCell(sc, o.params);
+        if (!r.passed) why = r.why;
+      } catch (const engine::ConfigError& e) {
+        why = e.what();
+      }
+      const std::lock_guard<std::mutex> lock(m);
+      if (!why.empty()) {
+        dropped.emplace_back(sc.name, why);
+        std::fprintf(stderr, "generate: %s dropped: %s\n", sc.name.c_str(), why.c_str());
+        continue;
+      }
+      if (static_cast<int>(kept.size()) >= o.count) continue;
+      eval::writeFileAtomically(o.out + "/" + sc.name + ".yaml", text);
+      kept.push_back(sc.name);
+      std::fprintf(stderr, "generate: %s kept (%zu of %d)\n", sc.name.c_str(), kept.size(), o.count);
+      if (static_cast<int>(kept.size()) >= o.count) enough = true;
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int k = 0; k < std::max(1, o.jobs); ++k) threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  YAML::Node n;
+  n["family"] = o.family;
+  n["seed"] = seed;
+  n["kept"] = static_cast<int>(kept.size());
+  n["dropped"] = static_cast<int>(dropped.size());
+  for (const auto& [name, why] : dropped) {
+    YAML::Node d;
+    d["scenario"] = name;
+    d["why"] = why;
+    n["dropped_cells"].push_back(d);
+  }
+  eval::writeFileAtomically(o.out + "/generated.json", engine::toJson(n) + "\n");
+  std::printf("generate %s: %zu cells kept in %s, %zu dropped by the screen (%s/generated.json says why)\n",
+              o.family.c_str(), kept.size(), o.out.c_str(), dropped.size(), o.out.c_str());
+  return static_cast<int>(kept.size()) == o.count ? 0 : 1;
+}
+
+// capstan-run merge: the shards' results as one campaign report, naming the
+// runs of shards that are missing.
+int merge(const Options& o) {
+  std::vector<eval::RunRecord> records;
+  std::set<int> seen_shards;
+  int shards = 0;
+  YAML::Node campaign, first;
+  for (const auto& dir : o.inputs) {
+    const std::filesystem::path sd = std::filesystem::path(dir) / "shards";
+    if (!std::filesystem::is_directory(sd)) throw engine::ConfigError(dir, "shards", "no shards/ folder: not an eval --out folder");
+    std::vector<std::string> files;
+    for (const auto& e : std::filesystem::directory_iterator(sd)) {
+      if (e.path().extension() == ".json") files.push_back(e.path().string());
+    }
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) {
+      YAML::Node n;
+      try {
+        n = YAML::LoadFile(f);
+      } catch (const std::exception& e) {
+        throw engine::ConfigError(f, "", std::string("not a shard result: ") + e.what());
+      }
+      if (!n["format"] || n["format"].as<std::string>() != "capstan-eval-shard 1") {
+        throw engine::ConfigError(f, "format", "not capstan-eval-shard 1");
+      }
+      const int i = n["shard"].as<int>(), of = n["shards"].as<int>();
+      if (shards == 0) {
+        shards = of;
+        campaign = n["campaign"];
+        first = n;
+      } else if (of != shards) {
+        throw engine::ConfigError(f, "shards", std::to_string(of) + " shards, the others " + std::to_string(shards));
+      }
+      if (!seen_shards.insert(i).second) throw engine::ConfigError(f, "shard", std::to_string(i) + " given twice");
+      for (const auto& r : n["runs"]) records.push_back(eval::runRecordFromYaml(r));
+    }
+  }
+  if (shards == 0) throw engine::ConfigError(o.inputs.front(), "shards", "no shard result found");
+  // The campaign's order, whatever the shards' (the same report from 1 or N shards).
+  std::map<std::pair<std::string, unsigned>, int> order;
+  for (const auto& j : campaign) order[{j["scenario"].as<std::string>(), j["seed"].as<unsigned>()}] = j["index"].as<int>();
+  std::sort(records.begin(), records.end(), [&](const auto& a, const auto& b) {
+    return order[{a.scenario, a.seed}] < order[{b.scenario, b.seed}];
+  });
+  std::vector<std::string> missing;
+  for (const auto& j : campaign) {
+    const int k = j["index"].as<int>();
+    if (!seen_shards.count(k % shards + 1)) {
+      missing.push_back(j["scenario"].as<std::string>() + " seed " + std::to_string(j["seed"].as<unsigned>()) +
+                        " (shard " + std::to_string(k % shards + 1) + "/" + std::to_string(shards) + ")");
+    }
+  }
+  YAML::Node about;
+  about["knowledge"] = first["knowledge"];
+  about["estimator"] = first["estimator"];
+  about["motion"] = first["motion"];
+  about["shards"] = shards;
+  about["shards_merged"] = static_cast<int>(seen_shards.size());
+  about["missing_runs"] = YAML::Node(YAML::NodeType::Sequence);
+  for (const auto& m : missing) about["missing_runs"].push_back(m);
+  const std::string report = eval::writeCampaignReport(records, o.out, about);
+  std::printf("%s", report.c_str());
+  if (!missing.empty()) {
+    std::printf("\n%zu runs missing (their shards gave no result):\n", missing.size());
+    for (const auto& m : missing) std::printf("- %s\n", m.c_str());
+  }
+  std::printf("\nreport: %s/summary.json, %s/summary.md (%zu runs from %zu of %d shards)\n", o.out.c_str(),
+              o.out.c_str(), records.size(), seen_shards.size(), shards);
+  return missing.empty() ? 0 : 1;
 }
 
 // The pipeline on a recorded run: the engine re-run on its measurements,
@@ -612,6 +924,8 @@ int main(int argc, char** argv) {
     if (o.command == "demo") return demo(o);
     if (o.command == "pipeline") return pipeline(o);
     if (o.command == "eval") return evaluate(o);
+    if (o.command == "generate") return generate(o);
+    if (o.command == "merge") return merge(o);
     if (o.command == "hw-calibrate") {
       if (o.hw_config.empty()) usage("hw-calibrate needs --hw-config FILE");
       return app::hwCalibrate(o.hw_config, o.poses, o.duration_s > 5.0 ? o.duration_s : 300.0,
