@@ -97,6 +97,7 @@ struct Options {
   std::string keep_logs = "failed";  // eval --keep-logs failed|all
   std::string family;              // generate --family
   int count = 40;                  // generate --count
+  bool no_screen = false;          // generate --no-screen: keep every cell (to look at what the screen drops)
   std::vector<std::string> inputs;  // merge: shard folders
 };
 
@@ -136,7 +137,7 @@ const std::map<std::string, std::set<std::string>>& commandOptions() {
                     "--perfect-knowledge"}},
       {"eval", {"--scenario", "--params", "--seed", "--out", "--estimator", "--motion", "--experiments", "--jobs",
                 "--perfect-knowledge", "--shard", "--keep-logs"}},
-      {"generate", {"--family", "--count", "--seed", "--out", "--params", "--jobs"}},
+      {"generate", {"--family", "--count", "--seed", "--out", "--params", "--jobs", "--no-screen"}},
       {"merge", {"--out"}},
       {"script", {"--params", "--out"}},
       {"hw-check", {"--hw-config", "--duration-s"}},
@@ -169,6 +170,10 @@ Options parse(int argc, char** argv) {
     }
     if (a == "--perfect-knowledge") {
       o.perfect_knowledge = true;
+      continue;
+    }
+    if (a == "--no-screen") {
+      o.no_screen = true;
       continue;
     }
     auto value = [&]() -> std::string {
@@ -714,8 +719,10 @@ int generate(const Options& o) {
       std::string why;
       try {
         sim::parseScenario(text, sc.name + ".yaml");  // the loader's checks
-        const sim::ScreenResult r = sim::screenCell(sc, o.params);
-        if (!r.passed) why = r.why;
+        if (!o.no_screen) {
+          const sim::ScreenResult r = sim::screenCell(sc, o.params);
+          if (!r.passed) why = r.why;
+        }
       } catch (const engine::ConfigError& e) {
         why = e.what();
       }
