@@ -1,5 +1,5 @@
 # capstan-run: the headless runner (demo, scripts, eval). No Qt.
-add_executable(capstan-run capstan_run.cpp hw_check.cpp hw_calibrate.cpp rt_check.cpp cell_scene.cpp)
+add_executable(capstan-run capstan_run.cpp eval_commands.cpp hw_check.cpp hw_calibrate.cpp rt_check.cpp cell_scene.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(capstan-run PRIVATE capstan::engine capstan::hardware capstan::sim Threads::Threads capstan::warnings)
 if(CAPSTAN_BUILD_GUI)

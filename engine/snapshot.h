@@ -54,7 +54,7 @@ struct Snapshot {
   EngineStatus status = EngineStatus::kOk;
   std::string status_text;                          ///< why, when not ok.
   // What the engine knows after the tick (observers read only this):
-  DloGraph graph;                                   ///< the semantic graph.
+  DloGraph graph = DloGraph(ModelParams{});         ///< the semantic graph.
   bool pipeline_running = false;                    ///< a pipeline runs (or ran to its end).
   bool pipeline_done = false;                       ///< it ended (done or failed).
   bool pipeline_failed = false;                     ///< it failed (the last event says why).
