@@ -63,8 +63,11 @@ void ContactTracker::step(const TickContext& ctx, const Mode& mode, ContactBook&
     book.fixActive(ctx, port, "contact released");
     book.last_fixed.reset();
   }
+  // While both wrists line up again (the cable left the contact, or is
+  // about to) their lines say nothing of it: no update then, or the filter
+  // slides onto the gripper line and its jump reads as a new contact.
   if (in_contact_ && book.active >= 0) {
-    estimate(ctx, mode, book, port);
+    if (quiet_ticks_ == 0) estimate(ctx, mode, book, port);
     book.publishConvergedEstimate();
   }
 }

@@ -230,6 +230,40 @@ TEST(ContactTracker, ReleaseAfterReleaseTicksFixesTheConvergedContact) {
   EXPECT_EQ(test::contactPoints(r.port.graph()).size(), 1u);
 }
 
+TEST(ContactTracker, ReleaseBeforeConvergenceDropsTheRecord) {
+  // A touch shorter than T_n ticks, then the DLO straight again: nothing to
+  // keep. (Fails today: the filter runs on through the release count on the
+  // gripper-gripper line and converges onto it, 30 mm from the peg, and the
+  // release fixes that point.)
+  Rig r;
+  r.run(10, r.peg(kPeg1));
+  ASSERT_EQ(r.book.contacts.size(), 1u);
+  r.run(r.params.pipeline.release_ticks + 1, r.straight());
+  EXPECT_FALSE(r.tracker.inContact());
+  EXPECT_EQ(countEvents(r.book.events, K::kConverged), 0);
+  EXPECT_TRUE(r.book.contacts.empty());
+  EXPECT_TRUE(test::contactPoints(r.port.graph()).empty());
+}
+
+TEST(ContactTracker, ReleaseWithinWWhileSearchingIsNotTwoPegs) {
+  // The DLO leaves a converged contact (both forces back on the gripper
+  // line) within W of its estimate during a search leg. (Fails today: the
+  // left force no longer points at p_i, which the tracker takes for a second
+  // contact within W, and the pipeline would drop p_i for the two-peg
+  // manoeuvre; after W the same is a spurious "new contact on the right span".)
+  Rig r;
+  r.mode.searching = true;
+  r.mode.two_pegs_allowed = true;
+  ASSERT_GT(convergeOnPeg1(r), 0);
+  r.run(50, r.peg(kPeg1));
+  r.run(r.params.pipeline.release_ticks + 1, r.straight());
+  EXPECT_FALSE(r.tracker.twoPegsPending());
+  EXPECT_EQ(countEvents(r.book.events, K::kTwoPegs), 0);
+  EXPECT_EQ(countEvents(r.book.events, K::kContactLost), 1);
+  ASSERT_EQ(r.book.contacts.size(), 1u);
+  EXPECT_TRUE(r.book.contacts[0].fixed);
+}
+
 TEST(ContactTracker, AwaitReleaseHoldsOffANewContactUntilTheDloLeftIt) {
   Rig r;
   r.tracker.awaitRelease(true);
