@@ -251,7 +251,7 @@ int main(int argc, char** argv) {
         return 2;
       }
       config = hardware::hardwareEngineConfig(hw, params);
-      max_tension_N = hw.safety.max_tension_N;
+      max_tension_N = hw.cell.safety.max_tension_N;
       meta.control_rate_hz = hw.control_rate_hz;
       meta.scenario = "hardware";
       meta.hw_config_file = hw_config;

@@ -176,13 +176,13 @@ Options parse(int argc, char** argv) {
       o.scenarios.push_back(o.scenario);
     } else if (a == "--shard") {
       const std::string v = value();
-      int i = 0, n = 0;
+      int shard = 0, shards = 0;
       char extra = 0;
-      if (std::sscanf(v.c_str(), "%d/%d%c", &i, &n, &extra) != 2 || n < 1 || i < 1 || i > n) {
+      if (std::sscanf(v.c_str(), "%d/%d%c", &shard, &shards, &extra) != 2 || shards < 1 || shard < 1 || shard > shards) {
         usage("--shard: '" + v + "' is not i/N with 1 <= i <= N");
       }
-      o.shard = i;
-      o.shards = n;
+      o.shard = shard;
+      o.shards = shards;
     } else if (a == "--keep-logs") {
       o.keep_logs = value();
       if (o.keep_logs != "failed" && o.keep_logs != "all") usage("--keep-logs: '" + o.keep_logs + "' is not failed or all");
@@ -440,7 +440,7 @@ runner::RunResult replayRun(const Options& o, const engine::Params& given) {
 runner::RunResult hardwareRun(const Options& o, const engine::Params& params) {
   if (o.hw_config.empty()) usage("--backend hardware needs --hw-config FILE");
   const hardware::HardwareConfig hw = hardware::loadHardwareConfig(o.hw_config);
-  static const auto robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
+  const engine::RobotModel& robot = engine::RobotModel::defaultModel();
   hardware::HardwareBackend backend(hw, robot);
   std::string error;
   if (!backend.connect(error)) {

@@ -47,8 +47,8 @@ void Engine::run(std::unique_ptr<Primitive> primitive) {
 void Engine::startPipeline(EstimatorKind estimator) {
   const Params& p = config_.params;
   pipeline_ = std::make_unique<Pipeline>(p.model, p.estimator, p.pipeline, estimator);
-  pipeline_->setDloLength(config_.dlo_between_grippers_m, config_.dlo_axial_stiffness_N);
-  pipeline_->setHanging(config_.hanging_right_m, config_.hanging_left_m);
+  pipeline_->setDlo(config_.dlo_between_grippers_m, config_.dlo_axial_stiffness_N, config_.hanging_right_m,
+                    config_.hanging_left_m);
 }
 
 void Engine::stopPipeline(const std::string& reason) {

@@ -14,15 +14,6 @@
 #include <fstream>
 
 namespace capstan::runner {
-namespace {
-
-const engine::RobotModel& robot() {
-  static const engine::RobotModel r = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
-  return r;
-}
-
-}  // namespace
-
 engine::EstimatorKind recordedPipeline(const engine::RunLogMeta& meta, const std::string& log_file,
                                        engine::Params& params) {
   const auto motion = engine::parseMotion(meta.motion);
@@ -44,7 +35,7 @@ RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& co
   RunResult res;
   res.scenario = setup.meta.scenario.empty() ? setup.meta.backend : setup.meta.scenario;
   res.seed = setup.meta.seed;
-  engine::Engine eng(robot(), config);
+  engine::Engine eng(engine::RobotModel::defaultModel(), config);
   eng.startPipeline(estimator);
 
   engine::RunLogWriter log;

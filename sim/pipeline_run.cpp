@@ -5,21 +5,12 @@
 #include "sim/sim_backend.h"
 
 namespace capstan::sim {
-namespace {
-
-const engine::RobotModel& robot() {
-  static const engine::RobotModel r = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
-  return r;
-}
-
-}  // namespace
-
 runner::RunResult runPipeline(const Scenario& scenario_in, const engine::Params& params, unsigned seed,
                       engine::EstimatorKind estimator, const std::string& out_dir, double max_sim_s,
                       Knowledge knowledge) {
   Scenario sc = scenario_in;
   sc.seed = seed;
-  SimBackend backend(sc, robot());
+  SimBackend backend(sc, engine::RobotModel::defaultModel());
   runner::RunSetup setup;
   setup.meta = runLogMeta(sc, backend);
   setup.params = params;

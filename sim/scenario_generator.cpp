@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -257,18 +258,21 @@ std::string scenarioYaml(const Scenario& s) {
 }
 
 ScreenResult screenCell(const Scenario& sc, const std::string& params_file) {
-  static const engine::RobotModel robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
+  const engine::RobotModel& robot = engine::RobotModel::defaultModel();
   const engine::Params params = engine::loadParams(params_file);
   SimBackend backend(sc, robot);
   engine::Engine eng(robot, engineConfig(sc, params, Knowledge::kPerfect));
   const engine::PipelineParams& pp = params.pipeline;
-  auto runUntilDone = [&](std::unique_ptr<engine::Primitive> p, double limit_s) {
+  // Runs a primitive to its end (or limit_s); `each_tick` sees it after every tick.
+  auto runUntilDone = [&](std::unique_ptr<engine::Primitive> p, double limit_s,
+                          const std::function<void(const engine::Primitive&)>& each_tick = {}) {
     const engine::Primitive* raw = p.get();
     eng.run(std::move(p));
     const double t_end = backend.read().t_s + limit_s;
     do {
       const engine::Snapshot& s = eng.tick(backend);
       if (s.status == engine::EngineStatus::kFault) return false;
+      if (each_tick) each_tick(*raw);
     } while (raw == eng.active() && eng.active()->running() && backend.read().t_s < t_end);
     return true;
   };
@@ -298,16 +302,10 @@ ScreenResult screenCell(const Scenario& sc, const std::string& params_file) {
       b.back_and_forth = 1;
       b.tension_N = sc.desired_tension_N;
       b.extra_force_threshold_N = pp.extra_force_N;
-      auto move = std::make_unique<engine::SingleArmMove>(b);
-      const engine::SingleArmMove* raw = move.get();
-      eng.run(std::move(move));
-      const double t_end = backend.read().t_s + 30.0;
       bool pulled = false;
-      while (backend.read().t_s < t_end && eng.active() == raw) {
-        if (eng.tick(backend).status == engine::EngineStatus::kFault) break;
-        pulled = pulled || raw->extraForceDetected();
-        if (!raw->running()) break;
-      }
+      runUntilDone(std::make_unique<engine::SingleArmMove>(b), 30.0, [&](const engine::Primitive& p) {
+        pulled = pulled || static_cast<const engine::SingleArmMove&>(p).extraForceDetected();
+      });
       if (!pulled) return {false, o.name + ": the fixture check's motion never felt it pull"};
     }
     return {true, ""};

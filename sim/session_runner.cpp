@@ -35,7 +35,7 @@ struct Session {
 
 SessionResult runSession(const engine::SessionScript& script, const std::string& params_file,
                          const std::string& out_dir, const SessionHooks& hooks) {
-  static const engine::RobotModel robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
+  const engine::RobotModel& robot = engine::RobotModel::defaultModel();
   const engine::Params params = engine::loadParams(params_file);
   SessionResult res;
   std::ostringstream log;

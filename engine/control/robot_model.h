@@ -83,6 +83,9 @@ class RobotModel {
   static RobotModel parseUrdf(const std::string& xml, const std::string& name);
   /// resources/robots/yumi.urdf of this build.
   static std::string defaultUrdfPath();
+  /// The model of defaultUrdfPath(), loaded once per process (thread-safe)
+  /// for the runners that share it. Throws ConfigError as loadUrdf does.
+  static const RobotModel& defaultModel();
 
   const ArmKinematics& arm(Arm a) const { return a == Arm::kLeft ? left_ : right_; }
   /// A joint configuration away from limits and singularities with both

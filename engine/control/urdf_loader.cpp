@@ -296,5 +296,10 @@ RobotModel RobotModel::parseUrdf(const std::string& xml, const std::string& name
 
 std::string RobotModel::defaultUrdfPath() { return std::string(CAPSTAN_RESOURCE_DIR) + "/robots/yumi.urdf"; }
 
+const RobotModel& RobotModel::defaultModel() {
+  static const RobotModel m = loadUrdf(defaultUrdfPath());
+  return m;
+}
+
 }  // namespace capstan::engine
 

@@ -91,14 +91,14 @@ HardwareConfig readConfig(engine::YamlMap root, const std::string& file) {
     engine::YamlMap l = root.map("limits");
     c.velocity_scale = l.numberIn("velocity_scale", 0.01, 1.0);
     c.max_tracking_error_rad = l.positive("max_tracking_error_deg") * kDegToRad;
-    c.safety.max_tension_N = l.positive("max_tension_N");
-    c.safety.workspace_min_B_m = l.vec3("workspace_min_m");
-    c.safety.workspace_max_B_m = l.vec3("workspace_max_m");
-    if ((c.safety.workspace_min_B_m.array() >= c.safety.workspace_max_B_m.array()).any()) {
+    c.cell.safety.max_tension_N = l.positive("max_tension_N");
+    c.cell.safety.workspace_min_B_m = l.vec3("workspace_min_m");
+    c.cell.safety.workspace_max_B_m = l.vec3("workspace_max_m");
+    if ((c.cell.safety.workspace_min_B_m.array() >= c.cell.safety.workspace_max_B_m.array()).any()) {
       l.fail("workspace_max_m", "must be above workspace_min_m on every axis");
     }
-    c.safety.max_tcp_speed_m_s = l.positive("max_tcp_speed_m_s");
-    c.safety.max_tcp_rate_rad_s = l.positive("max_tcp_rate_rad_s");
+    c.cell.safety.max_tcp_speed_m_s = l.positive("max_tcp_speed_m_s");
+    c.cell.safety.max_tcp_rate_rad_s = l.positive("max_tcp_rate_rad_s");
     l.done();
   }
   {
@@ -112,14 +112,15 @@ HardwareConfig readConfig(engine::YamlMap root, const std::string& file) {
   }
   {
     engine::YamlMap cable = root.map("cable");
-    c.dlo_between_grippers_m = cable.positive("length_between_grippers_m");
-    c.mass_per_length_kg_per_m = cable.nonNegative("mass_per_length_kg_per_m");
-    c.diameter_m = cable.positive("diameter_m");
-    c.bending_stiffness_Nm2 = cable.numberIn("bending_stiffness_Nm2", 0.0, 0.01);
-    c.dlo_axial_stiffness_N = cable.nonNegative("axial_stiffness_N");
-    c.friction_mu = cable.nonNegative("friction_mu");
-    c.hanging_right_m = cable.nonNegative("hanging_right_m");
-    c.hanging_left_m = cable.nonNegative("hanging_left_m");
+    engine::CellKnowledge& k = c.cell;
+    k.between_grippers_m = cable.positive("length_between_grippers_m");
+    k.mass_per_length_kg_per_m = cable.nonNegative("mass_per_length_kg_per_m");
+    k.diameter_m = cable.positive("diameter_m");
+    k.bending_stiffness_Nm2 = cable.numberIn("bending_stiffness_Nm2", 0.0, 0.01);
+    k.axial_stiffness_N = cable.nonNegative("axial_stiffness_N");
+    k.friction_mu = cable.nonNegative("friction_mu");
+    k.hanging_right_m = cable.nonNegative("hanging_right_m");
+    k.hanging_left_m = cable.nonNegative("hanging_left_m");
     cable.done();
   }
   std::string calib = root.text("calibration");
@@ -166,18 +167,9 @@ std::string calibrationYaml(const WristCalibration& right, const WristCalibratio
 }
 
 engine::CellKnowledge cellKnowledge(const HardwareConfig& hw) {
-  engine::CellKnowledge k;
-  k.between_grippers_m = hw.dlo_between_grippers_m;
-  k.hanging_right_m = hw.hanging_right_m;
-  k.hanging_left_m = hw.hanging_left_m;
-  k.diameter_m = hw.diameter_m;
-  k.mass_per_length_kg_per_m = hw.mass_per_length_kg_per_m;
-  k.bending_stiffness_Nm2 = hw.bending_stiffness_Nm2;
-  k.axial_stiffness_N = hw.dlo_axial_stiffness_N;
-  k.friction_mu = hw.friction_mu;
+  engine::CellKnowledge k = hw.cell;
   k.tool_right = hw.right.calibration.tool;
   k.tool_left = hw.left.calibration.tool;
-  k.safety = hw.safety;
   return k;
 }
 

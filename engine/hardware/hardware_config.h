@@ -39,15 +39,10 @@ struct HardwareConfig {
   double velocity_scale = 0.5;         ///< fraction of the URDF's joint velocity limits allowed.
   double max_tracking_error_rad = 0.035;  ///< the reference never leads the measured joint by more.
   bool bias_on_start = false;          ///< send "set software bias" to both boxes when connecting.
-  // The cell around the robot, for the engine:
-  engine::SafetyLimits safety;
-  double dlo_between_grippers_m = 0.0;
-  double dlo_axial_stiffness_N = 0.0;
-  double hanging_right_m = 0.0, hanging_left_m = 0.0;
-  double mass_per_length_kg_per_m = 0.0;
-  double diameter_m = 0.006;                ///< `cable.diameter_m` [m].
-  double bending_stiffness_Nm2 = 2e-5;      ///< `cable.bending_stiffness_Nm2`: the data sheet's EI [N m^2].
-  double friction_mu = 0.1;
+  /// The cell around the robot as its operator knows it: `limits:` and
+  /// `cable:` (the wrists' tools are the arms' calibration, added by
+  /// cellKnowledge).
+  engine::CellKnowledge cell;
 };
 
 /// Reads and checks a hardware configuration (and the calibration file it

@@ -44,18 +44,6 @@ Pipeline::Pipeline(const ModelParams& model, const EstimatorParams& estimator, c
       two_pegs_(estimator, pipeline),
       route_(pipeline) {}
 
-void Pipeline::setDloLength(double length_m, double axial_stiffness_N) {
-  tracker_.setDloLength(length_m, axial_stiffness_N);
-  fixture_.setDlo(length_m, hanging_right_m_, hanging_left_m_);
-  dlo_length_m_ = length_m;
-}
-
-void Pipeline::setHanging(double right_m, double left_m) {
-  hanging_right_m_ = right_m;
-  hanging_left_m_ = left_m;
-  fixture_.setDlo(dlo_length_m_, right_m, left_m);
-}
-
 std::string Pipeline::stateName() const {
   switch (state_) {
     case State::kIdle: return "idle";

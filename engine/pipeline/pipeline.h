@@ -31,12 +31,14 @@ class Pipeline {
   Pipeline(const ModelParams& model, const EstimatorParams& estimator, const PipelineParams& pipeline,
            EstimatorKind kind = EstimatorKind::kTwoSensor);
 
-  /// The DLO's length between the grippers [m] (0: unknown) and its EA [N]
-  /// (0: inextensible): lets the force be propagated along it past a fixed
-  /// contact (ContactTracker).
-  void setDloLength(double length_m, double axial_stiffness_N = 0.0);
-  /// Free DLO hanging beyond each grasp [m] (its weight in eq. (1)).
-  void setHanging(double right_m, double left_m);
+  /// The DLO as the engine knows it: its length between the grippers [m]
+  /// (0: unknown) and EA [N] (0: inextensible), which let the force be
+  /// propagated along it past a fixed contact (ContactTracker), and the free
+  /// DLO hanging beyond each grasp [m] (its weight in eq. (1), Algorithm 1).
+  void setDlo(double between_m, double axial_stiffness_N, double hanging_right_m, double hanging_left_m) {
+    tracker_.setDloLength(between_m, axial_stiffness_N);
+    fixture_.setDlo(between_m, hanging_right_m, hanging_left_m);
+  }
   /// One tick: may start or abort a primitive through the port. Never throws.
   void step(const TickContext& ctx, MotionPort& port);
 
@@ -63,8 +65,6 @@ class Pipeline {
   void resumeSearch(const TickContext& ctx, MotionPort& port);
 
   PipelineParams pipeline_;
-  double dlo_length_m_ = 0.0;
-  double hanging_right_m_ = 0.0, hanging_left_m_ = 0.0;
   State state_ = State::kIdle;
   ContactBook book_;
   ContactTracker tracker_;

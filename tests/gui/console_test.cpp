@@ -300,7 +300,7 @@ TEST(Console, OnTheHardwareBackendTheOperatorSeesAFaultAndResetsIt) {
   egm_l->start();
   engine::Engine eng(robot, hardware::hardwareEngineConfig(hw, engine::loadParams(engine::defaultParamsPath())));
   app::EngineRunner runner(eng, backend);
-  ui::MainWindow window(runner, robot, {}, hw.safety.max_tension_N);
+  ui::MainWindow window(runner, robot, {}, hw.cell.safety.max_tension_N);
   window.resize(1280, 800);
   window.show();
   runner.start();

@@ -17,11 +17,8 @@ using test::countEvents;
 using K = PipelineEvent::Kind;
 using V = Eigen::Vector3d;
 
-// Grippers at x = 0.40 (Scene); the first peg behind (-x) the DLO, met moving
-// forward. The second lies between it and the left gripper, touched once the
-// grippers moved on to x = 0.46 (then the DLO bends 30 deg at it).
-const V kPeg1(0.37, -0.03, 0.03);
-const V kPeg2(0.395, 0.08, 0.03);
+using test::kPeg1;
+using test::kPeg2;
 const V kOnToPeg2(0.06, 0.0, 0.0);
 
 struct Rig {

@@ -184,4 +184,11 @@ inline std::vector<FeaturePoint> contactPoints(const DloGraph& g) {
   return out;
 }
 
+// The pegs of the tracker's and the state machine's tests, with the grippers
+// at x = 0.40 (Scene): the first behind (-x) the DLO, met moving forward; the
+// second between it and the left gripper, touched once the grippers moved on
+// to x = 0.46 (then the DLO bends 30 deg at it).
+inline const Eigen::Vector3d kPeg1(0.37, -0.03, 0.03);
+inline const Eigen::Vector3d kPeg2(0.395, 0.08, 0.03);
+
 }  // namespace capstan::engine::test

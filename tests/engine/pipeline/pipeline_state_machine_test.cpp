@@ -15,15 +15,15 @@ using test::countEvents;
 using K = PipelineEvent::Kind;
 using V = Eigen::Vector3d;
 
-const V kPeg1(0.37, -0.03, 0.03);
-const V kPeg2(0.395, 0.08, 0.03);
+using test::kPeg1;
+using test::kPeg2;
 
 struct Rig {
   Rig()
       : params(test::defaultParams()),
         port(scene.graph(params.model)),
         pipeline(params.model, params.estimator, params.pipeline, EstimatorKind::kTwoSensor) {
-    pipeline.setDloLength(0.30);
+    pipeline.setDlo(0.30, 0.0, 0.0, 0.0);
   }
   TickContext ctx(TickContext c) {
     c.graph = &port.graph();
