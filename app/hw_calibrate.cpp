@@ -36,10 +36,27 @@ struct Window {
     }
     return true;
   }
-  engine::Wrench mean() const {
+  // The mean of samples [from, to).
+  Eigen::Matrix<double, 6, 1> meanOf(std::size_t from, std::size_t to) const {
     Eigen::Matrix<double, 6, 1> m = Eigen::Matrix<double, 6, 1>::Zero();
-    for (const auto& v : w) m += v;
-    m /= static_cast<double>(w.size());
+    for (std::size_t i = from; i < to; ++i) m += w[i];
+    return m / static_cast<double>(to - from);
+  }
+  // The wrench has settled when the means of the window's last two
+  // quarters agree: a sensor packet that arrives late (the wrench still of
+  // the last pose while the joints are already still at this one) or the
+  // tool ringing after the motion moves the third quarter's mean. The
+  // bounds are about ten times the quarter means' noise on a Net F/T
+  // (0.05 N, 0.002 N m per sample at 250 Hz).
+  bool settled() const {
+    const std::size_t n = w.size();
+    const Eigen::Matrix<double, 6, 1> d = meanOf(n / 2, 3 * n / 4) - meanOf(3 * n / 4, n);
+    return d.head<3>().norm() < 0.03 && d.tail<3>().norm() < 0.0015;
+  }
+  // The pose's wrench: the mean of the window's last half, after the
+  // settling the joints' stillness does not see.
+  engine::Wrench mean() const {
+    const Eigen::Matrix<double, 6, 1> m = meanOf(w.size() / 2, w.size());
     engine::Wrench r;
     r.force_N = m.head<3>();
     r.torque_Nm = m.tail<3>();
@@ -89,7 +106,7 @@ int hwCalibrate(const std::string& file, int poses, double timeout_s, const std:
     wr.add(m.right, n);
     wl.add(m.left, n);
     constexpr double kStill = 1e-3;  // rad over the second
-    if (!wr.still(n, kStill) || !wl.still(n, kStill)) continue;
+    if (!wr.still(n, kStill) || !wl.still(n, kStill) || !wr.settled() || !wl.settled()) continue;
     const Eigen::Matrix3d Rr = m.right.X_BT.rotation(), Rl = m.left.X_BT.rotation();
     constexpr double kApart = 15.0 / kRadToDeg;
     const bool new_r = isNew(Rr, right, kApart), new_l = isNew(Rl, left, kApart);
