@@ -78,7 +78,7 @@ void plotRun(const runner::RunResult& r) {
 void printUsage(std::ostream& os) {
   os << "usage: capstan-run demo [--scenario FILE] [--params FILE] [--seed N] [--out DIR]\n"
             << "       capstan-run pipeline [--scenario FILE] [--params FILE] [--seed N] [--out DIR]\n"
-            << "                        [--estimator two-sensor|one-sensor|two-sensor-length] [--motion search|route] [--perfect-knowledge]\n"
+            << "                        [--estimator two-sensor|one-sensor|two-sensor-length] [--motion search|route] [--perfect-knowledge] [--ideal-world]\n"
             << "       capstan-run pipeline --backend hardware --hw-config FILE [--params FILE] [--out DIR]\n"
             << "       capstan-run pipeline --backend replay --log FILE.csv [--params FILE] [--scenario FILE] [--out DIR]\n"
             << "                        [--estimator KIND] [--motion M]   (default: what the recording ran)\n"
@@ -88,7 +88,8 @@ void printUsage(std::ostream& os) {
             << "       capstan-run script FILE [--out DIR] [--params FILE]\n"
             << "       capstan-run eval [--scenario FILE ...] [--experiments N] [--seed S]   (default: config1..config5)\n"
             << "                        [--out DIR] [--estimator two-sensor|one-sensor|two-sensor-length] [--jobs J] [--params FILE]\n"
-            << "                        [--motion search|route] [--perfect-knowledge] [--shard i/N] [--keep-logs failed|all]\n"
+            << "                        [--motion search|route] [--perfect-knowledge] [--ideal-world] [--shard i/N]\n"
+            << "                        [--keep-logs failed|all]\n"
             << "                        (--scenario DIR: every *.yaml in it)\n"
             << "       capstan-run generate --family pegs|hook|two-slot|fixture|mixed --count N [--seed S] [--out DIR] [--jobs J]\n"
             << "       capstan-run merge SHARD_OUT_DIR ... [--out DIR]   (joins eval --shard results into one report)\n"
@@ -108,9 +109,9 @@ const std::map<std::string, std::set<std::string>>& commandOptions() {
   static const std::map<std::string, std::set<std::string>> m = {
       {"demo", {"--scenario", "--params", "--seed", "--out"}},
       {"pipeline", {"--scenario", "--params", "--seed", "--out", "--estimator", "--motion", "--backend", "--hw-config", "--log",
-                    "--perfect-knowledge"}},
+                    "--perfect-knowledge", "--ideal-world"}},
       {"eval", {"--scenario", "--params", "--seed", "--out", "--estimator", "--motion", "--experiments", "--jobs",
-                "--perfect-knowledge", "--shard", "--keep-logs"}},
+                "--perfect-knowledge", "--ideal-world", "--shard", "--keep-logs"}},
       {"generate", {"--family", "--count", "--seed", "--out", "--params", "--jobs", "--no-screen"}},
       {"merge", {"--out"}},
       {"script", {"--params", "--out"}},
@@ -144,6 +145,10 @@ Options parse(int argc, char** argv) {
     }
     if (a == "--perfect-knowledge") {
       o.perfect_knowledge = true;
+      continue;
+    }
+    if (a == "--ideal-world") {
+      o.ideal_world = true;
       continue;
     }
     if (a == "--no-screen") {
@@ -471,6 +476,7 @@ int pipeline(const Options& o) {
     r = hardwareRun(o, params);
   } else {
     sim::Scenario sc = sim::loadScenario(o.scenario);
+    if (o.ideal_world) sim::makeIdealWorld(sc);
     r = sim::runPipeline(sc, params, o.seed.value_or(sc.seed), estimatorKind(o), o.out, 150.0, knowledgeOf(o));
   }
   plotRun(r);

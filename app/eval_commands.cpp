@@ -99,7 +99,10 @@ void removeRunLogs(const std::string& base) {
 int evaluate(const Options& o) {
   const engine::Params params = loadRunParams(o);
   std::vector<sim::Scenario> scenarios;
-  for (const auto& f : o.scenarios) scenarios.push_back(sim::loadScenario(f));
+  for (const auto& f : o.scenarios) {
+    scenarios.push_back(sim::loadScenario(f));
+    if (o.ideal_world) sim::makeIdealWorld(scenarios.back());
+  }
   const auto kind = estimatorKind(o);
   const unsigned seed0 = o.seed.value_or(1);
   struct Job { size_t scenario; unsigned seed; runner::RunResult result; };
@@ -262,6 +265,7 @@ int evaluate(const Options& o) {
   shard["shard"] = o.shard;
   shard["shards"] = o.shards;
   shard["knowledge"] = std::string(sim::toString(knowledgeOf(o)));
+  shard["world"] = o.ideal_world ? "ideal" : "as stated";
   shard["estimator"] = o.estimator;
   shard["motion"] = std::string(engine::toString(params.pipeline.motion));
   for (size_t k = 0; k < all_jobs.size(); ++k) {
@@ -287,6 +291,7 @@ int evaluate(const Options& o) {
   eval::writeFileAtomically(shard_file, engine::toJson(shard) + "\n");
   YAML::Node about;
   about["knowledge"] = shard["knowledge"];
+  about["world"] = shard["world"];
   about["estimator"] = o.estimator;
   about["motion"] = shard["motion"];
   about["experiments"] = o.experiments;
@@ -416,6 +421,7 @@ int merge(const Options& o) {
   }
   YAML::Node about;
   about["knowledge"] = first["knowledge"];
+  if (first["world"]) about["world"] = first["world"];
   about["estimator"] = first["estimator"];
   about["motion"] = first["motion"];
   about["shards"] = shards;

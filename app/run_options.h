@@ -36,6 +36,7 @@ struct Options {
   bool duration_s_given = false;
   int poses = 6;                 // hw-calibrate
   bool perfect_knowledge = false;  // --perfect-knowledge: the engine told the simulated world exactly (ablation)
+  bool ideal_world = false;        // --ideal-world: no sensor drift, no EGM delays or joint lag (ablation)
   int shard = 1, shards = 1;       // eval --shard i/N
   std::string keep_logs = "failed";  // eval --keep-logs failed|all
   std::string family;              // generate --family

@@ -15,6 +15,7 @@ EngineConfig engineConfig(const CellKnowledge& k, const Params& params) {
   c.safety = k.safety;
   c.dlo_between_grippers_m = k.between_grippers_m;
   c.dlo_axial_stiffness_N = k.axial_stiffness_N;
+  c.dlo_diameter_m = k.diameter_m;
   c.hanging_right_m = k.hanging_right_m;
   c.hanging_left_m = k.hanging_left_m;
   return c;

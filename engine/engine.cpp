@@ -49,6 +49,7 @@ void Engine::startPipeline(EstimatorKind estimator) {
   pipeline_ = std::make_unique<Pipeline>(p.model, p.estimator, p.pipeline, estimator);
   pipeline_->setDlo(config_.dlo_between_grippers_m, config_.dlo_axial_stiffness_N, config_.hanging_right_m,
                     config_.hanging_left_m);
+  pipeline_->setDloDiameter(config_.dlo_diameter_m);
 }
 
 void Engine::stopPipeline(const std::string& reason) {

@@ -25,6 +25,7 @@ struct EngineConfig {
   SafetyLimits safety;         ///< tension, workspace, speed limits.
   double dlo_between_grippers_m = 0.0;  ///< DLO length between the grasps [m] (0: unknown).
   double dlo_axial_stiffness_N = 0.0;   ///< the DLO's EA [N] (0: taken as inextensible).
+  double dlo_diameter_m = 0.0;          ///< the DLO's diameter [m] (0: unknown; contacts at the centre line).
   double hanging_right_m = 0.0;         ///< free DLO beyond the right grasp, away from the left [m].
   double hanging_left_m = 0.0;          ///< free DLO beyond the left grasp [m].
 };

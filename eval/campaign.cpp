@@ -109,6 +109,10 @@ std::string writeCampaignReport(const std::vector<RunRecord>& runs, const std::s
   md << "# Capstan campaign\n\n" << runs.size()
      << " runs, strict scoring (a run succeeds only with the pipeline done, one point of the right class per "
         "expected contact within 10 mm of its surface beyond the cable radius, all converged, none extra).\n\n";
+  for (const char* key : {"knowledge", "world", "estimator", "motion"}) {
+    if (about[key]) md << (key == std::string("knowledge") ? "" : "; ") << key << ": " << about[key].as<std::string>();
+  }
+  if (about["knowledge"]) md << "\n\n";
   // Success per family.
   std::map<std::string, std::pair<int, int>> fam;  // family -> (successes, runs)
   for (const auto& r : runs) {

@@ -22,8 +22,11 @@ Eigen::Vector3d ContactScore::meanAbsErrorM(std::size_t i, Truth kind, const eng
   if (kind == Truth::kAxis && i < truth.contacts.size() && truth.contacts[i].surface_radius_m > 0.0) {
     ref.head<2>() = truth.contacts[i].surface_axis_point_B.head<2>();
   }
+  // The contacted surface is scored with the pipeline's surface point, the
+  // centre line and the axis with its centre-line point.
+  const std::vector<Eigen::Vector3d>& est = kind == Truth::kSurface ? scored_surfaces_B : scored_estimates_B;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (const auto& p : scored_estimates_B) sum += (p - ref).cwiseAbs();
+  for (const auto& p : est) sum += (p - ref).cwiseAbs();
   return sum / n;
 }
 
@@ -66,6 +69,7 @@ void ContactScorer::onSnapshot(const engine::Snapshot& s) {
     sc.error_sum_m += (est.p_B - tc.contact_mean_B).cwiseAbs();
     ++sc.error_samples;
     sc.scored_estimates_B.push_back(est.p_B);
+    sc.scored_surfaces_B.push_back(est.surface_B);
     if (tc.in_contact || tc.cls == engine::FeatureClass::kFullyConstrained) {
       sc.window_truth_sum_m += tc.contact_now_B;
       ++sc.window_truth_samples;

@@ -25,6 +25,7 @@ struct ContactScore {
   /// Converged..fixed: p_hat at every tick, and the sum of the contacted
   /// point over the ticks it was touched (the scored window's own truth).
   std::vector<Eigen::Vector3d> scored_estimates_B;
+  std::vector<Eigen::Vector3d> scored_surfaces_B;  ///< the pipeline's contacted-surface point, the same ticks.
   Eigen::Vector3d window_truth_sum_m = Eigen::Vector3d::Zero();
   long window_truth_samples = 0;
   /// Mean |p_hat - p_true| per axis over the scored window, p_true the mean

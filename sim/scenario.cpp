@@ -54,8 +54,21 @@ SensorSpec readSensor(YamlMap m) {
   s.torque_bias_Nm = m.vec3("torque_bias_Nm");
   s.tool_mass_kg = m.nonNegative("tool_mass_kg");
   s.tool_com_S_m = m.vec3("tool_com_m");
+  if (m.has("force_drift_N_per_sqrt_s")) s.force_drift_N_per_sqrt_s = m.nonNegative("force_drift_N_per_sqrt_s");
+  if (m.has("torque_drift_Nm_per_sqrt_s")) s.torque_drift_Nm_per_sqrt_s = m.nonNegative("torque_drift_Nm_per_sqrt_s");
   m.done();
   return s;
+}
+
+ArmResponseSpec readArms(YamlMap m) {
+  ArmResponseSpec a;
+  a.feedback_delay_cycles = m.integer("feedback_delay_cycles", 0);
+  a.command_delay_cycles = m.integer("command_delay_cycles", 0);
+  a.joint_lag_s = m.numberIn("joint_lag_s", 0.0, 1.0);
+  m.done();
+  if (a.feedback_delay_cycles > 10) m.fail("feedback_delay_cycles", "value " + std::to_string(a.feedback_delay_cycles) + " is above 10");
+  if (a.command_delay_cycles > 10) m.fail("command_delay_cycles", "value " + std::to_string(a.command_delay_cycles) + " is above 10");
+  return a;
 }
 
 KnowledgeSpec readKnowledge(YamlMap m) {
@@ -122,6 +135,12 @@ ObstacleSpec readObstacle(YamlMap m) {
 }
 
 }  // namespace
+
+void makeIdealWorld(Scenario& s) {
+  s.sensor.force_drift_N_per_sqrt_s = 0.0;
+  s.sensor.torque_drift_Nm_per_sqrt_s = 0.0;
+  s.arms = ArmResponseSpec{0, 0, 0.0};
+}
 
 std::vector<PostSpec> obstaclePosts(const ObstacleSpec& o) {
   std::vector<PostSpec> posts;
@@ -220,6 +239,7 @@ Scenario parseScenario(const std::string& text, const std::string& name) {
     YamlMap sm = root.map("sensor");
     s.sensor = readSensor(sm);
     if (root.has("knowledge")) s.knowledge = readKnowledge(root.map("knowledge"));
+    if (root.has("arms")) s.arms = readArms(root.map("arms"));
     YamlMap simm = root.map("sim");
     s.sim = readSim(simm);
     if (s.sensor.rate_hz > s.sim.physics_hz) {

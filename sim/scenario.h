@@ -49,6 +49,24 @@ struct SensorSpec {
   Eigen::Vector3d torque_bias_Nm = Eigen::Vector3d::Zero();  ///< constant offset in {S} [N m].
   double tool_mass_kg = 0.2;                             ///< gripper mass below the sensor [kg].
   Eigen::Vector3d tool_com_S_m = Eigen::Vector3d(0, 0, 0.05);  ///< its centre of mass in {S} [m].
+  // The bias drifts as a random walk (thermal drift of the strain gauges),
+  // independently per sensor and axis, from force_bias_N / torque_bias_Nm at
+  // t = 0; optional fields, these defaults when absent. 0.0005 N/sqrt(s) is
+  // 0.002 N over a 20 s estimate, 0.015 N over 15 minutes and 0.03 N over
+  // an hour: about 0.1 % of a Mini40's range per hour, a warmed-up sensor
+  // in a still room. The engine is not told.
+  double force_drift_N_per_sqrt_s = 0.0005;    ///< random-walk intensity per axis [N/sqrt(s)].
+  double torque_drift_Nm_per_sqrt_s = 0.00001; ///< [N m/sqrt(s)].
+};
+
+/// How the simulated arms answer their commands: what a YuMi over EGM does
+/// and an ideal integrator does not. The scenario's optional `arms:`
+/// section; these defaults when it is absent. The engine is not told.
+struct ArmResponseSpec {
+  int feedback_delay_cycles = 1;  ///< joint feedback (q, qdot, the TCP) read this many control cycles late.
+  int command_delay_cycles = 1;   ///< a command acts this many control cycles after it was written.
+  double joint_lag_s = 0.02;      ///< the joints follow the commanded velocity with this first-order time
+                                  ///< constant (EGM's position loop and filter) [s]; 0 = at once.
 };
 
 /// How far what the engine is told of the cell (engine::CellKnowledge) is
@@ -104,6 +122,7 @@ struct Scenario {
   double pull_push_m = 0.0;              ///< ... then move +x by this [m].
   SensorSpec sensor;
   KnowledgeSpec knowledge;               ///< `knowledge:` (optional): the engine's errors.
+  ArmResponseSpec arms;                  ///< `arms:` (optional): delays and tracking lag.
   SimSpec sim;
   std::vector<ObstacleSpec> obstacles;
   std::vector<ExpectedContact> expected;
@@ -124,6 +143,10 @@ std::vector<PostSpec> obstaclePosts(const ObstacleSpec& obstacle);
 /// A scenario given by name (resources/scenarios/NAME.yaml) or by file
 /// (anything with a '/' or ending in .yaml): the file's path.
 std::string resolveScenario(const std::string& name_or_file);
+
+/// The ablation of the world's imperfections (`--ideal-world`): no sensor
+/// drift, no EGM delays, joints that follow their command at once.
+void makeIdealWorld(Scenario& scenario);
 
 /// Loads and validates a scenario. Every field is required except where the
 /// README's schema says otherwise; a missing or unknown field, a bad value

@@ -223,7 +223,11 @@ std::string scenarioYaml(const Scenario& s) {
   o << "sensor:\n  rate_hz: " << s.sensor.rate_hz << "\n  force_noise_N: " << s.sensor.force_noise_N
     << "\n  torque_noise_Nm: " << s.sensor.torque_noise_Nm << "\n  force_bias_N: " << v3(s.sensor.force_bias_N)
     << "\n  torque_bias_Nm: " << v3(s.sensor.torque_bias_Nm) << "\n  tool_mass_kg: " << s.sensor.tool_mass_kg
-    << "\n  tool_com_m: " << v3(s.sensor.tool_com_S_m) << "\n";
+    << "\n  tool_com_m: " << v3(s.sensor.tool_com_S_m) << "\n  force_drift_N_per_sqrt_s: " << s.sensor.force_drift_N_per_sqrt_s
+    << "\n  torque_drift_Nm_per_sqrt_s: " << s.sensor.torque_drift_Nm_per_sqrt_s << "\n";
+  o << "arms:                       # how the arms answer (EGM): not told to the engine\n  feedback_delay_cycles: "
+    << s.arms.feedback_delay_cycles << "\n  command_delay_cycles: " << s.arms.command_delay_cycles
+    << "\n  joint_lag_s: " << s.arms.joint_lag_s << "\n";
   const KnowledgeSpec& k = s.knowledge;
   o << "knowledge:                  # how far what the engine is told is off this world (drawn per seed)\n"
     << "  force_bias_residual_N: " << k.force_bias_residual_N << "\n  torque_bias_residual_Nm: " << k.torque_bias_residual_Nm

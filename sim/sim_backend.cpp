@@ -32,8 +32,10 @@ SimBackend::SimBackend(const Scenario& scenario, const engine::RobotModel& robot
       throw engine::ConfigError(scenario_.file, a == 0 ? "start.right_tcp_m" : "start.left_tcp_m", buf);
     }
     arm_[a].qdot = Eigen::VectorXd::Zero(arm_[a].q.size());
+    acting_[a] = arm_[a].qdot;
     X0[a] = kin(robot_, a).tcpPose(arm_[a].q);
   }
+  feedback_.push_back({arm_[0], arm_[1]});
   cell_ = std::make_unique<SimCell>(scenario_, X0[0], X0[1]);
   for (int a = 0; a < 2; ++a) {
     const auto& k = kin(robot_, a);
@@ -54,14 +56,21 @@ engine::BackendCapabilities SimBackend::capabilities() const {
   return c;
 }
 
+const SimBackend::ArmState& SimBackend::reported(int a) const {
+  // feedback_ holds at most feedback_delay + 1 states; its front is the one
+  // that many cycles old (or the oldest there is, in the first cycles).
+  return feedback_.front()[a];
+}
+
 void SimBackend::fillArm(Arm arm, engine::ArmMeasurement* out) {
   const int a = arm == Arm::kLeft ? 1 : 0;
   const auto& k = kin(robot_, a);
-  out->q_rad = arm_[a].q;
-  out->qdot_rad_s = arm_[a].qdot;
-  out->X_BT = k.tcpPose(arm_[a].q);
-  out->X_BS = k.sensorPose(arm_[a].q);
-  out->V_BT = k.jacobian(arm_[a].q) * arm_[a].qdot;
+  const ArmState& st = reported(a);
+  out->q_rad = st.q;
+  out->qdot_rad_s = st.qdot;
+  out->X_BT = k.tcpPose(st.q);
+  out->X_BS = k.sensorPose(st.q);
+  out->V_BT = k.jacobian(st.q) * st.qdot;
   // The mean of the samples since the previous read that had new ones, as
   // the Net F/T client gives a tick; reading again without a physics step
   // (for the time, say) gives the same.
@@ -112,13 +121,22 @@ void SimBackend::write(const engine::Command& command) {
     qdot_cmd[a] = qdot_cmd[a].cwiseMax(-vmax).cwiseMin(vmax);
   }
   if (saturated) ++saturated_ticks_;
+  // The command acts command_delay_cycles later.
+  pending_.push_back({qdot_cmd[0], qdot_cmd[1]});
+  if (static_cast<int>(pending_.size()) > scenario_.arms.command_delay_cycles) {
+    acting_[0] = pending_.front()[0];
+    acting_[1] = pending_.front()[1];
+    pending_.pop_front();
+  }
   const double h = cell_->dt_s();
+  // The joints' first-order lag, exact for a command held over the step.
+  const double follow = scenario_.arms.joint_lag_s > 0.0 ? 1.0 - std::exp(-h / scenario_.arms.joint_lag_s) : 1.0;
   for (int s = 0; s < substeps_; ++s) {
     Eigen::Isometry3d X[2];
     engine::Vector6d V[2];
     for (int a = 0; a < 2; ++a) {
       const auto& k = kin(robot_, a);
-      Eigen::VectorXd qdot = qdot_cmd[a];
+      Eigen::VectorXd qdot = arm_[a].qdot + follow * (acting_[a] - arm_[a].qdot);
       const Eigen::VectorXd lo = k.lowerLimits(), hi = k.upperLimits();
       for (int j = 0; j < qdot.size(); ++j) {  // a joint at its limit does not push beyond it
         if ((arm_[a].q[j] <= lo[j] && qdot[j] < 0) || (arm_[a].q[j] >= hi[j] && qdot[j] > 0)) qdot[j] = 0;
@@ -130,6 +148,8 @@ void SimBackend::write(const engine::Command& command) {
     }
     cell_->step(X[0], V[0], X[1], V[1]);
   }
+  feedback_.push_back({arm_[0], arm_[1]});
+  while (static_cast<int>(feedback_.size()) > scenario_.arms.feedback_delay_cycles + 1) feedback_.pop_front();
   if (cell_->diverged()) {
     fault_ = true;
     fault_text_ = "simulation diverged (non-finite cable state); arms held";
@@ -139,6 +159,10 @@ void SimBackend::write(const engine::Command& command) {
 void SimBackend::stop() {
   stopped_ = true;
   for (auto& a : arm_) a.qdot.setZero();
+  for (auto& v : acting_) v.setZero();
+  pending_.clear();
+  feedback_.clear();
+  feedback_.push_back({arm_[0], arm_[1]});  // stopped: the joints read as they stand
 }
 
 }  // namespace capstan::sim

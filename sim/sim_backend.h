@@ -5,6 +5,8 @@
 #include "sim/scenario.h"
 #include "sim/sim_cell.h"
 
+#include <array>
+#include <deque>
 #include <memory>
 
 namespace capstan::sim {
@@ -16,6 +18,13 @@ namespace capstan::sim {
 /// control_hz ODE steps). A Cartesian twist command is mapped to joint
 /// velocities by damped least squares on the arm Jacobian. Deterministic for
 /// a given scenario and seed.
+///
+/// The arms answer as a YuMi over EGM does (the scenario's `arms:`): a
+/// command acts command_delay_cycles after it was written, the joints follow
+/// it with a first-order lag of joint_lag_s, and read() reports the joints
+/// (and the TCP poses and twists from them) of feedback_delay_cycles ago.
+/// The wrist sensors are not delayed (the Net F/T streams on its own, at
+/// 1 kHz), so force and position disagree by those cycles as on the cell.
 class SimBackend : public engine::Backend {
  public:
   /// Places both TCPs at the scenario's start (IK from the model's home, the
@@ -40,10 +49,14 @@ class SimBackend : public engine::Backend {
     Eigen::VectorXd q, qdot;
   };
   void fillArm(engine::Arm arm, engine::ArmMeasurement* out);  // takes the sensor mean
+  const ArmState& reported(int a) const;  // the state feedback_delay_cycles ago
 
   Scenario scenario_;
   const engine::RobotModel& robot_;
-  ArmState arm_[2];  // 0 right, 1 left
+  ArmState arm_[2];  // 0 right, 1 left: the true joints
+  std::deque<std::array<ArmState, 2>> feedback_;      // the last feedback_delay + 1 states, newest last
+  std::deque<std::array<Eigen::VectorXd, 2>> pending_;  // commands written, not yet acting, oldest first
+  Eigen::VectorXd acting_[2];                          // the joint velocity command acting now
   std::unique_ptr<SimCell> cell_;
   engine::Wrench wrench_[2];        // per arm (0 right, 1 left): the sensor mean the last reads gave
   long wrench_seq_[2] = {-1, -1};   // the cell's sample sequence when it was taken

@@ -115,6 +115,8 @@ struct SimCell::Impl {
     // The samples since the last takeSensorMean: their sum (force, torque) and count.
     Eigen::Matrix<double, 6, 1> window_sum = Eigen::Matrix<double, 6, 1>::Zero();
     int window_n = 0;
+    // The bias's random walk away from the scenario's bias (force, torque).
+    Eigen::Vector3d drift_force_N = Eigen::Vector3d::Zero(), drift_torque_Nm = Eigen::Vector3d::Zero();
   } grip[2];  // 0 right, 1 left
 
   bool diverged = false;
@@ -123,9 +125,10 @@ struct SimCell::Impl {
   std::vector<int> tick_count;
   double next_sample = 0.0;
   std::mt19937_64 rng;
+  std::mt19937_64 drift_rng;  // its own stream: the noise draws do not depend on the drift's
   std::normal_distribution<double> normal{0.0, 1.0};
 
-  explicit Impl(const Scenario& s) : sc(s), rng(s.seed) {}
+  explicit Impl(const Scenario& s) : sc(s), rng(s.seed), drift_rng(s.seed ^ 0x9e3779b97f4a7c15ULL) {}
 
   Gripper& g(Arm a) { return grip[a == Arm::kLeft ? 1 : 0]; }
   Eigen::Isometry3d poseOf(int a) const {
@@ -527,8 +530,17 @@ void SimCell::sampleSensors(const Eigen::Isometry3d& X_BT_right, const Eigen::Is
     auto noise = [&](double sd) {
       return Eigen::Vector3d(sd * m.normal(m.rng), sd * m.normal(m.rng), sd * m.normal(m.rng));
     };
-    gr.sample.force_N = R_SB * f_B + ss.force_bias_N + noise(ss.force_noise_N);
-    gr.sample.torque_Nm = R_SB * tau_S_B + ss.torque_bias_Nm + noise(ss.torque_noise_Nm);
+    // The random walk: per sample a step of sigma sqrt(dt) per axis.
+    const double sqrt_dt = std::sqrt(1.0 / ss.rate_hz);
+    auto walk = [&](double sigma) {
+      if (sigma <= 0.0) return Eigen::Vector3d::Zero().eval();
+      const double sd = sigma * sqrt_dt;
+      return Eigen::Vector3d(sd * m.normal(m.drift_rng), sd * m.normal(m.drift_rng), sd * m.normal(m.drift_rng));
+    };
+    gr.drift_force_N += walk(ss.force_drift_N_per_sqrt_s);
+    gr.drift_torque_Nm += walk(ss.torque_drift_Nm_per_sqrt_s);
+    gr.sample.force_N = R_SB * f_B + ss.force_bias_N + gr.drift_force_N + noise(ss.force_noise_N);
+    gr.sample.torque_Nm = R_SB * tau_S_B + ss.torque_bias_Nm + gr.drift_torque_Nm + noise(ss.torque_noise_Nm);
     gr.sample_time = time_s_;
     ++gr.sequence;
     gr.window_sum.head<3>() += gr.sample.force_N;
@@ -570,6 +582,12 @@ void simCellNearCallback(void* data, dGeomID o1, dGeomID o2) {
 
 const engine::Wrench& SimCell::sensorWrench(Arm arm) const { return impl_->g(arm).sample; }
 double SimCell::sensorTime_s(Arm arm) const { return impl_->g(arm).sample_time; }
+engine::Wrench SimCell::sensorBiasDrift(Arm arm) const {
+  engine::Wrench w;
+  w.force_N = impl_->g(arm).drift_force_N;
+  w.torque_Nm = impl_->g(arm).drift_torque_Nm;
+  return w;
+}
 long SimCell::sensorSequence(Arm arm) const { return impl_->g(arm).sequence; }
 engine::Wrench SimCell::takeSensorMean(Arm arm) {
   auto& gr = impl_->g(arm);

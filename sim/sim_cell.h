@@ -61,6 +61,9 @@ class SimCell {
   /// (FtAlignment::kMeanSinceLastTick), 4 samples a tick at 1 kHz and 250 Hz.
   engine::Wrench takeSensorMean(engine::Arm arm);
   double sensorTime_s(engine::Arm arm) const;
+  /// How far the sensor's bias has drifted from the scenario's (force [N],
+  /// torque [N m] in {S}): sensor.force_drift_N_per_sqrt_s's random walk.
+  engine::Wrench sensorBiasDrift(engine::Arm arm) const;
   long sensorSequence(engine::Arm arm) const;
   /// Sets the pose of the sensor frame relative to the TCP (default: identity)
   /// and takes a fresh sample with it (the cell starts with one at t = 0).

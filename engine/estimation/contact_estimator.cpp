@@ -18,17 +18,21 @@ Eigen::Matrix3d ContactEstimator::observationMatrix(const Eigen::Vector3d& f) {
 }
 
 bool ContactEstimator::updateOneForce(const Eigen::Vector3d& f_B, const Eigen::Vector3d& p_B) {
-  return update(&f_B, &p_B, 1);
+  return update(&f_B, &p_B, 1, params_.sigma_one_force_N2m);
+}
+
+bool ContactEstimator::updateOneForce(const Eigen::Vector3d& f_B, const Eigen::Vector3d& p_B, double sigma_N2m) {
+  return update(&f_B, &p_B, 1, sigma_N2m);
 }
 
 bool ContactEstimator::updateTwoForces(const Eigen::Vector3d& f_i_B, const Eigen::Vector3d& p_ip1_B,
                                        const Eigen::Vector3d& f_im1_B, const Eigen::Vector3d& p_im1_B) {
   const Eigen::Vector3d f[2] = {f_i_B, f_im1_B};
   const Eigen::Vector3d p[2] = {p_ip1_B, p_im1_B};
-  return update(f, p, 2);
+  return update(f, p, 2, params_.sigma_N2m);
 }
 
-bool ContactEstimator::update(const Eigen::Vector3d* f, const Eigen::Vector3d* p, int n) {
+bool ContactEstimator::update(const Eigen::Vector3d* f, const Eigen::Vector3d* p, int n, double sigma) {
   double total = 0.0;
   for (int k = 0; k < n; ++k) {
     if (!f[k].allFinite() || !p[k].allFinite()) return false;
@@ -36,18 +40,18 @@ bool ContactEstimator::update(const Eigen::Vector3d* f, const Eigen::Vector3d* p
   }
   if (total < 1e-12) return false;
 
-  // eq. (3) runs with its own sigma (see EstimatorParams); its prior keeps the
-  // paper's ratio of prior to measurement information, P(0) = eps (sigma_1/sigma)^2,
-  // or the prior at the base origin would pull the estimate by centimetres.
+  // eq. (3) may run with its own sigma (see EstimatorParams); its prior keeps
+  // the paper's ratio of prior to measurement information, P(0) = eps
+  // (sigma_1/sigma)^2, or the prior at the base origin would pull the
+  // estimate by centimetres. (With the paper's sigma, r = 1.)
   if (steps_ == 0 && n == 1) {
-    const double r = params_.sigma_one_force_N2m / params_.sigma_N2m;
+    const double r = sigma / params_.sigma_N2m;
     P_ *= r * r;
   }
   // Prediction: static point, random-walk uncertainty.
   const Eigen::Matrix3d P_prior = P_ + params_.q_m2 * Eigen::Matrix3d::Identity();
 
   // H^T H / sigma^2 and H^T (z - H p^-) / sigma^2 without forming the 6x3 H.
-  const double sigma = n == 1 ? params_.sigma_one_force_N2m : params_.sigma_N2m;
   const double inv_r = 1.0 / (sigma * sigma);
   Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
   Eigen::Vector3d rhs = Eigen::Vector3d::Zero();

@@ -31,6 +31,10 @@ class ContactEstimator {
   /// through the point p_B [m]. Returns false (state unchanged) when an input
   /// is not finite or the force is (near) zero.
   bool updateOneForce(const Eigen::Vector3d& f_B, const Eigen::Vector3d& p_B);
+  /// The same with the measurement noise sigma [N^2 m] given: the one-sensor
+  /// baseline runs eq. (3) with the paper's sigma (sigma_N2m), the fixture
+  /// branch with sigma_one_force_N2m.
+  bool updateOneForce(const Eigen::Vector3d& f_B, const Eigen::Vector3d& p_B, double sigma_N2m);
 
   /// eq. (5): f_i [N] along the span through p_{i+1} [m] and f_{i-1} [N]
   /// along the span through p_{i-1} [m]. The forces' signs do not matter
@@ -51,7 +55,7 @@ class ContactEstimator {
   static Eigen::Matrix3d observationMatrix(const Eigen::Vector3d& f);
 
  private:
-  bool update(const Eigen::Vector3d* f, const Eigen::Vector3d* p, int n);
+  bool update(const Eigen::Vector3d* f, const Eigen::Vector3d* p, int n, double sigma_N2m);
 
   EstimatorParams params_;
   Eigen::Vector3d p_ = Eigen::Vector3d::Zero();

@@ -43,6 +43,11 @@ struct EstimatorParams {
   /// mm chain: about 1 mm at 30 deg, 3 mm at 58 deg), so later lines add
   /// bias, not information. pi (180 deg) never holds: the paper's estimator.
   double hold_bend_rad = 0.20943951023931956;  // 12 deg
+  /// Ours (docs/method.md "The line through the torque"): each wrist's line
+  /// of eq. (3) and (5) passes through the point where the wrist's torque
+  /// puts the DLO's pull (the bending moment in the fingers), not through
+  /// the TCP. false: the TCP, as the paper. For the ablation table.
+  bool torque_line_origin = true;
 };
 
 /// Motion parameters of the pipeline's Algorithms 1 and 3 (paper Fig. 6).

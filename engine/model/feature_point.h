@@ -13,7 +13,12 @@ struct FeaturePoint {
   int id = -1;                                          ///< stable identity; survives re-indexing.
   FeatureClass cls = FeatureClass::kGripper;            ///< semantic class S.
   Arm arm = Arm::kNone;                                 ///< for grippers: which arm.
-  Eigen::Vector3d p_B = Eigen::Vector3d::Zero();        ///< position of the point in {B} [m].
+  Eigen::Vector3d p_B = Eigen::Vector3d::Zero();        ///< position of the point in {B} [m]: the DLO's
+                                                        ///< centre line (the path runs through it).
+  /// The contacted surface under the DLO at a contact (U, B: a cable radius
+  /// from p_B towards the obstacle; F: p_B): where the contact is, as the
+  /// paper scores it [m].
+  Eigen::Vector3d surface_B = Eigen::Vector3d::Zero();
   Eigen::Quaterniond Q_B = Eigen::Quaterniond::Identity();  ///< orientation of frame {h_i} in {B}.
   double mass_kg = 0.0;                                 ///< m_i: equal share of the DLO mass [kg].
   int bilateral_index = 0;                              ///< j in 1..4 for class B, 0 otherwise.

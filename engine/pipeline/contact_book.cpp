@@ -34,6 +34,7 @@ void ContactBook::fixActive(const TickContext& ctx, MotionPort& port, const char
     rec.estimate_B = pointOf(rec);
     if (FeaturePoint* fp = port.graph().find(rec.point_id)) {
       fp->p_B = rec.estimate_B;
+      fp->surface_B = rec.surfaceB();
       fp->fixed = true;
     }
     last_fixed = rec.estimate_B;
@@ -46,7 +47,7 @@ void ContactBook::fixActive(const TickContext& ctx, MotionPort& port, const char
 void ContactBook::publishConvergedEstimate() {
   const ContactRecord* rec = activeRecord();
   if (rec == nullptr || !rec->converged || rec->fixed) return;
-  converged_estimate = ConvergedEstimate{rec->key, rec->estimate_B};
+  converged_estimate = ConvergedEstimate{rec->key, rec->estimate_B, rec->surfaceB()};
 }
 
 }  // namespace capstan::engine

@@ -31,6 +31,16 @@ SpanLines spanLines(const Eigen::Vector3d& p_R, const Eigen::Vector3d& p_L, cons
   return s;
 }
 
+Eigen::Vector3d contactSurfacePoint(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                    double cable_radius_m) {
+  const Eigen::Vector3d da = a - p, db = b - p;
+  if (cable_radius_m <= 0.0 || da.norm() < 1e-9 || db.norm() < 1e-9) return p;
+  Eigen::Vector3d pull = da.normalized() + db.normalized();
+  pull.z() = 0.0;
+  if (pull.norm() < 1e-3) return p;  // straight through: no side to the contact
+  return p - cable_radius_m * pull.normalized();
+}
+
 double stretchedLength(double length_m, double tension_N, double axial_stiffness_N) {
   return length_m * (1.0 + (axial_stiffness_N > 0.0 ? tension_N / axial_stiffness_N : 0.0));
 }

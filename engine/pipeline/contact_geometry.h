@@ -15,6 +15,16 @@ namespace capstan::engine {
 /// The angle between two vectors [rad]; 0 when either is (nearly) zero.
 double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 
+/// The contacted surface under the DLO at a contact whose centre-line point
+/// is p [m]: a cable radius [m] towards the obstacle, which lies opposite
+/// the pull of the two spans (the bisector of the directions from p to the
+/// spans' ends a and b), in the horizontal plane (the posts stand
+/// vertical). p itself when the spans are (nearly) straight or the radius
+/// is unknown (0). The paper scores a contact against "the average position
+/// of the contacted surface"; the lines of eq. (5) meet at the centre line.
+Eigen::Vector3d contactSurfacePoint(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                    double cable_radius_m);
+
 /// The two wrists' lines of eq. (5) for a contact between the grippers:
 /// each force turned along its span's chord (chordForce: half the span's
 /// weight back out, the span's far end at p_mid), each line through where

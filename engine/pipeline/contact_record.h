@@ -40,7 +40,13 @@ struct ContactRecord {
   FeatureClass cls = FeatureClass::kUnilateral;
   int bilateral_index = 0;                 ///< j for B points.
   int sweep_leg = 1;                       ///< +1: the side met moving forward (pushed back), -1: the other.
-  Eigen::Vector3d estimate_B = Eigen::Vector3d::Zero();  ///< the latest p_hat [m].
+  Eigen::Vector3d estimate_B = Eigen::Vector3d::Zero();  ///< the latest p_hat [m]: the DLO's centre line.
+  /// From p_hat to the contacted surface under the DLO (contactSurfacePoint:
+  /// a cable radius towards the obstacle; zero for a fixture or an unknown
+  /// diameter), frozen when the contact is fixed [m].
+  Eigen::Vector3d surface_offset_B = Eigen::Vector3d::Zero();
+  /// The contact's location as the paper scores it: the contacted surface [m].
+  Eigen::Vector3d surfaceB() const { return estimate_B + surface_offset_B; }
   Eigen::Matrix3d covariance_m2 = Eigen::Matrix3d::Zero();
   bool converged = false;
   bool fixed = false;
@@ -63,7 +69,8 @@ struct ContactRecord {
 /// Snapshot; the evaluation scores it against the truth.
 struct ConvergedEstimate {
   int key = -1;                                          ///< ContactRecord::key.
-  Eigen::Vector3d p_B = Eigen::Vector3d::Zero();         ///< [m]
+  Eigen::Vector3d p_B = Eigen::Vector3d::Zero();         ///< the DLO's centre line at the contact [m].
+  Eigen::Vector3d surface_B = Eigen::Vector3d::Zero();   ///< the contacted surface under it [m].
 };
 
 }  // namespace capstan::engine

@@ -82,20 +82,31 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   // DLO's bending stiffness (ours): SpanLines. Between the two wrists' lines
   // only: a chained contact's lines (the near one and the one propagated
   // from the point just fixed) are left unshifted, as the paper has them.
-  // The one-sensor baseline keeps [7]'s line through the TCP.
+  // The one-sensor baseline gets the same line (origin and shift), hold and
+  // convergence rule: the comparison is of the estimators alone.
+  // estimator.torque_line_origin false puts the lines through the TCPs.
   const double rho_g = model_.mass_per_length_kg_per_m * model_.gravity_m_per_s2;
   const Eigen::Vector3d p_mid = rec.converged ? rec.estimate_B : Eigen::Vector3d(0.5 * (p_R + p_L));
   const double EI = last_fixed ? 0.0 : model_.bending_stiffness_Nm2;
-  const SpanLines lines = spanLines(ctx, p_mid, rho_g, EI);
+  const bool torque_origin = estimator_.torque_line_origin;
+  const SpanLines lines = spanLines(p_R, p_L, ctx.f_R_B, ctx.f_L_B, torque_origin ? ctx.tau_R_B : Eigen::Vector3d::Zero(),
+                                    torque_origin ? ctx.tau_L_B : Eigen::Vector3d::Zero(), p_mid, rho_g, EI);
   const Eigen::Vector3d& fR = lines.f_R;
   const Eigen::Vector3d& fL = lines.f_L;
   // The DLO's bend at the contact: between its two lines (straight, they are
   // opposite), for a chained contact between the near line and p_{i-1}.
   const Eigen::Vector3d& f_near = book.chain_side == Arm::kLeft ? fL : fR;
-  const double bend = last_fixed ? kPi - angleBetween(f_near, rec.estimate_B - *last_fixed) : kPi - angleBetween(fR, fL);
+  // The one-sensor baseline has no right wrist's force: its bend is between
+  // the left line and the right span's chord (the estimate to the right
+  // gripper, from the kinematics).
+  const bool one_sensor = kind_ == EstimatorKind::kOneSensor;
+  const double bend = last_fixed   ? kPi - angleBetween(f_near, rec.estimate_B - *last_fixed)
+                      : one_sensor ? kPi - angleBetween(p_R - rec.estimate_B, fL)
+                                   : kPi - angleBetween(fR, fL);
   bool ok = false;
-  if (kind_ == EstimatorKind::kOneSensor) {
-    ok = book.est.updateOneForce(fL, p_L);  // [7]'s line, through the TCP
+  if (one_sensor) {
+    // [7]: the left wrist's net force alone, eq. (3), with the paper's sigma.
+    ok = book.est.updateOneForce(fL, lines.o_L, estimator_.sigma_N2m);
   } else if (last_fixed) {
     // The force propagated along the DLO from the contact just fixed
     // (Algorithm 2, line 14). The paper's [-f_x, -f_y, f_z] of the near
@@ -148,12 +159,12 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   // a tick of noise or a dip of tension does not hold it for good); its
   // lines then pass beside the contact it wraps (docs/method.md "A point
   // holds as the DLO wraps it"). The estimator runs on for the new-contact
-  // and two-peg tests. Not the baseline: [7] as it is.
-  const bool past_bend = ok && rec.converged && fR.norm() > model_.taut_tension_N &&
+  // and two-peg tests. The baseline holds the same way (a fair comparison).
+  const bool past_bend = ok && rec.converged && (one_sensor || fR.norm() > model_.taut_tension_N) &&
                          fL.norm() > model_.taut_tension_N &&
                          bend > rec.bend_at_convergence_rad + estimator_.hold_bend_rad;
   rec.hold_ticks = past_bend ? rec.hold_ticks + 1 : 0;
-  if (!rec.held && kind_ != EstimatorKind::kOneSensor && rec.hold_ticks > estimator_.T_n) {
+  if (!rec.held && rec.hold_ticks > estimator_.T_n) {
     rec.held = true;
     // At the mean of its estimates since convergence: the paper's filter
     // (q = 1e-4 mm^2 a step against sigma = 0.05) follows the lines'
@@ -165,6 +176,16 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
     std::snprintf(buf, sizeof buf, "p_i holds at %s: the DLO bends %.0f deg at it, %.0f more than at convergence",
                   mmText(rec.estimate_B).c_str(), bend * 180.0 / kPi, (bend - rec.bend_at_convergence_rad) * 180.0 / kPi);
     book.events.push(PipelineEvent::Kind::kHeld, ctx.t_s, rec.point_id, buf);
+  }
+  // The contacted surface: a cable radius towards the obstacle, opposite
+  // the pull of the DLO's two spans at the contact (to the near gripper and
+  // the far one, or the point just fixed).
+  if (!rec.fixed) {
+    const Eigen::Vector3d& end_far = last_fixed ? *last_fixed : (book.chain_side == Arm::kLeft ? p_R : p_L);
+    const Eigen::Vector3d& end_near = book.chain_side == Arm::kLeft ? p_L : p_R;
+    rec.surface_offset_B =
+        contactSurfacePoint(rec.estimate_B, last_fixed ? end_near : p_R, last_fixed ? end_far : p_L, 0.5 * dlo_diameter_m_) -
+        rec.estimate_B;
   }
   if (ok && !rec.held) {
     rec.estimate_B = book.est.estimate();
@@ -258,6 +279,7 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   if (ContactRecord* r = book.activeRecord()) {
     if (FeaturePoint* f = port.graph().find(r->point_id); f && !f->fixed) {
       f->p_B = r->estimate_B;
+      f->surface_B = r->surfaceB();
       f->covariance_m2 = r->covariance_m2;
     }
   }
@@ -268,6 +290,7 @@ void ContactTracker::insertContactPoint(const TickContext& ctx, ContactBook& boo
   FeaturePoint fp;
   fp.cls = FeatureClass::kUnilateral;
   fp.p_B = rec.estimate_B;
+  fp.surface_B = rec.surfaceB();
   fp.covariance_m2 = rec.covariance_m2;
   fp.converged = true;
   const auto chi = unilateralChiBetweenGrippers(ctx.V_R.head<3>(), ctx.V_L.head<3>());

@@ -37,6 +37,9 @@ class ContactTracker {
     dlo_length_m_ = length_m;
     dlo_axial_stiffness_N_ = axial_stiffness_N;
   }
+  /// The DLO's diameter [m] (0: unknown): the contacted surface lies a
+  /// radius from the centre line the lines meet at.
+  void setDloDiameter(double diameter_m) { dlo_diameter_m_ = diameter_m; }
 
   /// One tick. Never throws.
   void step(const TickContext& ctx, const Mode& mode, ContactBook& book, MotionPort& port);
@@ -71,6 +74,7 @@ class ContactTracker {
   bool triangulate_;
   double dlo_length_m_ = 0.0;
   double dlo_axial_stiffness_N_ = 0.0;
+  double dlo_diameter_m_ = 0.0;
   bool in_contact_ = false;
   bool await_release_ = false;
   int quiet_ticks_ = 0;

@@ -72,6 +72,7 @@ FixtureBehaviour::Result FixtureBehaviour::step(const TickContext& ctx, ContactB
     FeaturePoint f;
     f.cls = FeatureClass::kFullyConstrained;
     f.p_B = center_;
+    f.surface_B = center_;
     fixture_id_ = leader_ == Arm::kLeft ? port.graph().append(f) : port.graph().prepend(f);
     ContactRecord rec;
     rec.point_id = fixture_id_;
@@ -121,6 +122,8 @@ FixtureBehaviour::Result FixtureBehaviour::stepCircle(const TickContext& ctx, Co
     if (rec.converged && book.mon.converged()) {
       if (FeaturePoint* fp = port.graph().find(fixture_id_)) {
         fp->p_B = rec.estimate_B;
+      fp->surface_B = rec.estimate_B;
+        fp->surface_B = rec.estimate_B;
         fp->covariance_m2 = rec.covariance_m2;
         fp->converged = true;
       }
@@ -155,6 +158,7 @@ FixtureBehaviour::Result FixtureBehaviour::stepCircle(const TickContext& ctx, Co
     rec.fixed_s = ctx.t_s;
     if (FeaturePoint* fp = port.graph().find(fixture_id_)) {
       fp->p_B = rec.estimate_B;
+      fp->surface_B = rec.estimate_B;
       fp->fixed = true;
     }
     book.events.push(PipelineEvent::Kind::kFixed, ctx.t_s, fixture_id_, "fixture fixed at " + mmText(rec.estimate_B));

@@ -39,6 +39,9 @@ class Pipeline {
     tracker_.setDloLength(between_m, axial_stiffness_N);
     fixture_.setDlo(between_m, hanging_right_m, hanging_left_m);
   }
+  /// The DLO's diameter [m] (0: unknown): each contact's surface point
+  /// (ContactRecord::surfaceB) lies a radius from the centre line.
+  void setDloDiameter(double diameter_m) { tracker_.setDloDiameter(diameter_m); }
   /// One tick: may start or abort a primitive through the port. Never throws.
   void step(const TickContext& ctx, MotionPort& port);
 

@@ -35,6 +35,7 @@ YAML::Node graphYaml(const DloGraph& graph) {
       n["width_m"] = p.width_m;
     }
     if (p.isContact()) {
+      n["surface_m"] = vec(p.surface_B);  // the contacted surface under the DLO (p_m: its centre line)
       YAML::Node cov(YAML::NodeType::Sequence);
       for (int r = 0; r < 3; ++r) for (int c = 0; c < 3; ++c) cov.push_back(p.covariance_m2(r, c));
       n["covariance_m2"] = cov;

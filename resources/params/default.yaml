@@ -26,6 +26,8 @@ estimator:                          # Kalman contact estimators (paper Section I
   hold_bend_deg: 12.0               # ours: a converged p_i holds once the DLO bends at it this much
                                     # more than at convergence (its lines pass beside a wrapped
                                     # contact); 180 never holds, as the paper (README)
+  torque_line_origin: true          # ours: each wrist's line passes where its torque puts the pull
+                                    # (false: through the TCP, as the paper)
 
 pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
   theta_max_deg: 60

@@ -15,9 +15,16 @@ namespace capstan::sim {
 namespace {
 
 // These end-to-end runs keep the paper's configurations as a regression
-// with the engine told the world exactly (Knowledge::kPerfect: an ablation,
-// not a result); the benchmark's figures with the operator's knowledge are
-// eval's (docs/measurements.md).
+// with the engine told the world exactly (Knowledge::kPerfect) in an ideal
+// world (no sensor drift, no EGM delays or joint lag: makeIdealWorld), the
+// ablation `eval --perfect-knowledge --ideal-world`, not a result; the
+// benchmark's figures with the operator's knowledge in the world as stated
+// are eval's (docs/measurements.md).
+Scenario paperCell(const char* config) {
+  Scenario sc = loadScenario(scenarioPath(config));
+  makeIdealWorld(sc);
+  return sc;
+}
 
 // The paper's simulated figure of a configuration's contact [mm].
 Eigen::Vector3d paper(const char* config, int contact) { return *eval::paperSimulatedErrorMm(config, contact); }
@@ -32,7 +39,7 @@ class PipelineEndToEnd : public ::testing::TestWithParam<Case> {};
 
 TEST_P(PipelineEndToEnd, ClassifiesAndLocalisesEveryContact) {
   const Case c = GetParam();
-  const Scenario sc = loadScenario(scenarioPath(c.config));
+  const Scenario sc = paperCell(c.config.c_str());
   const engine::Params params = engine::loadParams(engine::defaultParamsPath());
   for (unsigned seed : {1u, 2u}) {
     const runner::RunResult r = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kPerfect);
@@ -77,7 +84,7 @@ INSTANTIATE_TEST_SUITE_P(
 // "The pipeline"). On seeds 1 and 2, run both ways: peg 1 is the same,
 // and the length's peg 2 either never converges or is worse in x and y.
 TEST(PipelineEndToEnd, LengthOnlyPropagationLocatesTheChainedPegWorseOrNotAtAll) {
-  const Scenario sc = loadScenario(scenarioPath("config1"));
+  const Scenario sc = paperCell("config1");
   const engine::Params params = engine::loadParams(engine::defaultParamsPath());
   for (unsigned seed : {1u, 2u}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
@@ -109,7 +116,7 @@ TEST(PipelineEndToEnd, LengthOnlyPropagationLocatesTheChainedPegWorseOrNotAtAll)
 // length), and z reaches 0.45 (paper 0.2). These bounds hold what we
 // measure, so a regression still fails (README "The pipeline").
 TEST(PipelineEndToEnd, RoutingAroundPegOneMeetsPegTwoAndLocatesIt) {
-  const Scenario sc = loadScenario(scenarioPath("config1"));
+  const Scenario sc = paperCell("config1");
   engine::Params params = engine::loadParams(engine::defaultParamsPath());
   params.pipeline.motion = engine::PipelineParams::Motion::kRoute;
   for (unsigned seed : {1u, 2u}) {
@@ -145,7 +152,7 @@ TEST(PipelineEndToEnd, RoutingAroundPegOneMeetsPegTwoAndLocatesIt) {
 // call it new (Algorithm 3, line 18). With our turned-force test on, the
 // wrap gave extra points and post 2 was classified U in 4 of 5 runs.
 TEST(PipelineEndToEnd, RoutingInASlotKeepsItsTwoBilateralPoints) {
-  const Scenario sc = loadScenario(scenarioPath("config2"));
+  const Scenario sc = paperCell("config2");
   engine::Params params = engine::loadParams(engine::defaultParamsPath());
   params.pipeline.motion = engine::PipelineParams::Motion::kRoute;
   const runner::RunResult r = runPipeline(sc, params, 2u, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kPerfect);
@@ -170,7 +177,7 @@ TEST(PipelineEndToEnd, RoutingInASlotKeepsItsTwoBilateralPoints) {
 // elastica's line shift on in both) to 0.67 and 0.67 (paper 1.1 and 2.4),
 // and the point fixed in the graph is the one held.
 TEST(PipelineEndToEnd, APointHoldsOnceTheDloWrapsIt) {
-  const Scenario sc = loadScenario(scenarioPath("config2"));
+  const Scenario sc = paperCell("config2");
   engine::Params params = engine::loadParams(engine::defaultParamsPath());
   const runner::RunResult held = runPipeline(sc, params, 1u, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kPerfect);
   params.estimator.hold_bend_rad = std::numbers::pi;
@@ -217,7 +224,7 @@ TEST(PipelineEndToEnd, APointHoldsOnceTheDloWrapsIt) {
 // two-peg check fires on each leg, the manoeuvre moves the arms, and the graph
 // ends with the hook's four B points, each with its thickness and width.
 TEST(PipelineEndToEnd, TwoPegHookGivesFourBilateralPointsWithThicknessAndWidth) {
-  const Scenario sc = loadScenario(scenarioPath("config3"));
+  const Scenario sc = paperCell("config3");
   const engine::Params params = engine::loadParams(engine::defaultParamsPath());
   const runner::RunResult r = runPipeline(sc, params, 3u, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kPerfect);
   ASSERT_TRUE(r.pipeline_ok) << r.failure;

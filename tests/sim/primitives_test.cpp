@@ -271,8 +271,11 @@ TEST(Primitives, LeavingTheWorkspaceStopsThePrimitive) {
   EXPECT_NE(a->status().reason.find("left the workspace"), std::string::npos) << a->status().reason;
 }
 
+// The engine's command is zero at once; an ideal arm stands still from the
+// next measurement on, an EGM arm (the scenario's default `arms:`) once its
+// delays have passed and its joints' lag has run out (EstopStopsAnEgmArm...).
 TEST(Engine, EstopHaltsTheArmsWithinOneTick) {
-  Cell cell("config1");
+  Cell cell("config1", [](Scenario& s) { makeIdealWorld(s); });
   engine::CoordinatedMoveParams p;
   p.speed_m_s = 0.02;
   cell.engine.run(std::make_unique<engine::CoordinatedMove>(p));
@@ -286,6 +289,27 @@ TEST(Engine, EstopHaltsTheArmsWithinOneTick) {
   EXPECT_EQ(cell.engine.active()->status().state, PrimitiveState::kFailed);
   // The arms stand still from the next measurement on.
   EXPECT_TRUE(cell.backend.read().right.qdot_rad_s.isZero());
+}
+
+TEST(Engine, EstopStopsAnEgmArmAfterItsDelaysAndLag) {
+  Cell cell("config1");
+  const ArmResponseSpec& arms = cell.scenario.arms;
+  ASSERT_GT(arms.command_delay_cycles + arms.feedback_delay_cycles, 0) << "the default arms are not ideal";
+  ASSERT_GT(arms.joint_lag_s, 0.0);
+  engine::CoordinatedMoveParams p;
+  p.speed_m_s = 0.02;
+  cell.engine.run(std::make_unique<engine::CoordinatedMove>(p));
+  for (int k = 0; k < 50; ++k) cell.engine.tick(cell.backend);
+  const double moving = cell.backend.read().right.qdot_rad_s.norm();
+  ASSERT_GT(moving, 0.0);
+  cell.engine.setEstop(true);
+  EXPECT_TRUE(cell.engine.tick(cell.backend).command.qdot_right_rad_s.isZero());
+  EXPECT_GT(cell.backend.read().right.qdot_rad_s.norm(), 0.5 * moving) << "an EGM arm is still moving a tick later";
+  // Delays, then five time constants of the lag: below 1 % of the speed.
+  const int ticks = arms.command_delay_cycles + arms.feedback_delay_cycles +
+                    static_cast<int>(std::ceil(5.0 * arms.joint_lag_s * cell.scenario.sim.control_hz));
+  for (int k = 1; k < ticks; ++k) cell.engine.tick(cell.backend);
+  EXPECT_LT(cell.backend.read().right.qdot_rad_s.norm(), 0.01 * moving) << "after " << ticks << " ticks";
 }
 
 }  // namespace

@@ -338,5 +338,39 @@ TEST(Scenario, RejectsAnObstacleReachingOutOfTheWorkspace) {
   expectNames(e, "obstacles[0].radius_m", {"outside the workspace"});
 }
 
+// The world's imperfections: stated in the scenario (optional `arms:` and
+// sensor drift fields), realistic defaults when absent, bad values named.
+TEST(Scenario, TheArmsResponseAndTheSensorDriftHaveDefaultsAndAreRead) {
+  const Scenario d = parseScenario(fileText("config1"), "config1.yaml");
+  EXPECT_EQ(d.arms.feedback_delay_cycles, 1);
+  EXPECT_EQ(d.arms.command_delay_cycles, 1);
+  EXPECT_DOUBLE_EQ(d.arms.joint_lag_s, 0.02);
+  EXPECT_DOUBLE_EQ(d.sensor.force_drift_N_per_sqrt_s, 0.0005);
+  const std::string text = edit(edit(fileText("config1"), "\nsim:", "\narms: {feedback_delay_cycles: 2, command_delay_cycles: 0, joint_lag_s: 0.05}\nsim:"),
+                                "  tool_com_m: [0.0, 0.0, 0.05]", "  tool_com_m: [0.0, 0.0, 0.05]\n  force_drift_N_per_sqrt_s: 0.002");
+  const Scenario s = parseScenario(text, "config1.yaml");
+  EXPECT_EQ(s.arms.feedback_delay_cycles, 2);
+  EXPECT_EQ(s.arms.command_delay_cycles, 0);
+  EXPECT_DOUBLE_EQ(s.arms.joint_lag_s, 0.05);
+  EXPECT_DOUBLE_EQ(s.sensor.force_drift_N_per_sqrt_s, 0.002);
+  EXPECT_DOUBLE_EQ(s.sensor.torque_drift_Nm_per_sqrt_s, 0.00001) << "the one not given keeps its default";
+  Scenario ideal = s;
+  makeIdealWorld(ideal);
+  EXPECT_EQ(ideal.arms.feedback_delay_cycles + ideal.arms.command_delay_cycles, 0);
+  EXPECT_EQ(ideal.arms.joint_lag_s + ideal.sensor.force_drift_N_per_sqrt_s + ideal.sensor.torque_drift_Nm_per_sqrt_s, 0.0);
+}
+
+TEST(Scenario, RejectsANegativeDelayAnUnknownArmsFieldAndANegativeDrift) {
+  const std::string base = fileText("config1");
+  expectNames(parseError(edit(base, "\nsim:", "\narms: {feedback_delay_cycles: -1, command_delay_cycles: 1, joint_lag_s: 0.02}\nsim:")),
+              "arms.feedback_delay_cycles", {"-1"});
+  expectNames(parseError(edit(base, "\nsim:", "\narms: {feedback_delay_cycles: 1, command_delay_cycles: 1, joint_lag_s: 0.02, lag: 3}\nsim:")),
+              "arms.lag", {"unknown field"});
+  expectNames(parseError(edit(base, "\nsim:", "\narms: {feedback_delay_cycles: 1, command_delay_cycles: 1}\nsim:")),
+              "arms.joint_lag_s", {"missing"});
+  expectNames(parseError(edit(base, "  tool_com_m: [0.0, 0.0, 0.05]", "  tool_com_m: [0.0, 0.0, 0.05]\n  force_drift_N_per_sqrt_s: -0.1")),
+              "sensor.force_drift_N_per_sqrt_s", {"-0.1"});
+}
+
 }  // namespace
 }  // namespace capstan::sim

@@ -16,6 +16,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace capstan::sim {
 namespace {
@@ -138,7 +139,8 @@ TEST(SimBackend, ADifferentSeedGivesDifferentSensorNoise) {
 }
 
 TEST(SimBackend, ClampsAJointVelocityToItsUrdfLimit) {
-  const Scenario sc = loadScenario(scenarioPath("config1"));
+  Scenario sc = loadScenario(scenarioPath("config1"));
+  makeIdealWorld(sc);  // the integrator itself: no EGM delays, no joint lag
   SimBackend backend(sc, robot());
   const auto& kin = robot().arm(Arm::kRight);
   const Eigen::VectorXd vmax = kin.velocityLimits();
@@ -168,7 +170,8 @@ TEST(SimBackend, ClampsAJointVelocityToItsUrdfLimit) {
 }
 
 TEST(SimBackend, JointsNeverLeaveTheirLimitsWhenDrivenHard) {
-  const Scenario sc = loadScenario(scenarioPath("config1"));
+  Scenario sc = loadScenario(scenarioPath("config1"));
+  makeIdealWorld(sc);  // the integrator itself: no EGM delays, no joint lag
   SimBackend backend(sc, robot());
   const engine::ArmKinematics* kin[2] = {&robot().arm(Arm::kRight), &robot().arm(Arm::kLeft)};
   const int ticks = static_cast<int>(sc.sim.control_hz);  // 1 s up, then 1 s down
@@ -211,7 +214,8 @@ TEST(SimBackend, JointsNeverLeaveTheirLimitsWhenDrivenHard) {
 }
 
 TEST(SimBackend, StandsStillOnANonFiniteCommand) {
-  const Scenario sc = loadScenario(scenarioPath("config1"));
+  Scenario sc = loadScenario(scenarioPath("config1"));
+  makeIdealWorld(sc);  // the integrator itself: no EGM delays, no joint lag
   SimBackend backend(sc, robot());
   const int dof = robot().arm(Arm::kRight).dof();
   backend.write(waveCommand(10, dof));  // moving before the bad command
@@ -329,6 +333,99 @@ TEST(SimBackend, RejectsAnUnreachableStart) {
     EXPECT_NE(what.find("start.right_tcp_m"), std::string::npos) << what;
     EXPECT_NE(what.find("[0.69, -0.44, 0.44]"), std::string::npos) << what;
   }
+}
+
+// The arms as EGM answers (the scenario's `arms:`): a command acts
+// command_delay_cycles later.
+TEST(SimBackend, ACommandActsCommandDelayCyclesLater) {
+  Scenario sc = loadScenario(scenarioPath("config1"));
+  makeIdealWorld(sc);
+  sc.arms.command_delay_cycles = 2;
+  SimBackend backend(sc, robot());
+  const int dof = robot().arm(Arm::kRight).dof();
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(dof);
+  v[0] = 0.1;
+  const Eigen::VectorXd q0 = backend.read().right.q_rad;
+  backend.write(jointCommand(v));
+  EXPECT_EQ(backend.read().right.q_rad, q0) << "one cycle after the command";
+  backend.write(jointCommand(v));
+  EXPECT_EQ(backend.read().right.q_rad, q0) << "two cycles after the command";
+  backend.write(jointCommand(v));
+  EXPECT_NEAR(backend.read().right.q_rad[0] - q0[0], 0.1 / sc.sim.control_hz, 1e-12);
+}
+
+// read() reports the joints of feedback_delay_cycles ago: the same commands
+// on an ideal cell give, two cycles earlier, what the delayed one reads now.
+TEST(SimBackend, TheJointsReadFeedbackDelayCyclesLate) {
+  Scenario ideal = loadScenario(scenarioPath("config1"));
+  makeIdealWorld(ideal);
+  Scenario late = ideal;
+  late.arms.feedback_delay_cycles = 2;
+  SimBackend a(ideal, robot()), b(late, robot());
+  const int dof = robot().arm(Arm::kRight).dof();
+  std::vector<Eigen::VectorXd> q_ideal{a.read().left.q_rad};
+  for (int k = 0; k < 20; ++k) {
+    a.write(waveCommand(k, dof));
+    b.write(waveCommand(k, dof));
+    q_ideal.push_back(a.read().left.q_rad);
+    const Measurement m = b.read();
+    const size_t then = q_ideal.size() >= 3 ? q_ideal.size() - 3 : 0;
+    EXPECT_TRUE(bitEqual(m.left.q_rad, q_ideal[then])) << "tick " << k;
+    EXPECT_TRUE(m.left.X_BT.isApprox(robot().arm(Arm::kLeft).tcpPose(q_ideal[then]), 1e-12)) << "tick " << k;
+  }
+  EXPECT_FALSE(bitEqual(q_ideal.back(), q_ideal[q_ideal.size() - 3])) << "the arms moved";
+}
+
+// The joints follow a step of the commanded velocity with the first-order
+// lag joint_lag_s: 1 - exp(-t / tau) of it after t.
+TEST(SimBackend, TheJointsFollowTheirCommandWithTheStatedLag) {
+  Scenario sc = loadScenario(scenarioPath("config1"));
+  makeIdealWorld(sc);
+  sc.arms.joint_lag_s = 0.02;
+  SimBackend backend(sc, robot());
+  const int dof = robot().arm(Arm::kRight).dof();
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(dof);
+  v[1] = 0.2;
+  const double tick_s = 1.0 / sc.sim.control_hz;
+  for (int k = 1; k <= 25; ++k) {
+    backend.write(jointCommand(v));
+    const double expected = 0.2 * (1.0 - std::exp(-k * tick_s / 0.02));
+    EXPECT_NEAR(backend.read().right.qdot_rad_s[1], expected, 1e-12) << "tick " << k;
+  }
+}
+
+// The sensors' bias drifts as a random walk of the stated intensity, on its
+// own random stream: the same cell without drift reads the same noise, and
+// the difference is the drift. Its quadratic variation over the run is
+// sigma^2 t per axis (within 10 % over 3 axes and 1000 ticks).
+TEST(SimBackend, TheSensorBiasDriftsAsARandomWalkOfTheStatedIntensity) {
+  Scenario still = loadScenario(scenarioPath("config1"));
+  makeIdealWorld(still);
+  still.sensor.rate_hz = still.sim.control_hz;  // one sample a tick: the tick reads the drift of its sample
+  Scenario drifting = still;
+  drifting.sensor.force_drift_N_per_sqrt_s = 0.01;
+  drifting.sensor.torque_drift_Nm_per_sqrt_s = 0.0002;
+  SimBackend a(still, robot()), b(drifting, robot());
+  const int dof = robot().arm(Arm::kRight).dof();
+  const Command stand = jointCommand(Eigen::VectorXd::Zero(dof));
+  Eigen::Vector3d last = Eigen::Vector3d::Zero();
+  double quadratic_variation = 0.0;
+  const int ticks = 1000;
+  for (int k = 0; k < ticks; ++k) {
+    a.write(stand);
+    b.write(stand);
+    const Measurement ma = a.read(), mb = b.read();
+    const engine::Wrench drift = b.cellConst().sensorBiasDrift(Arm::kRight);
+    if (k > 0) {  // (the first tick's mean holds the cell's start sample too)
+      EXPECT_LT((mb.right.wrench_S.force_N - drift.force_N - ma.right.wrench_S.force_N).norm(), 1e-9) << "tick " << k;
+    }
+    quadratic_variation += (drift.force_N - last).squaredNorm();
+    last = drift.force_N;
+  }
+  const double t_s = ticks / still.sim.control_hz;
+  EXPECT_NEAR(quadratic_variation / (3.0 * 0.01 * 0.01 * t_s), 1.0, 0.1);
+  EXPECT_TRUE(a.cellConst().sensorBiasDrift(Arm::kLeft).force_N.isZero()) << "no drift stated, none drawn";
+  EXPECT_FALSE(b.cellConst().sensorBiasDrift(Arm::kLeft).torque_Nm.isZero());
 }
 
 }  // namespace
