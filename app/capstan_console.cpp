@@ -1,7 +1,7 @@
 // capstan-console: the operator console, on the simulated cell (default),
 // the real cell or a recording.
 //   capstan-console [--scenario FILE] [--params FILE] [--run-pipeline] [--record DIR]
-//                   [--backend sim | hardware --hw-config FILE | replay --log FILE.csv]
+//                   [--backend sim | hardware --hw-config FILE | replay --log FILE.mcap]
 //                   [--quit-after SECONDS [--screenshot FILE]]
 #include "app/engine_runner.h"
 #include "app/qt_env.h"
@@ -146,7 +146,7 @@ int runScript(QApplication& app, const std::string& script_file, const std::stri
 
 const char* const kUsage =
     "usage: capstan-console [--scenario FILE] [--params FILE] [--run-pipeline] [--record DIR]\n"
-    "                       [--backend sim | --backend hardware --hw-config FILE | --backend replay --log FILE.csv]\n"
+    "                       [--backend sim | --backend hardware --hw-config FILE | --backend replay --log FILE.mcap]\n"
     "                       [--script FILE [--out DIR]]\n"
     "                       [--quit-after SECONDS [--screenshot FILE]]   (quit after SECONDS, printing the rates;\n"
     "                                                                    the screenshot is taken then)\n";
@@ -290,7 +290,7 @@ int main(int argc, char** argv) {
         std::cerr << "capstan-console: " << error << "\n";
         return 2;
       }
-      std::printf("recording every tick to %s.csv (replay it: capstan-console --backend replay --log %s.csv)\n",
+      std::printf("recording every tick to %s.mcap (replay it: capstan-console --backend replay --log %s.mcap)\n",
                   base.c_str(), base.c_str());
     }
     ui::MainWindow window(runner, robot, cell, max_tension_N);

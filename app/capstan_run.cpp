@@ -5,6 +5,7 @@
 //   capstan-run demo [--scenario FILE] [--params FILE] [--out DIR]
 #include "engine/estimation/contact_estimator.h"
 #include "engine/record/graph_writer.h"
+#include "engine/record/run_log_writer.h"
 #include "eval/paper_figures.h"
 #include "engine/run/run_driver.h"
 #include "engine/pipeline/contact_geometry.h"
@@ -80,7 +81,7 @@ void printUsage(std::ostream& os) {
             << "       capstan-run pipeline [--scenario FILE] [--params FILE] [--seed N] [--out DIR]\n"
             << "                        [--estimator two-sensor|one-sensor|two-sensor-length] [--motion search|route] [--perfect-knowledge] [--ideal-world]\n"
             << "       capstan-run pipeline --backend hardware --hw-config FILE [--params FILE] [--out DIR]\n"
-            << "       capstan-run pipeline --backend replay --log FILE.csv [--params FILE] [--scenario FILE] [--out DIR]\n"
+            << "       capstan-run pipeline --backend replay --log FILE.mcap|FILE.csv [--params FILE] [--scenario FILE] [--out DIR]\n"
             << "                        [--estimator KIND] [--motion M]   (default: what the recording ran)\n"
             << "       capstan-run hw-check --hw-config FILE [--duration-s T]\n"
             << "       capstan-run rt-check [--duration-s T]   (can this machine keep 250 Hz deadlines?)\n"
@@ -93,6 +94,7 @@ void printUsage(std::ostream& os) {
             << "                        (--scenario DIR: every *.yaml in it)\n"
             << "       capstan-run generate --family pegs|hook|two-slot|fixture|mixed --count N [--seed S] [--out DIR] [--jobs J]\n"
             << "       capstan-run merge SHARD_OUT_DIR ... [--out DIR]   (joins eval --shard results into one report)\n"
+            << "       capstan-run export-csv FILE.mcap [--out FILE.csv]   (a run log as one CSV row per tick)\n"
             << "defaults: --scenario config1 (demo: config2); --out out/pipeline, out/replay, out/cell, out/eval,\n"
             << "          out/session (script), out/demo, out/calibration.yaml (hw-calibrate); --params default.yaml\n";
 }
@@ -114,6 +116,7 @@ const std::map<std::string, std::set<std::string>>& commandOptions() {
                 "--perfect-knowledge", "--ideal-world", "--shard", "--keep-logs"}},
       {"generate", {"--family", "--count", "--seed", "--out", "--params", "--jobs", "--no-screen"}},
       {"merge", {"--out"}},
+      {"export-csv", {"--out"}},
       {"script", {"--params", "--out"}},
       {"hw-check", {"--hw-config", "--duration-s"}},
       {"rt-check", {"--duration-s"}},
@@ -234,7 +237,7 @@ Options parse(int argc, char** argv) {
     else if (a == "--help" || a == "-h") {
       printUsage(std::cout);
       std::exit(0);
-    } else if (!a.empty() && a[0] != '-' && o.positional.empty() && o.command == "script") o.positional = a;
+    } else if (!a.empty() && a[0] != '-' && o.positional.empty() && (o.command == "script" || o.command == "export-csv")) o.positional = a;
     else if (!a.empty() && a[0] != '-' && o.command == "merge") o.inputs.push_back(a);
     else if (!a.empty() && a[0] != '-') usage(o.command + ": unexpected argument '" + a + "'");
     else usage("unknown option '" + a + "'");
@@ -266,6 +269,16 @@ Options parse(int argc, char** argv) {
   }
   if (o.command == "generate" && o.family.empty()) usage("generate needs --family");
   if (o.command == "merge" && o.inputs.empty()) usage("merge needs the output folders of the eval shards");
+  if (o.command == "export-csv") {
+    if (o.positional.empty()) usage("export-csv needs a FILE.mcap");
+    if (o.out.empty()) {
+      o.out = o.positional.size() > 5 && o.positional.substr(o.positional.size() - 5) == ".mcap"
+                  ? o.positional.substr(0, o.positional.size() - 5) + ".csv"
+                  : o.positional + ".csv";
+    }
+    if (o.out.size() < 5 || o.out.substr(o.out.size() - 4) != ".csv") usage("export-csv: --out must name a FILE.csv");
+    return o;
+  }
   if (o.out.empty()) {
     o.out = o.command == "generate" ? "out/cells/" + o.family : o.command == "merge" ? "out/campaign" : o.command == "pipeline" ? (o.backend == "replay" ? "out/replay" : o.backend == "hardware" ? "out/cell" : "out/pipeline")
             : o.command == "eval"   ? "out/eval"
@@ -409,8 +422,9 @@ engine::EstimatorKind estimatorKind(const Options& o) {
 // The pipeline on a recorded run: the engine re-run on its measurements,
 // with the recording's scenario (or --scenario) and --params.
 runner::RunResult replayRun(const Options& o, const engine::Params& given) {
-  if (o.log.empty()) usage("--backend replay needs --log FILE.csv");
+  if (o.log.empty()) usage("--backend replay needs --log FILE.mcap");
   engine::RecordedRun rec = engine::loadRunLog(o.log);
+  if (!rec.complete) std::fprintf(stderr, "replay: %s: %s\n", o.log.c_str(), rec.recovery.c_str());
   std::fprintf(stderr, "replay: %zu ticks (%.1f s) of a %s run of '%s'\n", rec.ticks.size(),
                rec.ticks.back().t_s - rec.ticks.front().t_s, rec.meta.backend.c_str(), rec.meta.scenario.c_str());
   // The pipeline the recording ran, unless --estimator / --motion say otherwise.
@@ -512,6 +526,17 @@ int main(int argc, char** argv) {
     if (o.command == "eval") return evaluate(o);
     if (o.command == "generate") return generate(o);
     if (o.command == "merge") return merge(o);
+    if (o.command == "export-csv") {
+      std::string error;
+      const std::string base = o.out.substr(0, o.out.size() - 4);
+      if (!engine::exportRunLogCsv(o.positional, base, error)) {
+        std::fprintf(stderr, "capstan-run: %s\n", error.c_str());
+        return 2;
+      }
+      if (!error.empty()) std::fprintf(stderr, "capstan-run: %s: %s\n", o.positional.c_str(), error.c_str());
+      std::printf("%s.csv and %s.meta.json written from %s\n", base.c_str(), base.c_str(), o.positional.c_str());
+      return 0;
+    }
     if (o.command == "hw-calibrate") {
       if (o.hw_config.empty()) usage("hw-calibrate needs --hw-config FILE");
       return app::hwCalibrate(o.hw_config, o.poses, o.duration_s > 5.0 ? o.duration_s : 300.0,

@@ -172,7 +172,7 @@ void EngineRunner::publish(const engine::Snapshot& snap) {
   ui::fillConsoleState(snap, scorer_.activeTruthB(snap), tick_rate_, rtf_, misses_, &state_);
   pending_events_.insert(pending_events_.end(), snap.events.begin(), snap.events.end());
   state_.backend = backend_.capabilities().name;
-  state_.recording = log_base_.empty() ? "" : log_base_ + ".csv";
+  state_.recording = log_base_.empty() ? "" : log_base_ + ".mcap";
   if (replay_) {
     const auto& ticks = replay_->recording().ticks;
     state_.has_timeline = true;

@@ -37,7 +37,7 @@ class EngineRunner : public ui::ConsoleBridge {
   void setPaused(bool paused) override { paused_.store(paused); }
   void step() override { steps_.fetch_add(1); }
 
-  /// Records every tick to `<base>.csv` (+ .meta.json) from the next tick
+  /// Records every tick to `<base>.mcap` (the MCAP run log) from the next tick
   /// on: the run log that `--backend replay` plays. False with error set.
   bool record(const std::string& base, const engine::RunLogMeta& meta, std::string& error);
   /// The engine thread runs at real-time priority (SCHED_FIFO).

@@ -3,6 +3,9 @@
 // About 400 lines: the three commands' orchestration (threads, progress,
 // files); the scoring, statistics and generation live in eval/ and sim/.
 #include "app/run_options.h"
+#ifdef CAPSTAN_WITH_PLOTS
+#include "app/run_plots.h"
+#endif
 
 #include "engine/io/config_error.h"
 #include "engine/io/json.h"
@@ -87,10 +90,23 @@ eval::RunRecord recordOf(const sim::Scenario& sc, unsigned seed, const runner::R
   return rec;
 }
 
+// The report's plots beside it (with the GUI built; a build without Qt
+// writes the tables only and says so).
+void writeReportPlots(const std::vector<eval::RunRecord>& records, const std::string& dir) {
+#ifdef CAPSTAN_WITH_PLOTS
+  const auto files = writeCampaignPlots(records, dir);
+  std::printf("\nplots: %zu PNGs in %s (success_vs_*.png, error_vs_*.png)\n", files.size(), dir.c_str());
+#else
+  std::printf("\nplots: none (capstan-run was built without the GUI's plotting); the report's tables have the figures\n");
+  (void)records;
+  (void)dir;
+#endif
+}
+
 // A run's log files (the CSV, its meta data and error plot); its summary is kept.
 void removeRunLogs(const std::string& base) {
   std::error_code ec;
-  for (const char* ext : {".csv", ".meta.json", "_error.png"}) std::filesystem::remove(base + ext, ec);
+  for (const char* ext : {".mcap", ".csv", ".meta.json", "_error.png"}) std::filesystem::remove(base + ext, ec);
 }
 
 }  // namespace
@@ -299,6 +315,7 @@ int evaluate(const Options& o) {
   about["shard"] = std::to_string(o.shard) + "/" + std::to_string(o.shards);
   const std::string report = eval::writeCampaignReport(records, o.out + "/report", about);
   std::printf("\n%s", report.c_str());
+  writeReportPlots(records, o.out + "/report");
   std::printf("\nsummary: %s/summary.json, %s/summary.md (Fig. 6 table); strict report: %s/report/summary.md; "
               "shard results: %s; per-run logs (%s) in %s/runs\n",
               o.out.c_str(), o.out.c_str(), o.out.c_str(), shard_file.c_str(),
@@ -430,6 +447,7 @@ int merge(const Options& o) {
   for (const auto& m : missing) about["missing_runs"].push_back(m);
   const std::string report = eval::writeCampaignReport(records, o.out, about);
   std::printf("%s", report.c_str());
+  writeReportPlots(records, o.out);
   if (!missing.empty()) {
     std::printf("\n%zu runs missing (their shards gave no result):\n", missing.size());
     for (const auto& m : missing) std::printf("- %s\n", m.c_str());

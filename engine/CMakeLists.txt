@@ -17,11 +17,14 @@ file(GLOB CAPSTAN_ENGINE_SOURCES CONFIGURE_DEPENDS
 add_library(capstan_engine STATIC ${CAPSTAN_ENGINE_SOURCES})
 add_library(capstan::engine ALIAS capstan_engine)
 target_include_directories(capstan_engine PUBLIC ${PROJECT_SOURCE_DIR})
+# zstd (Debian's libzstd-dev) compresses the MCAP run logs' chunks.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 target_link_libraries(capstan_engine
   PUBLIC Eigen3::Eigen yaml-cpp urdfdom::urdfdom_model
-  PRIVATE capstan::warnings)
+  PRIVATE capstan::warnings PkgConfig::ZSTD)
 target_compile_definitions(capstan_engine PUBLIC
-  CAPSTAN_RESOURCE_DIR="${CAPSTAN_RESOURCE_DIR}")
+  CAPSTAN_RESOURCE_DIR="${CAPSTAN_RESOURCE_DIR}" CAPSTAN_VERSION="${PROJECT_VERSION}")
 
 # capstan::hardware — the real cell: ABB EGM and ATI Net F/T over POSIX UDP
 # sockets, with our own wire codecs (no Qt, no generated code).

@@ -188,6 +188,8 @@ std::string writeCampaignReport(const std::vector<RunRecord>& runs, const std::s
   }
   if (!keys.empty()) {
     md << "\n## Success against each drawn parameter (quartile bins of the runs that drew it)\n\n"
+          "Plotted beside this file (capstan-run with the GUI's plotting): success_vs_<parameter>.png, and each "
+          "matched contact's error against it, error_vs_<parameter>.png.\n\n"
           "| parameter | bin 1 | bin 2 | bin 3 | bin 4 |\n|---|---|---|---|---|\n";
   }
   for (const auto& key : keys) {

@@ -12,6 +12,7 @@ endfunction()
 
 capstan_fuzzer(egm_fuzz egm_fuzz.cpp capstan::hardware)
 capstan_fuzzer(rdt_fuzz rdt_fuzz.cpp capstan::hardware)
+capstan_fuzzer(mcap_fuzz mcap_fuzz.cpp capstan::engine)
 foreach(loader scenario params script hwconfig)
   capstan_fuzzer(${loader}_fuzz config_fuzz.cpp capstan::sim capstan::hardware)
 endforeach()

@@ -51,6 +51,7 @@ RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& co
     engine::RunLogMeta meta = setup.meta;
     meta.estimator = engine::toString(estimator);
     meta.motion = engine::toString(setup.params.pipeline.motion);
+    meta.params_yaml = engine::toYamlString(setup.params);
     std::string error;
     if (!log.open(base, meta, error)) res.failure = error;
   }

@@ -51,7 +51,7 @@ struct RunSetup {
 
 /// Runs the whole pipeline once on a backend (the simulated cell, the real
 /// robot, a replay) with the one engine tick: writes the run log
-/// (`<out_dir>/<scenario>_seed<seed><suffix>.csv` + `.meta.json`) and
+/// (`<out_dir>/<scenario>_seed<seed><suffix>.mcap`) and
 /// `..._summary.json`, and scores the contacts against the ground truth
 /// when the backend has one.
 RunResult runPipelineOn(engine::Backend& backend, const engine::EngineConfig& config, const RunSetup& setup);

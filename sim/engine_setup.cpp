@@ -91,6 +91,16 @@ engine::RunLogMeta runLogMeta(const Scenario& sc, engine::Backend& backend) {
   meta.knowledge = std::string(toString(Knowledge::kOperator));  // engineConfig's default
   for (const auto& ex : sc.expected) meta.expected_obstacles.push_back(ex.obstacle);
   meta.truth = backend.read().truth.contacts;
+  for (const auto& ob : sc.obstacles) {
+    if (ob.type == ObstacleSpec::Type::kFixture) {
+      meta.obstacles.push_back({ob.name, true, ob.clamp_B_m, 0.0, 0.0});
+      continue;
+    }
+    for (const auto& post : obstaclePosts(ob)) {
+      meta.obstacles.push_back({ob.name + "/" + post.element, false, Eigen::Vector3d(post.xy_m.x(), post.xy_m.y(), 0.0),
+                                ob.radius_m, ob.height_m});
+    }
+  }
   return meta;
 }
 

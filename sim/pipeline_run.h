@@ -11,7 +11,7 @@
 namespace capstan::sim {
 
 /// Runs the whole pipeline once on a scenario (its noise seeded with `seed`),
-/// writing `<out_dir>/<scenario>_seed<seed>.csv` (one row per tick, time
+/// writing `<out_dir>/<scenario>_seed<seed>.mcap` (the MCAP run log, time
 /// first: PlotJuggler opens it) and `..._summary.json` when out_dir is not
 /// empty. max_sim_s bounds the run. The engine is told `knowledge` of the
 /// cell (operatorKnowledge with the run's seed).

@@ -27,7 +27,7 @@ struct Session {
   std::unique_ptr<SimBackend> backend;
   std::unique_ptr<engine::Engine> engine;
   std::vector<engine::PipelineEvent> seen;
-  engine::RunLogWriter run_log;  // <out>/<scenario>_session.csv: what replay plays
+  engine::RunLogWriter run_log;  // <out>/<scenario>_session.mcap: what replay plays
   std::unique_ptr<engine::RunDriver> driver;
 };
 
@@ -97,7 +97,7 @@ SessionResult runSession(const engine::SessionScript& script, const std::string&
           engine::RunLogMeta meta = runLogMeta(*s.scenario, *s.backend);
           meta.knowledge = std::string(toString(knowledge));
           if (s.run_log.open(base, meta, error)) {
-            log << "run log " << base << ".csv\n";
+            log << "run log " << base << ".mcap\n";
           } else {
             log << "no run log: " << error << "\n";
           }

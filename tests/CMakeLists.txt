@@ -23,6 +23,8 @@ endfunction()
 capstan_add_tests(engine unit capstan::engine capstan::sim)
 capstan_add_tests(eval unit capstan::eval)
 capstan_add_tests(sim scenario capstan::sim)
+# The MCAP log test reads our files with the official reader from npm too.
+target_compile_definitions(mcap_log_test PRIVATE CAPSTAN_NPM_DIR="${PROJECT_BINARY_DIR}/npm" CAPSTAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # GUI tests: one executable, run under Xvfb (xvfb-run comes with scripts/setup).
 if(CAPSTAN_BUILD_GUI)

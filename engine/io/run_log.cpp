@@ -51,6 +51,15 @@ std::vector<std::string> splitCsv(const std::string& line) {
 RecordedRun loadRunLog(const std::string& file) {
   RecordedRun run;
   run.file = file;
+  if (file.size() > 5 && file.substr(file.size() - 5) == ".mcap") {
+    McapRunLog log = readMcapRunLog(file);
+    run.meta = std::move(log.meta);
+    run.complete = log.complete;
+    run.recovery = log.recovery;
+    run.ticks.reserve(log.rows.size());
+    for (auto& r : log.rows) run.ticks.push_back(std::move(r.measurement));
+    return run;
+  }
   requireReadableFile(file);
   std::ifstream in(file);
   if (!in) throw ConfigError(file, "", "cannot open the log");

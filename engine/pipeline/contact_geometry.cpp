@@ -38,7 +38,7 @@ Eigen::Vector3d contactSurfacePoint(const Eigen::Vector3d& p, const Eigen::Vecto
   Eigen::Vector3d pull = da.normalized() + db.normalized();
   pull.z() = 0.0;
   if (pull.norm() < 1e-3) return p;  // straight through: no side to the contact
-  return p - cable_radius_m * pull.normalized();
+  return p + cable_radius_m * pull.normalized();
 }
 
 double stretchedLength(double length_m, double tension_N, double axial_stiffness_N) {

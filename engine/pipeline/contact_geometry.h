@@ -16,10 +16,10 @@ namespace capstan::engine {
 double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 
 /// The contacted surface under the DLO at a contact whose centre-line point
-/// is p [m]: a cable radius [m] towards the obstacle, which lies opposite
-/// the pull of the two spans (the bisector of the directions from p to the
-/// spans' ends a and b), in the horizontal plane (the posts stand
-/// vertical). p itself when the spans are (nearly) straight or the radius
+/// is p [m]: a cable radius [m] towards the obstacle, which lies along the
+/// pull of the two spans (the bisector of the directions from p to the
+/// spans' ends a and b: they pull the DLO against the obstacle inside its
+/// bend), in the horizontal plane (the posts stand vertical). p itself when the spans are (nearly) straight or the radius
 /// is unknown (0). The paper scores a contact against "the average position
 /// of the contacted surface"; the lines of eq. (5) meet at the centre line.
 Eigen::Vector3d contactSurfacePoint(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,

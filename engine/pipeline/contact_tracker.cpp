@@ -177,8 +177,8 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
                   mmText(rec.estimate_B).c_str(), bend * 180.0 / kPi, (bend - rec.bend_at_convergence_rad) * 180.0 / kPi);
     book.events.push(PipelineEvent::Kind::kHeld, ctx.t_s, rec.point_id, buf);
   }
-  // The contacted surface: a cable radius towards the obstacle, opposite
-  // the pull of the DLO's two spans at the contact (to the near gripper and
+  // The contacted surface: a cable radius towards the obstacle, along the
+  // pull of the DLO's two spans at the contact (to the near gripper and
   // the far one, or the point just fixed).
   if (!rec.fixed) {
     const Eigen::Vector3d& end_far = last_fixed ? *last_fixed : (book.chain_side == Arm::kLeft ? p_R : p_L);

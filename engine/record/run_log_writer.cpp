@@ -1,25 +1,489 @@
 #include "engine/record/run_log_writer.h"
 
 #include "engine/io/json.h"
+#include "engine/record/graph_writer.h"
+#include "engine/record/run_log_schemas.h"
 
+#include <Eigen/Eigenvalues>
 #include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdio>
 
 namespace capstan::engine {
 namespace {
 
 using namespace run_log_columns;
 
-void pose(std::ostream& o, const Eigen::Isometry3d& X) {
+// A compact JSON text built in place (the log's messages; no DOM per tick).
+class Json {
+ public:
+  Json& open() { return raw('{'); }
+  Json& close() {
+    if (!s_.empty() && s_.back() == ',') s_.pop_back();
+    s_ += "},";
+    return *this;
+  }
+  Json& key(const char* k) {
+    s_ += '"';
+    s_ += k;
+    s_ += "\":";
+    return *this;
+  }
+  Json& num(double v, int digits = 9) {
+    if (!std::isfinite(v)) {
+      s_ += "null,";
+      return *this;
+    }
+    char b[32];
+    std::snprintf(b, sizeof b, "%.*g,", digits, v);
+    s_ += b;
+    return *this;
+  }
+  Json& integer(long long v) {
+    s_ += std::to_string(v);
+    s_ += ',';
+    return *this;
+  }
+  Json& boolean(bool v) {
+    s_ += v ? "true," : "false,";
+    return *this;
+  }
+  Json& str(const std::string& v) {
+    s_ += '"';
+    for (char c : v) {
+      if (c == '"' || c == '\\') {
+        s_ += '\\';
+        s_ += c;
+      } else if (static_cast<unsigned char>(c) < 0x20) {
+        char b[8];
+        std::snprintf(b, sizeof b, "\\u%04x", static_cast<unsigned char>(c));
+        s_ += b;
+      } else {
+        s_ += c;
+      }
+    }
+    s_ += "\",";
+    return *this;
+  }
+  template <typename V>
+  Json& vec(const V& v, int digits = 9) {
+    s_ += '[';
+    for (Eigen::Index i = 0; i < v.size(); ++i) {
+      if (std::isfinite(v[i])) {
+        char b[32];
+        std::snprintf(b, sizeof b, "%.*g,", digits, v[i]);
+        s_ += b;
+      } else {
+        s_ += "null,";
+      }
+    }
+    if (s_.back() == ',') s_.pop_back();
+    s_ += "],";
+    return *this;
+  }
+  Json& openArray() { return raw('['); }
+  Json& closeArray() {
+    if (!s_.empty() && s_.back() == ',') s_.pop_back();
+    s_ += "],";
+    return *this;
+  }
+  std::string text() {
+    if (!s_.empty() && s_.back() == ',') s_.pop_back();
+    return std::move(s_);
+  }
+
+ private:
+  Json& raw(char c) {
+    s_ += c;
+    return *this;
+  }
+  std::string s_;
+};
+
+std::uint64_t ns(double t_s) { return t_s <= 0.0 ? 0 : static_cast<std::uint64_t>(std::llround(t_s * 1e9)); }
+
+void pose(Json& j, const Eigen::Isometry3d& X) {  // 0.1 um, 1e-8 rad: replay within a micrometre
   const Eigen::Quaterniond q(X.rotation());
-  o << ',' << X.translation().x() << ',' << X.translation().y() << ',' << X.translation().z() << ',' << q.w() << ','
-    << q.x() << ',' << q.y() << ',' << q.z();
+  j.open().key("position").vec(X.translation(), 7).key("orientation").vec(Eigen::Vector4d(q.x(), q.y(), q.z(), q.w()), 8).close();
+}
+void time(Json& j, std::uint64_t t_ns) {
+  j.open().key("sec").integer(static_cast<long long>(t_ns / 1000000000ULL)).key("nsec").integer(static_cast<long long>(t_ns % 1000000000ULL)).close();
+}
+// The scene's and the frames' numbers: 10 um, enough to look at.
+void xyz(Json& j, const Eigen::Vector3d& v) { j.open().key("x").num(v.x(), 5).key("y").num(v.y(), 5).key("z").num(v.z(), 5).close(); }
+void quat(Json& j, const Eigen::Quaterniond& q) {
+  j.open().key("x").num(q.x(), 5).key("y").num(q.y(), 5).key("z").num(q.z(), 5).key("w").num(q.w(), 5).close();
+}
+void colour(Json& j, double r, double g, double b, double a) {
+  j.open().key("r").num(r, 3).key("g").num(g, 3).key("b").num(b, 3).key("a").num(a, 3).close();
+}
+void scenePose(Json& j, const Eigen::Vector3d& p, const Eigen::Quaterniond& q = Eigen::Quaterniond::Identity()) {
+  j.open().key("position");
+  xyz(j, p);
+  j.key("orientation");
+  quat(j, q);
+  j.close();
+}
+// The class colours the console uses.
+void classColour(Json& j, FeatureClass c, double a = 1.0) {
+  switch (c) {
+    case FeatureClass::kUnilateral: colour(j, 0.12, 0.47, 0.71, a); break;
+    case FeatureClass::kBilateral: colour(j, 1.0, 0.5, 0.05, a); break;
+    case FeatureClass::kFullyConstrained: colour(j, 0.84, 0.15, 0.16, a); break;
+    default: colour(j, 0.5, 0.5, 0.5, a); break;
+  }
+}
+// An entity's common fields, its primitive lists follow.
+void entity(Json& j, const char* id, std::uint64_t t_ns) {
+  j.open().key("timestamp");
+  time(j, t_ns);
+  j.key("frame_id").str("base").key("id").str(id).key("lifetime");
+  time(j, 0);
+  j.key("frame_locked").boolean(false).key("metadata").openArray().closeArray();
+}
+void emptyLists(Json& j, std::initializer_list<const char*> names) {
+  for (const char* n : names) j.key(n).openArray().closeArray();
 }
 
-std::string className(FeatureClass c) { return std::string(toString(c)); }
+// The truth elements' static part, as both logs' meta data has it.
+YAML::Node truthYaml(const std::vector<ContactTruth>& truth) {
+  YAML::Node out(YAML::NodeType::Sequence);
+  for (const ContactTruth& t : truth) {
+    YAML::Node tn;
+    tn["obstacle"] = t.obstacle;
+    tn["element"] = t.element;
+    tn["class"] = std::string(toString(t.cls));
+    tn["bilateral_index"] = t.bilateral_index;
+    tn["surface_radius_m"] = t.surface_radius_m;
+    for (int k = 0; k < 3; ++k) tn["surface_axis_point_m"].push_back(t.surface_axis_point_B[k]);
+    out.push_back(tn);
+  }
+  return out;
+}
 
 }  // namespace
 
+RunLogRow runLogRow(const Snapshot& s, const Eigen::Vector3d& err) {
+  RunLogRow r;
+  r.measurement = s.measurement;
+  r.measurement.t_s = s.t_s;
+  const auto& edges = s.graph.edges();
+  r.tension_R_N = edges.empty() ? 0.0 : edges.front().tension_N;
+  r.tension_L_N = edges.empty() ? 0.0 : edges.back().tension_N;
+  r.p_hat_B = s.estimate.valid ? s.estimate.p_B : Eigen::Vector3d::Zero();
+  r.eigenvalues_m2 = s.estimate.valid ? s.estimate.eigenvalues_m2 : Eigen::Vector3d::Zero();
+  r.error_mm = err;
+  r.primitive = s.primitive;
+  r.pipeline_state = s.pipeline_state;
+  for (const auto& e : s.events) r.events += (r.events.empty() ? "" : "; ") + std::string(toString(e.kind));
+  return r;
+}
+
 bool RunLogWriter::open(const std::string& base, const RunLogMeta& meta, std::string& error) {
+  path_ = base + ".mcap";
+  meta_ = meta;
+  if (meta_.version.empty()) meta_.version = CAPSTAN_VERSION;
+  ticks_ = 0;
+  last_status_ = -1;
+  ch_.clear();
+  mcap::Writer::Options opt;
+  opt.profile = "";
+  opt.library = "capstan " + meta_.version;
+  if (!mcap_.open(path_, opt, error)) return false;
+  for (const run_log_schemas::Channel& c : run_log_schemas::channels()) {
+    if (c.sim_only && meta.truth.empty() && meta.backend != "sim") continue;
+    const std::uint16_t schema = mcap_.addSchema(c.schema_name, "jsonschema", c.schema);
+    ch_[c.topic] = mcap_.addChannel(schema, c.topic, "json");
+  }
+  std::map<std::string, std::string> m;
+  m["format"] = "capstan-run-log 2";
+  m["backend"] = meta.backend;
+  m["control_rate_hz"] = std::to_string(meta.control_rate_hz);
+  m["scenario"] = meta.scenario;
+  m["scenario_file"] = meta.scenario_file;
+  m["hw_config_file"] = meta.hw_config_file;
+  m["seed"] = std::to_string(meta.seed);
+  m["estimator"] = meta.estimator;
+  m["motion"] = meta.motion;
+  m["knowledge"] = meta.knowledge;
+  m["version"] = meta_.version;
+  m["params"] = meta.params_yaml;
+  YAML::Node ex(YAML::NodeType::Sequence);
+  for (const auto& e : meta.expected_obstacles) ex.push_back(e);
+  m["expected_obstacles"] = toJson(ex, 0);
+  m["truth"] = toJson(truthYaml(meta.truth), 0);
+  YAML::Node obs(YAML::NodeType::Sequence);
+  for (const auto& o : meta.obstacles) {
+    YAML::Node on;
+    on["name"] = o.name;
+    on["fixture"] = o.fixture;
+    for (int k = 0; k < 3; ++k) on["position_m"].push_back(o.position_B[k]);
+    on["radius_m"] = o.radius_m;
+    on["height_m"] = o.height_m;
+    obs.push_back(on);
+  }
+  m["obstacles"] = toJson(obs, 0);
+  mcap_.addMetadata("capstan", m);
+  return !mcap_.failed();
+}
+
+void RunLogWriter::write(const Snapshot& s, const Eigen::Vector3d& err) {
+  if (!mcap_.isOpen()) return;
+  const std::uint64_t t = ns(s.t_s);
+  const Measurement& m = s.measurement;
+  auto put = [&](const char* topic, Json& j) {
+    const auto it = ch_.find(topic);
+    if (it != ch_.end()) mcap_.write(it->second, t, j.text());
+  };
+  const char* arm_names[2] = {"right", "left"};
+  const ArmMeasurement* arms[2] = {&m.right, &m.left};
+  const Eigen::Vector3d* f_B[2] = {&s.f_R_B, &s.f_L_B};
+  const Eigen::Vector3d* tau_B[2] = {&s.tau_R_B, &s.tau_L_B};
+  const Eigen::VectorXd* qdot_cmd[2] = {&s.command.qdot_right_rad_s, &s.command.qdot_left_rad_s};
+  for (int a = 0; a < 2; ++a) {
+    const ArmMeasurement& am = *arms[a];
+    Json w;
+    w.open().key("t").num(s.t_s, 12).key("raw").open().key("force").vec(am.wrench_S.force_N, 7).key("torque").vec(am.wrench_S.torque_Nm, 7).close();
+    w.key("compensated").open().key("force").vec(*f_B[a], 6).key("torque").vec(*tau_B[a], 6).close();
+    w.key("sample_time").num(am.wrench_time_s, 12).key("sequence").integer(am.wrench_sequence).close();
+    put(a == 0 ? "/wrist/right/wrench" : "/wrist/left/wrench", w);
+    Json q;
+    q.open().key("t").num(s.t_s, 12).key("position").vec(am.q_rad, 9).key("velocity").vec(am.qdot_rad_s, 6);
+    q.key("command").vec(*qdot_cmd[a], 6).close();
+    put(a == 0 ? "/arm/right/joints" : "/arm/left/joints", q);
+    Json p;
+    p.open().key("t").num(s.t_s, 12).key("tcp");
+    pose(p, am.X_BT);
+    p.key("sensor");
+    pose(p, am.X_BS);
+    p.key("twist").vec(am.V_BT, 7).close();
+    put(a == 0 ? "/arm/right/poses" : "/arm/left/poses", p);
+    (void)arm_names;
+  }
+  {
+    Json c;
+    c.open().key("t").num(s.t_s, 12).key("mode").str(s.command.mode == Command::Mode::kCartesianTwist ? "twist" : "joint_velocity");
+    c.key("twist_right").vec(s.command.V_right, 6).key("twist_left").vec(s.command.V_left, 6).close();
+    put("/command", c);
+  }
+  {
+    const ActiveEstimate& e = s.estimate;
+    Json j;
+    j.open().key("t").num(s.t_s, 12).key("valid").boolean(e.valid).key("key").integer(e.key).key("point").integer(e.point_id);
+    j.key("class").str(std::string(toString(e.cls))).key("p").vec(e.p_B, 8);
+    j.key("P").vec(Eigen::Map<const Eigen::Matrix<double, 9, 1>>(e.P_m2.data()), 5).key("eigenvalues").vec(e.eigenvalues_m2, 5);
+    j.key("converged").boolean(e.converged).key("held").boolean(e.held).key("monitor_converged").boolean(e.monitor_converged);
+    j.key("bound").num(e.bound_m2, 5).key("error_mm").vec(err, 5).close();
+    put("/estimate", j);
+  }
+  {
+    const auto& edges = s.graph.edges();
+    Json j;
+    j.open().key("t").num(s.t_s, 12).key("state").str(s.pipeline_state).key("primitive").str(s.primitive);
+    j.key("primitive_state").str(std::string(toString(s.primitive_status.state))).key("running").boolean(s.pipeline_running);
+    j.key("done").boolean(s.pipeline_done).key("failed").boolean(s.pipeline_failed);
+    j.key("tension_right").num(edges.empty() ? 0.0 : edges.front().tension_N, 8);
+    j.key("tension_left").num(edges.empty() ? 0.0 : edges.back().tension_N, 8);
+    j.key("engine_status").integer(static_cast<int>(s.status)).key("engine_status_text").str(s.status_text).close();
+    put("/pipeline", j);
+  }
+  if (static_cast<int>(m.status) != last_status_ || m.status_text != last_status_text_) {
+    Json j;
+    j.open().key("t").num(s.t_s, 12).key("status").integer(static_cast<int>(m.status)).key("text").str(m.status_text).close();
+    put("/backend/status", j);
+    last_status_ = static_cast<int>(m.status);
+    last_status_text_ = m.status_text;
+  }
+  for (const auto& e : s.events) {
+    Json j;
+    j.open().key("t").num(e.t_s, 12).key("kind").str(std::string(toString(e.kind))).key("point").integer(e.point_id);
+    j.key("text").str(e.text).close();
+    put("/events", j);
+    Json l;
+    l.open().key("timestamp");
+    time(l, ns(e.t_s));
+    const bool bad = e.kind == PipelineEvent::Kind::kFailed;
+    l.key("level").integer(bad ? 4 : 2).key("message").str(std::string(toString(e.kind)) + ": " + e.text).key("name").str("pipeline");
+    l.key("file").str("").key("line").integer(0).close();
+    put("/log", l);
+  }
+  if (m.truth.valid) {
+    Json j;
+    j.open().key("t").num(s.t_s, 12).key("valid").boolean(true).key("contacts").openArray();
+    for (const ContactTruth& c : m.truth.contacts) {
+      j.open().key("in_contact").boolean(c.in_contact).key("ticks").integer(c.contact_ticks).key("mean").vec(c.contact_mean_B, 8);
+      j.key("now").vec(c.contact_now_B, 7).key("surface_now").vec(c.surface_now_B, 7).close();
+    }
+    j.closeArray().key("tension_right").num(m.truth.cable_tension_right_N, 8).key("tension_left").num(m.truth.cable_tension_left_N, 8);
+    j.close();
+    put("/truth", j);
+  }
+  // The graph, the scene and the frames at their rates (and the graph and
+  // scene on every tick with events).
+  const double rate = meta_.control_rate_hz > 0 ? meta_.control_rate_hz : 250.0;
+  const long every10 = std::max(1L, std::lround(rate / 10.0)), every25 = std::max(1L, std::lround(rate / 25.0));
+  if (ticks_ % every10 == 0 || !s.events.empty()) {
+    const auto it = ch_.find("/graph");
+    if (it != ch_.end()) mcap_.write(it->second, t, toJson(graphYaml(s.graph), 0));
+    writeScene(s, t);
+  }
+  if (ticks_ % every25 == 0) writeFrames(s, t);
+  ++ticks_;
+}
+
+void RunLogWriter::writeFrames(const Snapshot& s, std::uint64_t t) {
+  const auto it = ch_.find("/tf");
+  if (it == ch_.end()) return;
+  Json j;
+  j.open().key("transforms").openArray();
+  auto frame = [&](const char* child, const Eigen::Isometry3d& X) {
+    j.open().key("timestamp");
+    time(j, t);
+    j.key("parent_frame_id").str("base").key("child_frame_id").str(child).key("translation");
+    xyz(j, X.translation());
+    j.key("rotation");
+    quat(j, Eigen::Quaterniond(X.rotation()));
+    j.close();
+  };
+  frame("tcp_right", s.measurement.right.X_BT);
+  frame("tcp_left", s.measurement.left.X_BT);
+  frame("sensor_right", s.measurement.right.X_BS);
+  frame("sensor_left", s.measurement.left.X_BS);
+  j.closeArray().close();
+  mcap_.write(it->second, t, j.text());
+}
+
+void RunLogWriter::writeScene(const Snapshot& s, std::uint64_t t) {
+  const auto it = ch_.find("/scene");
+  if (it == ch_.end()) return;
+  Json j;
+  j.open().key("deletions").openArray().closeArray().key("entities").openArray();
+  // The table and the obstacles.
+  entity(j, "cell", t);
+  j.key("cubes").openArray();
+  j.open().key("pose");
+  scenePose(j, Eigen::Vector3d(0.45, 0.0, -0.005));
+  j.key("size");
+  xyz(j, Eigen::Vector3d(0.8, 1.0, 0.01));
+  j.key("color");
+  colour(j, 0.82, 0.8, 0.76, 1.0);
+  j.close();
+  for (const auto& o : meta_.obstacles) {
+    if (!o.fixture) continue;
+    j.open().key("pose");
+    scenePose(j, o.position_B);
+    j.key("size");
+    xyz(j, Eigen::Vector3d(0.03, 0.03, 0.03));
+    j.key("color");
+    colour(j, 0.45, 0.2, 0.6, 1.0);
+    j.close();
+  }
+  j.closeArray().key("cylinders").openArray();
+  for (const auto& o : meta_.obstacles) {
+    if (o.fixture) continue;
+    j.open().key("pose");
+    scenePose(j, o.position_B + Eigen::Vector3d(0, 0, 0.5 * o.height_m));
+    j.key("size");
+    xyz(j, Eigen::Vector3d(2 * o.radius_m, 2 * o.radius_m, o.height_m));
+    j.key("bottom_scale").num(1).key("top_scale").num(1).key("color");
+    colour(j, 0.55, 0.1, 0.1, 1.0);
+    j.close();
+  }
+  j.closeArray();
+  emptyLists(j, {"arrows", "spheres", "lines", "triangles", "texts", "models"});
+  j.close();
+  // The cable (simulation: the true one) and the graph's edges by tension.
+  entity(j, "cable", t);
+  j.key("lines").openArray();
+  if (s.measurement.truth.valid && s.measurement.truth.cable_B.size() > 1) {
+    j.open().key("type").integer(0).key("pose");
+    scenePose(j, Eigen::Vector3d::Zero());
+    j.key("thickness").num(0.004).key("scale_invariant").boolean(false).key("points").openArray();
+    for (const auto& p : s.measurement.truth.cable_B) xyz(j, p);
+    j.closeArray().key("color");
+    colour(j, 0.15, 0.15, 0.15, 0.6);
+    j.key("colors").openArray().closeArray().key("indices").openArray().closeArray().close();
+  }
+  const auto& pts = s.graph.points();
+  for (const auto& e : s.graph.edges()) {
+    const FeaturePoint* from = s.graph.find(e.from_id);
+    const FeaturePoint* to = s.graph.find(e.to_id);
+    if (from == nullptr || to == nullptr) continue;
+    const double u = std::clamp(e.tension_N / max_tension_N_, 0.0, 1.0);  // blue (slack) to red (the limit)
+    j.open().key("type").integer(0).key("pose");
+    scenePose(j, Eigen::Vector3d::Zero());
+    j.key("thickness").num(0.002).key("scale_invariant").boolean(false).key("points").openArray();
+    xyz(j, from->p_B);
+    xyz(j, to->p_B);
+    j.closeArray().key("color");
+    colour(j, u, 0.2, 1.0 - u, 1.0);
+    j.key("colors").openArray().closeArray().key("indices").openArray().closeArray().close();
+  }
+  j.closeArray();
+  emptyLists(j, {"arrows", "cubes", "spheres", "cylinders", "triangles", "texts", "models"});
+  j.close();
+  // The feature points, their labels and covariance ellipsoids (3 sigma).
+  entity(j, "points", t);
+  j.key("spheres").openArray();
+  for (const auto& p : pts) {
+    j.open().key("pose");
+    scenePose(j, p.p_B);
+    j.key("size");
+    xyz(j, Eigen::Vector3d::Constant(p.isContact() ? 0.008 : 0.012));
+    j.key("color");
+    classColour(j, p.cls);
+    j.close();
+    if (!p.isContact() || p.covariance_m2.isZero()) continue;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(p.covariance_m2);
+    if (es.info() != Eigen::Success) continue;
+    Eigen::Matrix3d R = es.eigenvectors();
+    if (R.determinant() < 0) R.col(0) = -R.col(0);
+    const Eigen::Vector3d size = 6.0 * es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+    j.open().key("pose");
+    scenePose(j, p.p_B, Eigen::Quaterniond(R));
+    j.key("size");
+    xyz(j, size.cwiseMax(1e-4));
+    j.key("color");
+    classColour(j, p.cls, 0.3);
+    j.close();
+  }
+  j.closeArray().key("texts").openArray();
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const auto& p = pts[i];
+    char label[96];
+    std::snprintf(label, sizeof label, "p%zu %s [%.1f %.1f %.1f] mm", i, std::string(toString(p.cls)).c_str(), 1e3 * p.p_B.x(),
+                  1e3 * p.p_B.y(), 1e3 * p.p_B.z());
+    j.open().key("pose");
+    scenePose(j, p.p_B + Eigen::Vector3d(0, 0, 0.02));
+    j.key("billboard").boolean(true).key("font_size").num(14).key("scale_invariant").boolean(true).key("color");
+    colour(j, 0.05, 0.05, 0.05, 1.0);
+    j.key("text").str(label).close();
+  }
+  j.closeArray();
+  emptyLists(j, {"arrows", "cubes", "cylinders", "lines", "triangles", "models"});
+  j.close();
+  j.closeArray().close();
+  mcap_.write(it->second, t, j.text());
+}
+
+bool exportRunLogCsv(const std::string& mcap_file, const std::string& csv_base, std::string& error) {
+  McapRunLog log;
+  try {
+    log = readMcapRunLog(mcap_file);
+  } catch (const std::exception& e) {
+    error = e.what();
+    return false;
+  }
+  CsvRunLogWriter csv;
+  if (!csv.open(csv_base, log.meta, error)) return false;
+  for (const RunLogRow& r : log.rows) csv.writeRow(r);
+  csv.close();
+  error = log.complete ? "" : log.recovery;
+  return true;
+}
+
+bool CsvRunLogWriter::open(const std::string& base, const RunLogMeta& meta, std::string& error) {
   if (csv_.is_open()) csv_.close();
   csv_.clear();
   csv_.open(base + ".csv");
@@ -62,48 +526,38 @@ bool RunLogWriter::open(const std::string& base, const RunLogMeta& meta, std::st
   n["knowledge"] = meta.knowledge;
   n["expected_obstacles"] = YAML::Node(YAML::NodeType::Sequence);
   for (const auto& e : meta.expected_obstacles) n["expected_obstacles"].push_back(e);
-  n["truth"] = YAML::Node(YAML::NodeType::Sequence);
-  for (const ContactTruth& t : meta.truth) {
-    YAML::Node tn;
-    tn["obstacle"] = t.obstacle;
-    tn["element"] = t.element;
-    tn["class"] = className(t.cls);
-    tn["bilateral_index"] = t.bilateral_index;
-    tn["surface_radius_m"] = t.surface_radius_m;
-    for (int k = 0; k < 3; ++k) tn["surface_axis_point_m"].push_back(t.surface_axis_point_B[k]);
-    n["truth"].push_back(tn);
-  }
+  n["truth"] = truthYaml(meta.truth);
   std::ofstream(base + ".meta.json") << toJson(n) << "\n";
   return true;
 }
 
-void RunLogWriter::write(const Snapshot& s, const Eigen::Vector3d& err) {
+void CsvRunLogWriter::writeRow(const RunLogRow& r) {
   if (!csv_.is_open()) return;
-  std::string events;
-  for (const auto& e : s.events) events += (events.empty() ? "" : "; ") + std::string(toString(e.kind));
-  const auto& edges = s.graph.edges();
-  const Measurement& m = s.measurement;
-  csv_ << s.t_s;
+  const Measurement& m = r.measurement;
+  auto csvPose = [&](const Eigen::Isometry3d& X) {
+    const Eigen::Quaterniond q(X.rotation());
+    csv_ << ',' << X.translation().x() << ',' << X.translation().y() << ',' << X.translation().z() << ',' << q.w() << ','
+         << q.x() << ',' << q.y() << ',' << q.z();
+  };
+  csv_ << m.t_s;
   for (const ArmMeasurement* a : {&m.right, &m.left}) {
     csv_ << ',' << a->wrench_S.force_N.x() << ',' << a->wrench_S.force_N.y() << ',' << a->wrench_S.force_N.z() << ','
          << a->wrench_S.torque_Nm.x() << ',' << a->wrench_S.torque_Nm.y() << ',' << a->wrench_S.torque_Nm.z();
-    pose(csv_, a->X_BT);
+    csvPose(a->X_BT);
   }
-  csv_ << ',' << (edges.empty() ? 0.0 : edges.front().tension_N) << ',' << (edges.empty() ? 0.0 : edges.back().tension_N);
-  const Eigen::Vector3d p = s.estimate.valid ? s.estimate.p_B : Eigen::Vector3d::Zero();
-  const Eigen::Vector3d lam = s.estimate.valid ? s.estimate.eigenvalues_m2 : Eigen::Vector3d::Zero();
-  csv_ << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << lam.x() << ',' << lam.y() << ',' << lam.z() << ','
-       << err.x() << ',' << err.y() << ',' << err.z() << ',' << s.primitive << ',' << quoted(s.pipeline_state) << ','
-       << quoted(events);
+  csv_ << ',' << r.tension_R_N << ',' << r.tension_L_N;
+  csv_ << ',' << r.p_hat_B.x() << ',' << r.p_hat_B.y() << ',' << r.p_hat_B.z() << ',' << r.eigenvalues_m2.x() << ','
+       << r.eigenvalues_m2.y() << ',' << r.eigenvalues_m2.z() << ',' << r.error_mm.x() << ',' << r.error_mm.y() << ','
+       << r.error_mm.z() << ',' << r.primitive << ',' << quoted(r.pipeline_state) << ',' << quoted(r.events);
   for (const ArmMeasurement* a : {&m.right, &m.left}) {
     for (int j = 0; j < kJoints; ++j) csv_ << ',' << (j < a->q_rad.size() ? a->q_rad[j] : 0.0);
     for (int j = 0; j < 6; ++j) csv_ << ',' << a->V_BT[j];
-    pose(csv_, a->X_BS);
+    csvPose(a->X_BS);
     csv_ << ',' << a->wrench_time_s << ',' << a->wrench_sequence;
   }
   csv_ << ',' << static_cast<int>(m.status) << ',' << quoted(m.status_text) << ',' << (m.truth.valid ? 1 : 0);
   for (std::size_t k = 0; k < truth_count_; ++k) {
-    if (k < m.truth.contacts.size()) {
+    if (m.truth.valid && k < m.truth.contacts.size()) {
       const ContactTruth& t = m.truth.contacts[k];
       csv_ << ',' << (t.in_contact ? 1 : 0) << ',' << t.contact_ticks << ',' << t.contact_mean_B.x() << ','
            << t.contact_mean_B.y() << ',' << t.contact_mean_B.z() << ',' << t.contact_now_B.x() << ','

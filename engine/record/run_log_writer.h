@@ -1,34 +1,86 @@
 #pragma once
 
 #include "engine/io/run_log.h"
+#include "engine/record/mcap_writer.h"
 #include "engine/snapshot.h"
 
 #include <Eigen/Core>
 
 #include <fstream>
+#include <map>
 #include <string>
 
 namespace capstan::engine {
 
-/// The log of one run: one CSV row per engine tick, time first, that
-/// PlotJuggler opens as it is, carrying everything the engine read (the
-/// Measurement: wrenches, poses, joints, twists, sensor frames, status and,
-/// in sim, the ground truth), so `--backend replay` can run the engine on
-/// it again. Numbers are written with 12 significant digits.
+/// The log of one run: `<base>.mcap` (docs/reference.md "Run logs"), one
+/// message per channel and tick, JSON with a JSON Schema each (units and
+/// frames in the fields' descriptions), zstd-compressed chunks:
+///
+/// - /wrist/right/wrench, /wrist/left/wrench: the raw sensor wrench in {S}
+///   and the compensated DLO force and torque on the gripper in {B};
+/// - /arm/right/joints, /arm/left/joints: positions, measured and commanded
+///   velocities; /arm/right/poses, /arm/left/poses: the TCP and sensor poses
+///   and the TCP twist in {B}; /command: the Cartesian command;
+/// - /estimate: the active estimate (p, P, eigenvalues, the monitor's state,
+///   T_v, its error against the truth where there is one);
+/// - /pipeline: the pipeline's and the primitive's state, the end tensions;
+///   /backend/status (on change); /events and /log (foxglove.Log);
+/// - /graph: the semantic graph (graphJsonString) at 10 Hz and on events;
+/// - /scene (foxglove.SceneUpdate, 10 Hz): the table, the obstacles, the
+///   cable, the feature points by class with labels, their covariance
+///   ellipsoids, the edges coloured by tension; /tf (foxglove.FrameTransforms,
+///   25 Hz): base -> tcp_right, tcp_left, sensor_right, sensor_left;
+/// - /truth (simulation): the ground truth's per-tick part.
+///
+/// The run's meta data is the `capstan` metadata record. Everything replay
+/// needs is in it (readMcapRunLog).
 class RunLogWriter {
+ public:
+  /// Opens `<base>.mcap`. False with error set.
+  bool open(const std::string& base, const RunLogMeta& meta, std::string& error);
+  bool isOpen() const { return mcap_.isOpen(); }
+  /// One tick: the snapshot, and the active estimate's error against the
+  /// truth [mm] (NaN none: what the evaluation's scorer says).
+  void write(const Snapshot& snapshot, const Eigen::Vector3d& error_mm);
+  void close() { mcap_.close(); }
+  const std::string& path() const { return path_; }
+  std::uint64_t bytesWritten() const { return mcap_.bytesWritten(); }
+
+ private:
+  void writeScene(const Snapshot& s, std::uint64_t t_ns);
+  void writeFrames(const Snapshot& s, std::uint64_t t_ns);
+  mcap::Writer mcap_;
+  std::string path_;
+  RunLogMeta meta_;
+  std::map<std::string, std::uint16_t> ch_;
+  long ticks_ = 0;
+  int last_status_ = -1;
+  std::string last_status_text_;
+  double max_tension_N_ = 6.0;
+};
+
+/// The CSV form of a run log (`capstan-run export-csv`): one row per tick,
+/// time first, that PlotJuggler opens as it is, and its `.meta.json` beside
+/// it (loadRunLog reads both back). Numbers with 12 significant digits.
+class CsvRunLogWriter {
  public:
   /// Opens `<base>.csv` and writes `<base>.meta.json`. False with error set.
   bool open(const std::string& base, const RunLogMeta& meta, std::string& error);
-  bool isOpen() const { return csv_.is_open(); }
-  /// One row after a tick: the snapshot's measurement and outputs, its
-  /// graph's end tensions, its active estimate and its events; the error
-  /// against the truth [mm] (NaN none: what the evaluation's scorer says).
-  void write(const Snapshot& snapshot, const Eigen::Vector3d& error_mm);
+  void writeRow(const RunLogRow& row);
   void close() { csv_.close(); }
 
  private:
   std::ofstream csv_;
   std::size_t truth_count_ = 0;
 };
+
+/// `capstan-run export-csv`: the MCAP run log `mcap_file` as `<csv_base>.csv`
+/// and `.meta.json` (today's columns). False with error set (a damaged log:
+/// the reader's message; a truncated one is exported up to its last whole
+/// chunk and `error` says so, returning true).
+bool exportRunLogCsv(const std::string& mcap_file, const std::string& csv_base, std::string& error);
+
+/// The row a snapshot makes (what both logs carry of it).
+RunLogRow runLogRow(const Snapshot& snapshot, const Eigen::Vector3d& error_mm);
 
 }  // namespace capstan::engine

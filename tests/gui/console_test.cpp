@@ -244,7 +244,7 @@ TEST(Console, AReplayHasATimelineThatSeeksBothWays) {
   const runner::RunResult rec =
       sim::runPipeline(sc, params, 5, engine::EstimatorKind::kTwoSensor, dir.string(), 60.0, sim::Knowledge::kPerfect);
   const auto robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
-  engine::ReplayBackend backend(engine::loadRunLog(rec.log_base + ".csv"));
+  engine::ReplayBackend backend(engine::loadRunLog(rec.log_base + ".mcap"));
   engine::Engine eng(robot, sim::engineConfig(sc, params, sim::Knowledge::kPerfect));
   app::EngineRunner runner(eng, backend);
   runner.setReplayPipeline(true);

@@ -9,6 +9,8 @@
 #include "sim/pipeline_run.h"
 #include "sim/scenario.h"
 
+#include "engine/record/run_log_writer.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -46,7 +48,7 @@ TEST(Replay, ARecordedSimRunReproducesItsClassificationAndEstimates) {
   const std::string dir = tempDir("replay");
   const runner::RunResult original = runPipeline(sc, params, 11, engine::EstimatorKind::kTwoSensor, dir);
   ASSERT_TRUE(original.pipeline_ok) << original.failure;
-  const runner::RunResult again = replay(original.log_base + ".csv", params, dir);
+  const runner::RunResult again = replay(original.log_base + ".mcap", params, dir);
   ASSERT_TRUE(again.pipeline_ok) << again.failure;
   ASSERT_EQ(again.contacts.size(), original.contacts.size());
   for (std::size_t i = 0; i < original.contacts.size(); ++i) {
@@ -63,7 +65,7 @@ TEST(Replay, ARecordedSimRunReproducesItsClassificationAndEstimates) {
     EXPECT_EQ(again.events[i].kind, original.events[i].kind);
     EXPECT_NEAR(again.events[i].t_s, original.events[i].t_s, 1e-9);
   }
-  EXPECT_TRUE(std::filesystem::exists(original.log_base + "_replay.csv"));
+  EXPECT_TRUE(std::filesystem::exists(original.log_base + "_replay.mcap"));
 }
 
 // The log says which pipeline ran (estimator, motion) and where its scenario
@@ -78,12 +80,12 @@ TEST(Replay, ARouteRunReplaysAsARouteRunFromItsLog) {
   const runner::RunResult original = runPipeline(sc, params, 13, engine::EstimatorKind::kTwoSensorLength, dir);
   ASSERT_TRUE(original.pipeline_ok) << original.failure;
   EXPECT_NE(original.log_base.find("_two-sensor-length_route"), std::string::npos) << original.log_base;
-  engine::RecordedRun rec = engine::loadRunLog(original.log_base + ".csv");
+  engine::RecordedRun rec = engine::loadRunLog(original.log_base + ".mcap");
   EXPECT_EQ(rec.meta.motion, "route");
   EXPECT_EQ(rec.meta.estimator, "two-sensor-length");
   EXPECT_TRUE(std::filesystem::path(rec.meta.scenario_file).is_absolute()) << rec.meta.scenario_file;
   engine::Params replay_params = engine::loadParams(engine::defaultParamsPath());  // search
-  const engine::EstimatorKind kind = runner::recordedPipeline(rec.meta, original.log_base + ".csv", replay_params);
+  const engine::EstimatorKind kind = runner::recordedPipeline(rec.meta, original.log_base + ".mcap", replay_params);
   EXPECT_EQ(kind, engine::EstimatorKind::kTwoSensorLength);
   EXPECT_EQ(replay_params.pipeline.motion, engine::PipelineParams::Motion::kRoute);
   runner::RunSetup setup;
@@ -92,7 +94,7 @@ TEST(Replay, ARouteRunReplaysAsARouteRunFromItsLog) {
   setup.params = replay_params;
   setup.estimator = kind;
   setup.max_s = 1e9;
-  const engine::EngineConfig config = recordedEngineConfig(rec.meta, original.log_base + ".csv", sc, replay_params);
+  const engine::EngineConfig config = recordedEngineConfig(rec.meta, original.log_base + ".mcap", sc, replay_params);
   engine::ReplayBackend backend(std::move(rec));
   const runner::RunResult again = runner::runPipelineOn(backend, config, setup);
   ASSERT_TRUE(again.pipeline_ok) << again.failure;
@@ -116,7 +118,7 @@ TEST(Replay, OtherParamsReRunTheEstimationOffline) {
   const runner::RunResult original = runPipeline(sc, params, 12, engine::EstimatorKind::kTwoSensor, dir, 60.0);
   engine::Params strict = params;
   strict.estimator.T_n = params.estimator.T_n * 20;
-  const runner::RunResult again = replay(original.log_base + ".csv", strict, dir);
+  const runner::RunResult again = replay(original.log_base + ".mcap", strict, dir);
   double first_a = 1e9, first_b = 1e9;
   for (const auto& e : original.events) {
     if (e.kind == engine::PipelineEvent::Kind::kConverged) first_a = std::min(first_a, e.t_s);
@@ -142,6 +144,9 @@ TEST(Replay, ADamagedLogNamesTheFileLineAndColumn) {
   const Scenario sc = loadScenario(scenarioPath("config1"));
   const std::string dir = tempDir("replay_bad");
   const runner::RunResult r = runPipeline(sc, params, 3, engine::EstimatorKind::kTwoSensor, dir, 1.0);
+  // The CSV form of the log (export-csv), whose reader is tested here.
+  std::string error;
+  ASSERT_TRUE(engine::exportRunLogCsv(r.log_base + ".mcap", r.log_base, error)) << error;
   const std::string csv = r.log_base + ".csv";
   std::ifstream in(csv);
   std::string header, row1, row2;

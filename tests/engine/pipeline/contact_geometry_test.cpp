@@ -144,19 +144,20 @@ TEST(ContactGeometry, SpanLinesElasticaShiftIsMomentOverTensionAwayFromThePush) 
 }
 
 // The contacted surface: a cable radius from the centre line towards the
-// obstacle, opposite the two spans' pull, in the horizontal plane.
-TEST(ContactGeometry, TheContactedSurfaceLiesACableRadiusOppositeTheSpansPull) {
+// obstacle, along the two spans' pull (they pull the DLO against the
+// obstacle inside its bend), in the horizontal plane.
+TEST(ContactGeometry, TheContactedSurfaceLiesACableRadiusAlongTheSpansPull) {
   const Eigen::Vector3d p(0.40, 0.0, 0.03);
-  // The grippers at +-x and +y of the contact: the spans pull towards +y,
-  // so the peg the DLO presses on lies at -y.
+  // The grippers at +-x and +y of the contact: the spans pull the DLO
+  // towards +y, against the peg inside the bend.
   const Eigen::Vector3d a = p + Eigen::Vector3d(0.15, 0.10, 0.02), b = p + Eigen::Vector3d(-0.15, 0.10, 0.02);
   const Eigen::Vector3d s = contactSurfacePoint(p, a, b, 0.002);
-  EXPECT_TRUE(s.isApprox(p + Eigen::Vector3d(0.0, -0.002, 0.0), 1e-12)) << s.transpose();
+  EXPECT_TRUE(s.isApprox(p + Eigen::Vector3d(0.0, 0.002, 0.0), 1e-12)) << s.transpose();
   // Asymmetric spans: along their bisector, still a radius away, z kept.
   const Eigen::Vector3d s2 = contactSurfacePoint(p, p + Eigen::Vector3d(0.2, 0.0, 0.0), p + Eigen::Vector3d(0.0, 0.1, 0.0), 0.003);
   EXPECT_NEAR((s2 - p).norm(), 0.003, 1e-12);
   EXPECT_NEAR(s2.z(), p.z(), 1e-15);
-  EXPECT_TRUE((s2 - p).normalized().isApprox(Eigen::Vector3d(-1, -1, 0).normalized(), 1e-12));
+  EXPECT_TRUE((s2 - p).normalized().isApprox(Eigen::Vector3d(1, 1, 0).normalized(), 1e-12));
   // Straight through, an unknown diameter or a degenerate span: the centre line.
   EXPECT_EQ(contactSurfacePoint(p, p + Eigen::Vector3d(0.1, 0, 0), p - Eigen::Vector3d(0.1, 0, 0), 0.002), p);
   EXPECT_EQ(contactSurfacePoint(p, a, b, 0.0), p);

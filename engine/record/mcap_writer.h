@@ -1,0 +1,77 @@
+#pragma once
+
+#include "engine/io/mcap.h"
+
+#include <cstdint>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace capstan::engine::mcap {
+
+/// Writes an MCAP file (engine/io/mcap.h): the header, schemas and channels
+/// in the data section as they are added, messages in zstd-compressed
+/// chunks of about `chunk_bytes` each followed by their message indexes,
+/// metadata records, and on close() the data end, a summary (schemas,
+/// channels, statistics, chunk and metadata indexes), its offsets and the
+/// footer. A chunk reaches the file whole when it is full: a run killed
+/// mid-way leaves every chunk but the last readable (readFile recovers them).
+/// Not thread-safe; never throws after open().
+class Writer {
+ public:
+  struct Options {
+    std::string profile;            ///< the header's profile ("" none).
+    std::string library = "capstan";
+    std::size_t chunk_bytes = 512 * 1024;  ///< uncompressed records per chunk.
+    int zstd_level = 3;
+    bool compress = true;           ///< false: chunks stored as they are.
+  };
+  Writer() = default;
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+  ~Writer() { close(); }
+
+  /// Opens (truncates) path and writes the magic and header. False with error set.
+  bool open(const std::string& path, const Options& options, std::string& error);
+  bool isOpen() const { return file_ != nullptr; }
+  /// A schema (encoding "jsonschema", ...) and a channel on it; ids from 1.
+  std::uint16_t addSchema(const std::string& name, const std::string& encoding, const std::string& data);
+  std::uint16_t addChannel(std::uint16_t schema_id, const std::string& topic, const std::string& message_encoding,
+                           const std::map<std::string, std::string>& metadata = {});
+  /// One message at log time t [ns] (publish time the same).
+  void write(std::uint16_t channel_id, std::uint64_t log_time_ns, const std::string& data);
+  void addMetadata(const std::string& name, const std::map<std::string, std::string>& values);
+  /// Flushes the last chunk and writes the summary and footer. Idempotent.
+  void close();
+  /// Bytes written so far (the file's size once closed).
+  std::uint64_t bytesWritten() const { return offset_; }
+  bool failed() const { return failed_; }  ///< a write to the file failed.
+
+ private:
+  void put(const std::string& bytes);           // to the file, counting the offset
+  void flushChunk();
+  struct ChunkIndexEntry {
+    std::uint64_t start_ns, end_ns, offset, length, index_length, compressed, uncompressed;
+    std::map<std::uint16_t, std::uint64_t> index_offsets;
+    std::string compression;
+  };
+  Options options_;
+  std::FILE* file_ = nullptr;
+  std::uint64_t offset_ = 0;
+  bool failed_ = false;
+  std::vector<Schema> schemas_;
+  std::vector<Channel> channels_;
+  std::map<std::uint16_t, std::uint32_t> sequence_;
+  std::map<std::uint16_t, std::uint64_t> channel_counts_;
+  // The open chunk: its records, time range and per channel (time, offset).
+  std::string chunk_;
+  std::uint64_t chunk_start_ns_ = 0, chunk_end_ns_ = 0;
+  std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> chunk_index_;
+  std::vector<ChunkIndexEntry> chunk_indexes_;
+  std::vector<std::pair<std::uint64_t, std::pair<std::uint64_t, std::string>>> metadata_index_;  // offset, (length, name)
+  std::uint64_t messages_ = 0, start_ns_ = 0, end_ns_ = 0;
+  std::vector<char> zbuf_;
+};
+
+}  // namespace capstan::engine::mcap
