@@ -99,7 +99,7 @@ Frame drawFrame(QPainter& p, const QSize& size, const QString& title, const QStr
 QColor classColour(const std::string& cls) {
   if (cls == "U") return QColor(31, 119, 180);
   if (cls == "B") return QColor(255, 127, 14);
-  if (cls == "F") return QColor(44, 160, 44);
+  if (cls == "F") return QColor(214, 39, 40);  // the console's F red
   return Qt::gray;
 }
 
