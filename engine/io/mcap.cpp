@@ -167,7 +167,17 @@ void readChunk(File& f, std::string_view content, std::uint64_t offset) {
   if (compression.empty()) {
     plain = std::string(records);
   } else if (compression == "zstd") {
-    if (uncompressed_size > (std::uint64_t(1) << 32)) throw Damaged{offset, "a chunk claims " + std::to_string(uncompressed_size) + " bytes"};
+    // Bounded before anything is allocated: a chunk's records up to 64 MiB
+    // (ours are 512 kB, other writers' a few MB), and a zstd frame that
+    // states its size must state the chunk's.
+    constexpr std::uint64_t kMaxChunk = std::uint64_t(64) << 20;
+    if (uncompressed_size > kMaxChunk) {
+      throw Damaged{offset, "a chunk claims " + std::to_string(uncompressed_size) + " bytes of records (at most 64 MiB are read)"};
+    }
+    const unsigned long long framed = ZSTD_getFrameContentSize(records.data(), records.size());
+    if (framed == ZSTD_CONTENTSIZE_ERROR || (framed != ZSTD_CONTENTSIZE_UNKNOWN && framed != uncompressed_size)) {
+      throw Damaged{offset, "the chunk's zstd frame does not hold the " + std::to_string(uncompressed_size) + " bytes it claims"};
+    }
     plain.resize(uncompressed_size);
     const std::size_t n = ZSTD_decompress(plain.data(), plain.size(), records.data(), records.size());
     if (ZSTD_isError(n) || n != uncompressed_size) {

@@ -146,6 +146,30 @@ TEST(Mcap, AFlippedByteIsAnErrorNamingItsOffsetOrChangesNothing) {
   EXPECT_GT(errors, 10);
 }
 
+// A chunk that claims more records than it can hold is refused before
+// anything is allocated for them (a fuzzer found the 4 GB one).
+TEST(Mcap, AChunkClaimingAHugeSizeIsRefusedNotAllocated) {
+  const std::string path = tempFile("huge.mcap");
+  std::string bytes = writeSample(path, 50, 1 << 20, true);
+  std::size_t at = 8;
+  while (at + 9 <= bytes.size() && bytes[at] != 0x06) {
+    std::uint64_t len = 0;
+    for (int i = 7; i >= 0; --i) len = (len << 8) | static_cast<unsigned char>(bytes[at + 1 + i]);
+    at += 9 + len;
+  }
+  ASSERT_LT(at + 9 + 24, bytes.size()) << "no chunk";
+  for (const std::uint64_t claim : {std::uint64_t(1) << 40, std::uint64_t(1) << 32, std::uint64_t(100) << 20, std::uint64_t(5000)}) {
+    std::string damaged = bytes;
+    for (int i = 0; i < 8; ++i) damaged[at + 9 + 16 + i] = static_cast<char>((claim >> (8 * i)) & 0xFF);  // uncompressed_size
+    try {
+      mcap::readBytes(damaged, "huge.mcap");
+      ADD_FAILURE() << "a chunk claiming " << claim << " bytes was read";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("byte " + std::to_string(at)), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Mcap, NotAnMcapFileIsOneClearError) {
   try {
     mcap::readBytes("name,value\n1,2\n", "log.csv");
