@@ -22,6 +22,13 @@ std::array<std::uint32_t, 256> makeCrcTable() {
   return t;
 }
 
+// A little-endian unsigned integer of v's bytes (at most 8).
+std::uint64_t le(std::string_view v) {
+  std::uint64_t x = 0;
+  for (std::size_t i = v.size(); i-- > 0;) x = (x << 8) | static_cast<unsigned char>(v[i]);
+  return x;
+}
+
 // A malformed field at an offset: the one error a damaged file gets.
 struct Damaged {
   std::uint64_t offset;
@@ -35,9 +42,9 @@ class Fields {
   Fields(std::string_view bytes, std::uint64_t file_offset, const char* record)
       : b_(bytes), base_(file_offset), record_(record) {}
   std::uint8_t u8() { return static_cast<std::uint8_t>(take(1)[0]); }
-  std::uint16_t u16() { return static_cast<std::uint16_t>(le(take(2), 2)); }
-  std::uint32_t u32() { return static_cast<std::uint32_t>(le(take(4), 4)); }
-  std::uint64_t u64() { return le(take(8), 8); }
+  std::uint16_t u16() { return static_cast<std::uint16_t>(le(take(2))); }
+  std::uint32_t u32() { return static_cast<std::uint32_t>(le(take(4))); }
+  std::uint64_t u64() { return le(take(8)); }
   std::string str() { return std::string(take(u32())); }
   std::string_view bytes32() { return take(u32()); }
   std::string_view bytes64() { return take(u64()); }
@@ -64,21 +71,11 @@ class Fields {
     at_ += n;
     return v;
   }
-  static std::uint64_t le(std::string_view v, int n) {
-    std::uint64_t x = 0;
-    for (int i = n - 1; i >= 0; --i) x = (x << 8) | static_cast<unsigned char>(v[i]);
-    return x;
-  }
   std::string_view b_;
   std::uint64_t at_ = 0, base_;
   const char* record_;
 };
 
-std::uint64_t leU64(std::string_view v) {
-  std::uint64_t x = 0;
-  for (int i = 7; i >= 0; --i) x = (x << 8) | static_cast<unsigned char>(v[i]);
-  return x;
-}
 
 // The records of a data section (or of a chunk), handed to `on` one by one.
 // Returns the offset after the last whole record; `ended_early` when the
@@ -93,7 +90,7 @@ std::uint64_t forEachRecord(std::string_view b, std::uint64_t base, bool& ended_
       return at;
     }
     const auto op = static_cast<std::uint8_t>(b[at]);
-    const std::uint64_t len = leU64(b.substr(at + 1, 8));
+    const std::uint64_t len = le(b.substr(at + 1, 8));
     if (len > b.size() - at - 9) {
       ended_early = true;
       return at;

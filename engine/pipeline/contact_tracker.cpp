@@ -181,11 +181,9 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   // pull of the DLO's two spans at the contact (to the near gripper and
   // the far one, or the point just fixed).
   if (!rec.fixed) {
-    const Eigen::Vector3d& end_far = last_fixed ? *last_fixed : (book.chain_side == Arm::kLeft ? p_R : p_L);
-    const Eigen::Vector3d& end_near = book.chain_side == Arm::kLeft ? p_L : p_R;
-    rec.surface_offset_B =
-        contactSurfacePoint(rec.estimate_B, last_fixed ? end_near : p_R, last_fixed ? end_far : p_L, 0.5 * dlo_diameter_m_) -
-        rec.estimate_B;
+    const Eigen::Vector3d& end_a = last_fixed ? (book.chain_side == Arm::kLeft ? p_L : p_R) : p_R;
+    const Eigen::Vector3d& end_b = last_fixed ? *last_fixed : p_L;
+    rec.surface_offset_B = contactSurfacePoint(rec.estimate_B, end_a, end_b, 0.5 * dlo_diameter_m_) - rec.estimate_B;
   }
   if (ok && !rec.held) {
     rec.estimate_B = book.est.estimate();

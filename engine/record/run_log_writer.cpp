@@ -164,22 +164,6 @@ YAML::Node truthYaml(const std::vector<ContactTruth>& truth) {
 
 }  // namespace
 
-RunLogRow runLogRow(const Snapshot& s, const Eigen::Vector3d& err) {
-  RunLogRow r;
-  r.measurement = s.measurement;
-  r.measurement.t_s = s.t_s;
-  const auto& edges = s.graph.edges();
-  r.tension_R_N = edges.empty() ? 0.0 : edges.front().tension_N;
-  r.tension_L_N = edges.empty() ? 0.0 : edges.back().tension_N;
-  r.p_hat_B = s.estimate.valid ? s.estimate.p_B : Eigen::Vector3d::Zero();
-  r.eigenvalues_m2 = s.estimate.valid ? s.estimate.eigenvalues_m2 : Eigen::Vector3d::Zero();
-  r.error_mm = err;
-  r.primitive = s.primitive;
-  r.pipeline_state = s.pipeline_state;
-  for (const auto& e : s.events) r.events += (r.events.empty() ? "" : "; ") + std::string(toString(e.kind));
-  return r;
-}
-
 bool RunLogWriter::open(const std::string& base, const RunLogMeta& meta, std::string& error) {
   path_ = base + ".mcap";
   meta_ = meta;
@@ -236,7 +220,6 @@ void RunLogWriter::write(const Snapshot& s, const Eigen::Vector3d& err) {
     const auto it = ch_.find(topic);
     if (it != ch_.end()) mcap_.write(it->second, t, j.text());
   };
-  const char* arm_names[2] = {"right", "left"};
   const ArmMeasurement* arms[2] = {&m.right, &m.left};
   const Eigen::Vector3d* f_B[2] = {&s.f_R_B, &s.f_L_B};
   const Eigen::Vector3d* tau_B[2] = {&s.tau_R_B, &s.tau_L_B};
@@ -259,7 +242,6 @@ void RunLogWriter::write(const Snapshot& s, const Eigen::Vector3d& err) {
     pose(p, am.X_BS);
     p.key("twist").vec(am.V_BT, 7).close();
     put(a == 0 ? "/arm/right/poses" : "/arm/left/poses", p);
-    (void)arm_names;
   }
   {
     Json c;

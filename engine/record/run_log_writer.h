@@ -80,7 +80,5 @@ class CsvRunLogWriter {
 /// chunk and `error` says so, returning true).
 bool exportRunLogCsv(const std::string& mcap_file, const std::string& csv_base, std::string& error);
 
-/// The row a snapshot makes (what both logs carry of it).
-RunLogRow runLogRow(const Snapshot& snapshot, const Eigen::Vector3d& error_mm);
 
 }  // namespace capstan::engine
