@@ -10,7 +10,9 @@ Engine::Engine(const RobotModel& robot, EngineConfig config)
       config_(std::move(config)),
       graph_(DloGraph::betweenGrippers(config_.params.model, Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity(),
                                        Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity())),
-      ik_(config_.params.ik) {
+      ik_(config_.params.ik),
+      calibrated_right_(config_.tool_right),
+      calibrated_left_(config_.tool_left) {
   setHangingMasses();
   config_.safety.max_tcp_speed_m_s = config_.params.max_tcp_speed_m_s;
   config_.safety.max_tcp_rate_rad_s = config_.params.max_tcp_rate_rad_s;
@@ -31,6 +33,8 @@ void Engine::reset() {
                                      Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity());
   setHangingMasses();
   ik_ = DifferentialIk(config_.params.ik);
+  config_.tool_right = calibrated_right_;  // a tare lasts until the engine is reset
+  config_.tool_left = calibrated_left_;
   primitive_.reset();
   pipeline_.reset();
   primitive_pending_ = false;
@@ -50,6 +54,11 @@ void Engine::startPipeline(EstimatorKind estimator) {
   pipeline_->setDlo(config_.dlo_between_grippers_m, config_.dlo_axial_stiffness_N, config_.hanging_right_m,
                     config_.hanging_left_m);
   pipeline_->setDloDiameter(config_.dlo_diameter_m);
+}
+
+void Engine::tare(Arm arm, const Eigen::Vector3d& force_B, const Eigen::Vector3d& torque_B) {
+  const ArmMeasurement& m = arm == Arm::kRight ? snapshot_.measurement.right : snapshot_.measurement.left;
+  tareTool(arm == Arm::kRight ? config_.tool_right : config_.tool_left, m.X_BS, m.X_BT.translation(), force_B, torque_B);
 }
 
 void Engine::stopPipeline(const std::string& reason) {

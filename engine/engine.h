@@ -79,12 +79,17 @@ class Engine {
     void abort(const std::string& reason) override { e_.abortPrimitive(reason); }
     const Primitive* active() const override { return e_.primitive_.get(); }
     DloGraph& graph() override { return e_.graph_; }
+    void tare(Arm arm, const Eigen::Vector3d& force_B, const Eigen::Vector3d& torque_B) override {
+      e_.tare(arm, force_B, torque_B);
+    }
 
    private:
     Engine& e_;
   };
 
   void tickUnsafe(Backend& backend);
+  /// MotionPort::tare on this tick's measurement: the arm's bias in {S} takes the residual.
+  void tare(Arm arm, const Eigen::Vector3d& force_B, const Eigen::Vector3d& torque_B);
   /// Copies the graph, the pipeline's estimate, contacts and new events into
   /// the snapshot at the end of every tick (faulted and e-stopped ones too).
   void publish();
@@ -95,6 +100,7 @@ class Engine {
   EngineConfig config_;
   DloGraph graph_;
   DifferentialIk ik_;
+  ToolParams calibrated_right_, calibrated_left_;  ///< the wrists as configured (WristTare changes config_'s).
   std::unique_ptr<Primitive> primitive_;
   std::unique_ptr<Pipeline> pipeline_;
   bool primitive_pending_ = false;

@@ -71,6 +71,8 @@ Params readParams(YamlMap& root) {
     p.pipeline.route_min_radius_m = m.positive("route_min_radius_m");
     p.pipeline.fixture_settle_s = m.nonNegative("fixture_settle_s");
     p.pipeline.fixture_filter_s = m.positive("fixture_filter_s");
+    p.pipeline.tare_s = m.nonNegative("tare_s");
+    p.pipeline.chain_max_drift_m_s = m.positive("chain_max_drift_mm_s") * kMm;
     m.done();
   }
   {
@@ -165,6 +167,8 @@ std::string toYamlString(const Params& p) {
   out << YAML::Key << "route_min_radius_m" << YAML::Value << p.pipeline.route_min_radius_m;
   out << YAML::Key << "fixture_settle_s" << YAML::Value << p.pipeline.fixture_settle_s;
   out << YAML::Key << "fixture_filter_s" << YAML::Value << p.pipeline.fixture_filter_s;
+  out << YAML::Key << "tare_s" << YAML::Value << p.pipeline.tare_s;
+  out << YAML::Key << "chain_max_drift_mm_s" << YAML::Value << p.pipeline.chain_max_drift_m_s / kMm;
   out << YAML::EndMap;
   out << YAML::Key << "controller" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "k_p_per_s" << YAML::Value << p.controller.k_p_per_s;

@@ -106,6 +106,12 @@ struct PipelineParams {
   /// low-passes the follower's force over this time constant [s].
   double fixture_settle_s = 0.5;
   double fixture_filter_s = 0.05;
+  /// The wrists are re-zeroed on the straight DLO after A took up the slack,
+  /// from their mean over this long [s]; 0: left as calibrated (WristTare).
+  double tare_s = 0.4;
+  /// A chained contact's estimate is accepted only moving slower than this
+  /// over the monitor's T_n good steps [m/s] (ContactTracker).
+  double chain_max_drift_m_s = 0.005;
 };
 
 }  // namespace capstan::engine

@@ -14,7 +14,7 @@ namespace capstan::engine {
 namespace {
 
 const std::set<std::string> kEvents = {"contact_detected", "converged", "new_contact", "fixed", "classified",
-                                       "fixture_detected", "held", "done", "failed"};
+                                       "fixture_detected", "held", "tared", "done", "failed"};
 const std::map<char, std::set<std::string>> kPrimitiveFields = {
     {'A', {"direction", "distance_m", "speed_m_s", "back_and_forth", "tension_N"}},
     {'B', {"arm", "direction", "distance_m", "speed_m_s", "back_and_forth", "tension_N"}},

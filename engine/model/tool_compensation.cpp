@@ -17,6 +17,14 @@ CableWrench compensateTool(const Wrench& w_S, const Eigen::Isometry3d& X_BS, con
   return out;
 }
 
+void tareTool(ToolParams& tool, const Eigen::Isometry3d& X_BS, const Eigen::Vector3d& p_BT,
+              const Eigen::Vector3d& force_B, const Eigen::Vector3d& torque_B) {
+  if (!force_B.allFinite() || !torque_B.allFinite()) return;
+  const Eigen::Matrix3d R_SB = X_BS.rotation().transpose();
+  tool.force_bias_N += R_SB * force_B;
+  tool.torque_bias_Nm += R_SB * (torque_B + (p_BT - X_BS.translation()).cross(force_B));
+}
+
 Eigen::Vector3d elasticaLineShift(double EI_Nm2, const Eigen::Vector3d& f, const Eigen::Vector3d& f_other) {
   constexpr double kMinPull_N = 0.1;
   if (!(EI_Nm2 > 0.0) || f.norm() < kMinPull_N || f_other.norm() < kMinPull_N) return Eigen::Vector3d::Zero();

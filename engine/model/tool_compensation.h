@@ -32,6 +32,15 @@ struct CableWrench {
 CableWrench compensateTool(const Wrench& w_S, const Eigen::Isometry3d& X_BS, const Eigen::Vector3d& p_BT,
                            const ToolParams& tool, double gravity_m_per_s2 = 9.81);
 
+/// Re-zeroes a wrist where it is (WristTare): from now on compensateTool at
+/// this pose gives `force_B` [N] and `torque_B` [N m, about the TCP] less,
+/// both in {B}. The residual goes into the sensor's biases in {S}: b_f takes
+/// R_SB df and b_tau R_SB (dtau + (p_T - p_S) x df), since taking df off the
+/// force moves the torque about the TCP by (p_T - p_S) x df. Non-finite
+/// residuals leave the tool as it was.
+void tareTool(ToolParams& tool, const Eigen::Isometry3d& X_BS, const Eigen::Vector3d& p_BT,
+              const Eigen::Vector3d& force_B, const Eigen::Vector3d& torque_B);
+
 /// The DLO's pull on a gripper turned along its span's chord (Algorithm 2,
 /// line 3's weight compensation): the tension at the gripper tilts down from
 /// the chord to the span's other end by half the span's weight, so that is

@@ -3,6 +3,7 @@
 #include "engine/model/dlo_graph.h"
 #include "engine/model/frames.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -194,7 +195,22 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
     }
   }
   if (!ok) return;
-  const EstimateEvent ev = book.mon.step(ctx.t_s, book.est.estimate(), book.est.covariance(), p_L, p_R);
+  EstimateEvent ev = book.mon.step(ctx.t_s, book.est.estimate(), book.est.covariance(), p_L, p_R);
+  // A chained estimate is accepted only standing still: over the monitor's
+  // T_n good steps it must have moved slower than chain_max_drift (ours).
+  // Its lines cross at 20 deg or less, and while the DLO goes on bending at
+  // the new contact their crossing creeps along the near line
+  // (configuration 1, seed 3: 17 mm/s) with a covariance already below T_v.
+  if (book.mon.count() == 1) {
+    run_start_B_ = book.est.estimate();
+    run_start_s_ = ctx.t_s;
+  }
+  const double run_s = std::max(ctx.t_s - run_start_s_, ctx.dt_s);
+  if (ev == EstimateEvent::kConverged && last_fixed &&
+      (book.est.estimate() - run_start_B_).norm() / run_s > pipeline_.chain_max_drift_m_s) {
+    book.mon.reset();
+    ev = EstimateEvent::kNone;
+  }
   // The same contact met again (the same side, within T_c1 of one already
   // estimated): not a new feature point; drop it until the contact ends.
   bool again = false;
@@ -206,9 +222,22 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
       }
     }
   }
+  // A chained estimate converging within T_c1 of the contact just fixed is
+  // that contact seen again through the near line (its lines cross beside
+  // it before the DLO has bent at the new one; the issue's "two points on
+  // one peg"): the filter starts over and the contact stays unestimated.
+  const bool on_fixed = ev == EstimateEvent::kConverged && last_fixed &&
+                        (book.est.estimate() - *last_fixed).norm() < estimator_.T_c1_m;
   if (again) {
     book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1, "the same contact again: not a new point");
     book.eraseActive();
+  } else if (on_fixed) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "the chained estimate converged %.0f mm from the contact just fixed: estimated again",
+                  1e3 * (book.est.estimate() - *last_fixed).norm());
+    book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
+    book.est.reset();
+    book.mon.reset();
   } else if (ev == EstimateEvent::kConverged) {
     rec.converged = true;
     rec.converged_s = ctx.t_s;
@@ -216,10 +245,11 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
     insertContactPoint(ctx, book, port, rec);
     book.events.push(PipelineEvent::Kind::kConverged, ctx.t_s, rec.point_id, "p_i converged at " + mmText(rec.estimate_B));
   } else if (ev == EstimateEvent::kTwoPegs) {
-    book.events.push(PipelineEvent::Kind::kTwoPegs, ctx.t_s, rec.point_id, "estimate jumped within W: two pegs at once");
     // Algorithm 3, lines 6-7: only while the first point of a leg is
-    // estimated, once per leg; the manoeuvre follows this tick.
+    // estimated, once per leg; the manoeuvre follows this tick (and only
+    // then is it said: a jump of a chained estimate is not two pegs).
     if (!last_fixed && kind_ == EstimatorKind::kTwoSensor && mode.searching && mode.two_pegs_allowed) {
+      book.events.push(PipelineEvent::Kind::kTwoPegs, ctx.t_s, rec.point_id, "estimate jumped within W: two pegs at once");
       two_pegs_pending_ = true;
     }
   } else {

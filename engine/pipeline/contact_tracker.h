@@ -86,6 +86,8 @@ class ContactTracker {
   Eigen::Vector3d window_ref_B_ = Eigen::Vector3d::Zero();
   int window_ref_n_ = 0;
   NearLineTriangulation tri_;
+  Eigen::Vector3d run_start_B_ = Eigen::Vector3d::Zero();  // the estimate at the monitor's first good step
+  double run_start_s_ = 0.0;
 };
 
 }  // namespace capstan::engine

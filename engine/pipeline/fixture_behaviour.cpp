@@ -122,7 +122,6 @@ FixtureBehaviour::Result FixtureBehaviour::stepCircle(const TickContext& ctx, Co
     if (rec.converged && book.mon.converged()) {
       if (FeaturePoint* fp = port.graph().find(fixture_id_)) {
         fp->p_B = rec.estimate_B;
-      fp->surface_B = rec.estimate_B;
         fp->surface_B = rec.estimate_B;
         fp->covariance_m2 = rec.covariance_m2;
         fp->converged = true;

@@ -23,6 +23,10 @@ class MotionPort {
   /// The active primitive, or nullptr.
   virtual const Primitive* active() const = 0;
   virtual DloGraph& graph() = 0;
+  /// Takes a residual off an arm's wrench from this tick on: `force_B` [N]
+  /// and `torque_B` [N m] about the TCP, in {B} at the wrist's present pose
+  /// (re-zeroing the sensor there; WristTare).
+  virtual void tare(Arm arm, const Eigen::Vector3d& force_B, const Eigen::Vector3d& torque_B) = 0;
 };
 
 /// No primitive, or the active one no longer runs.

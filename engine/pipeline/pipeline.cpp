@@ -2,12 +2,21 @@
 
 #include "engine/primitives/coordinated_move.h"
 
+#include <cstdio>
+
 namespace capstan::engine {
 namespace {
 // Taking up the slack before anything else: A lowers the grippers this far
 // [m] at this speed [m/s] while its relative loop pulls to f_d (ours).
 constexpr double kTensionDescent_m = 0.01;
 constexpr double kTensionSpeed_m_s = 0.002;
+// A cable with more slack than the descent takes up (configuration 4 holds
+// 10 cm between its grippers) is not taut when it ends: A goes on holding
+// f_d, the grippers moving 2 mm up and back (ours), until both wrists pull
+// this fraction of f_d, for at most this long [s].
+constexpr double kTautFraction = 0.8;
+constexpr double kTautBudget_s = 20.0;
+constexpr double kHoldAmplitude_m = 0.002;
 }  // namespace
 
 std::string_view toString(EstimatorKind k) {
@@ -39,6 +48,7 @@ Pipeline::Pipeline(const ModelParams& model, const EstimatorParams& estimator, c
     : pipeline_(pipeline),
       book_(estimator),
       tracker_(model, estimator, pipeline, kind),
+      tare_(model, pipeline),
       fixture_(model, pipeline),
       search_(estimator, pipeline),
       two_pegs_(estimator, pipeline),
@@ -48,6 +58,7 @@ std::string Pipeline::stateName() const {
   switch (state_) {
     case State::kIdle: return "idle";
     case State::kTension: return "tension (A)";
+    case State::kTare: return tare_.stateName();
     case State::kFixture: return fixture_.stateName();
     case State::kSearch: return search_.stateName();
     case State::kTwoPegs: return two_pegs_.stateName();
@@ -78,6 +89,7 @@ void Pipeline::step(const TickContext& ctx, MotionPort& port) {
   if (state_ == State::kIdle) {
     book_.events.push(PipelineEvent::Kind::kStarted, ctx.t_s, -1, "pipeline started");
     state_ = State::kTension;
+    tension_t0_s_ = ctx.t_s;
     // Take up the slack: a slow descent while the relative loop pulls.
     CoordinatedMoveParams a;
     a.distance_m = kTensionDescent_m;
@@ -95,8 +107,37 @@ void Pipeline::step(const TickContext& ctx, MotionPort& port) {
     return;
   }
   switch (state_) {
-    case State::kTension:
-      if (primitiveEnded(port)) {
+    case State::kTension: {
+      if (!primitiveEnded(port)) break;
+      const double f_taut = kTautFraction * pipeline_.tension_N;
+      const bool taut = ctx.f_R_B.norm() > f_taut && ctx.f_L_B.norm() > f_taut;
+      if (!taut && ctx.t_s - tension_t0_s_ < kTautBudget_s) {
+        CoordinatedMoveParams hold;
+        hold.direction_B = Eigen::Vector3d::UnitZ();
+        hold.distance_m = kHoldAmplitude_m;
+        hold.speed_m_s = kTensionSpeed_m_s;
+        hold.back_and_forth = 1;
+        hold.tension_N = pipeline_.tension_N;
+        port.run(std::make_unique<CoordinatedMove>(hold));
+        break;
+      }
+      if (!taut) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "the DLO did not come taut in %.0f s (pulls %.2f %.2f N): going on", kTautBudget_s,
+                      ctx.f_R_B.norm(), ctx.f_L_B.norm());
+        book_.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
+      }
+      if (pipeline_.tare_s > 0.0) {
+        state_ = State::kTare;
+        tare_.start(ctx);
+        break;
+      }
+      state_ = State::kFixture;
+      fixture_.start(ctx, port);
+      break;
+    }
+    case State::kTare:
+      if (tare_.step(ctx, book_, port) == WristTare::Result::kDone) {
         state_ = State::kFixture;
         fixture_.start(ctx, port);
       }

@@ -7,6 +7,7 @@
 #include "engine/pipeline/route_behaviour.h"
 #include "engine/pipeline/search_behaviour.h"
 #include "engine/pipeline/two_peg_behaviour.h"
+#include "engine/pipeline/wrist_tare.h"
 
 #include <optional>
 #include <string>
@@ -15,7 +16,8 @@
 namespace capstan::engine {
 
 /// The Section VI pipeline (Algorithms 1 to 3) on the engine tick, as a
-/// small state machine over its behaviours: take up the slack with A; the
+/// small state machine over its behaviours: take up the slack with A; re-zero
+/// the wrists on the straight DLO (WristTare, ours); the
 /// fixture check and, for a fixture, Algorithm 1 (FixtureBehaviour);
 /// otherwise Algorithm 2's search (SearchBehaviour, each contact estimated
 /// by the ContactTracker), which hands over to Algorithm 3's two-peg
@@ -38,6 +40,7 @@ class Pipeline {
   void setDlo(double between_m, double axial_stiffness_N, double hanging_right_m, double hanging_left_m) {
     tracker_.setDloLength(between_m, axial_stiffness_N);
     fixture_.setDlo(between_m, hanging_right_m, hanging_left_m);
+    tare_.setDlo(between_m, hanging_right_m, hanging_left_m);
   }
   /// The DLO's diameter [m] (0: unknown): each contact's surface point
   /// (ContactRecord::surfaceB) lies a radius from the centre line.
@@ -61,7 +64,7 @@ class Pipeline {
   std::vector<PipelineEvent> takeNewEvents() { return book_.events.takeNew(); }
 
  private:
-  enum class State { kIdle, kTension, kFixture, kSearch, kTwoPegs, kRoute, kDone, kFailed };
+  enum class State { kIdle, kTension, kTare, kFixture, kSearch, kTwoPegs, kRoute, kDone, kFailed };
 
   void fail(const TickContext& ctx, const std::string& why);
   void finish(const TickContext& ctx);
@@ -69,8 +72,10 @@ class Pipeline {
 
   PipelineParams pipeline_;
   State state_ = State::kIdle;
+  double tension_t0_s_ = 0.0;
   ContactBook book_;
   ContactTracker tracker_;
+  WristTare tare_;
   FixtureBehaviour fixture_;
   SearchBehaviour search_;
   TwoPegBehaviour two_pegs_;

@@ -21,6 +21,7 @@ std::string_view toString(PipelineEvent::Kind k) {
     case K::kDone: return "done";
     case K::kFailed: return "failed";
     case K::kHeld: return "held";
+    case K::kTared: return "tared";
   }
   return "?";
 }

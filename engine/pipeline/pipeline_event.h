@@ -13,7 +13,8 @@ namespace capstan::engine {
 struct PipelineEvent {
   enum class Kind { kStarted, kContactDetected, kContactLost, kConverged, kNewContact, kTwoPegs, kFixed,
                     kClassified, kFixtureDetected, kRecovery, kDone, kFailed,
-                    kHeld };  ///< kHeld: p_i holds as the DLO wraps it (EstimatorParams::hold_bend_rad)
+                    kHeld,    ///< p_i holds as the DLO wraps it (EstimatorParams::hold_bend_rad)
+                    kTared };  ///< the wrists re-zeroed on the straight DLO, or why not (WristTare)
   Kind kind = Kind::kStarted;
   double t_s = 0.0;
   int point_id = -1;       ///< the graph point it concerns, -1 none.

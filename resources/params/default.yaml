@@ -62,6 +62,10 @@ pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
   route_min_radius_m: 0.06          # route: B stops this far from p_i (C needs a radius) [m]
   fixture_settle_s: 0.5             # Algorithm 1: the slack test waits this long after D starts [s]
   fixture_filter_s: 0.05            # and low-passes the follower's force over this [s]
+  tare_s: 0.4                       # after A, the wrists are re-zeroed on the straight DLO from their
+                                    # mean over this long [s] (0: left as calibrated; docs/method.md)
+  chain_max_drift_mm_s: 5.0         # a chained estimate is accepted only moving slower than this over
+                                    # T_n steps [mm/s] (seen: 17 mm/s creeping, 2-3 mm/s of noise)
 
 controller:                         # hybrid force-position control (paper eq. 8-11)
   k_p_per_s: 4.0                    # position gain k_p [1/s]

@@ -37,6 +37,14 @@ class FakePort : public MotionPort {
   }
   const Primitive* active() const override { return active_.get(); }
   DloGraph& graph() override { return graph_; }
+  void tare(Arm arm, const Eigen::Vector3d& force_B, const Eigen::Vector3d& torque_B) override {
+    tares.push_back({arm, force_B, torque_B});
+  }
+  struct Tare {
+    Arm arm;
+    Eigen::Vector3d force_B, torque_B;
+  };
+  std::vector<Tare> tares;  ///< what tare() was given, in order.
 
   /// The engine's part of a tick after the pipeline: start a pending primitive, step it.
   ArmTwists tick(const TickContext& ctx) {

@@ -20,7 +20,11 @@ using test::kPeg2;
 
 struct Rig {
   Rig()
-      : params(test::defaultParams()),
+      : params([] {
+          Params p = test::defaultParams();
+          p.pipeline.tare_s = 0.0;  // the wrists' tare: wrist_tare_test.cpp
+          return p;
+        }()),
         port(scene.graph(params.model)),
         pipeline(params.model, params.estimator, params.pipeline, EstimatorKind::kTwoSensor) {
     pipeline.setDlo(0.30, 0.0, 0.0, 0.0);

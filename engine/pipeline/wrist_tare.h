@@ -1,0 +1,53 @@
+#pragma once
+
+#include "engine/model/model_params.h"
+#include "engine/pipeline/contact_book.h"
+
+#include <string>
+
+namespace capstan::engine {
+
+/// The wrists re-zeroed in the cell (ours; docs/method.md "The wrists are
+/// re-zeroed in the cell"). After `hw-calibrate` a real wrist keeps a bias
+/// residual (0.02 N per axis in the benchmark) and a tool-weight residual
+/// (2 % of the tool's mass, 2 mm of its centre of mass: 0.05 N and 5 mN m at
+/// the search's orientation), which turn eq. (5)'s lines by a degree at 2 N
+/// and move them millimetres. Once A has taken up the slack the DLO hangs
+/// straight between the grippers, a load whose every component but one is
+/// known: no force across the gripper line but the DLO's weight (half its
+/// span and the end hanging beyond the grasp), no torque about the TCP. The
+/// arms hold still PipelineParams::tare_s; the mean wrench's part across
+/// the line, minus that weight, and its torque are taken off each wrist
+/// from then on (MotionPort::tare). The pull along the line is the unknown
+/// tension and stays as measured: its bias turns a line only by its sine at
+/// the bend (a third at 20 deg). A DLO already bent (a contact at the start,
+/// the wrists' pulls off the line by more than the contact angle) is left
+/// as calibrated, and said.
+class WristTare {
+ public:
+  enum class Result { kRunning, kDone };
+
+  WristTare(const ModelParams& model, const PipelineParams& pipeline) : model_(model), pipeline_(pipeline) {}
+  /// The DLO between the grippers and hanging beyond each [m] (their weight).
+  void setDlo(double between_m, double hanging_right_m, double hanging_left_m) {
+    dlo_length_m_ = between_m;
+    hanging_right_m_ = hanging_right_m;
+    hanging_left_m_ = hanging_left_m;
+  }
+  void start(const TickContext& ctx);
+  /// One tick with the arms still (no primitive runs).
+  Result step(const TickContext& ctx, ContactBook& book, MotionPort& port);
+  std::string stateName() const { return "re-zero the wrists (still)"; }
+
+ private:
+  ModelParams model_;
+  PipelineParams pipeline_;
+  double dlo_length_m_ = 0.0;
+  double hanging_right_m_ = 0.0, hanging_left_m_ = 0.0;
+  double t0_s_ = 0.0;
+  int n_ = 0;
+  Eigen::Vector3d f_R_ = Eigen::Vector3d::Zero(), f_L_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d tau_R_ = Eigen::Vector3d::Zero(), tau_L_ = Eigen::Vector3d::Zero();
+};
+
+}  // namespace capstan::engine
