@@ -5,6 +5,8 @@
 #include "engine/primitives/circle_fixture.h"
 #include "engine/primitives/single_arm_move.h"
 
+#include <cstdio>
+
 namespace capstan::engine {
 namespace {
 // B's speed while it checks for a fixture [m/s] (ours: slow enough that the
@@ -147,7 +149,11 @@ FixtureBehaviour::Result FixtureBehaviour::stepCircle(const TickContext& ctx, Co
   }
   if (!primitiveEnded(port)) return Result::kRunning;
   if (phase_ == Phase::kCircleCcw) {
-    if (rec.converged) center_ = rec.estimate_B;  // circle the estimate from now on
+    // Circle the estimate from now on; converged or not it is nearer than
+    // fixture_guess_m, and circling the guess back clockwise stretches the
+    // fixture span to the tension limit when the fixture is nearer (ours;
+    // configuration 4, seeds 4 and 5).
+    if (rec.converged || book.est.steps() > 0) center_ = rec.estimate_B;
     enter(Phase::kCircleCw, ctx, port);
     return Result::kRunning;
   }
@@ -161,6 +167,13 @@ FixtureBehaviour::Result FixtureBehaviour::stepCircle(const TickContext& ctx, Co
       fp->fixed = true;
     }
     book.events.push(PipelineEvent::Kind::kFixed, ctx.t_s, fixture_id_, "fixture fixed at " + mmText(rec.estimate_B));
+  } else {
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "the fixture's estimate did not converge in both directions (largest eigenvalue %.1f mm^2): left "
+                  "unestimated",
+                  1e6 * book.est.eigenvalues().maxCoeff());
+    book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, fixture_id_, buf);
   }
   book.active = -1;
   return Result::kDone;
