@@ -2,6 +2,7 @@
 
 #include "engine/pipeline/contact_geometry.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -20,7 +21,8 @@ double horizontalAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 }  // namespace
 
 void WristTare::start(const TickContext& ctx) {
-  t0_s_ = ctx.t_s;
+  (void)ctx;
+  ticks_ = 0;
   n_ = 0;
   f_R_.setZero();
   f_L_.setZero();
@@ -29,9 +31,12 @@ void WristTare::start(const TickContext& ctx) {
 }
 
 WristTare::Result WristTare::step(const TickContext& ctx, ContactBook& book, MotionPort& port) {
-  const double t = ctx.t_s - t0_s_;
-  if (t < kSettle_s) return Result::kRunning;
-  if (t < kSettle_s + pipeline_.tare_s) {
+  // Counted in ticks, not compared in seconds: a replay's times are the
+  // recording's to 12 digits, and a boundary met exactly must not move.
+  const double dt = ctx.dt_s > 0.0 ? ctx.dt_s : 0.004;
+  const long settle = std::lround(kSettle_s / dt), span = std::max(1L, std::lround(pipeline_.tare_s / dt));
+  if (ticks_++ < settle) return Result::kRunning;
+  if (n_ < span) {
     f_R_ += ctx.f_R_B;
     f_L_ += ctx.f_L_B;
     tau_R_ += ctx.tau_R_B;

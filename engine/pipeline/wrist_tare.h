@@ -44,8 +44,8 @@ class WristTare {
   PipelineParams pipeline_;
   double dlo_length_m_ = 0.0;
   double hanging_right_m_ = 0.0, hanging_left_m_ = 0.0;
-  double t0_s_ = 0.0;
-  int n_ = 0;
+  long ticks_ = 0;
+  long n_ = 0;
   Eigen::Vector3d f_R_ = Eigen::Vector3d::Zero(), f_L_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d tau_R_ = Eigen::Vector3d::Zero(), tau_L_ = Eigen::Vector3d::Zero();
 };

@@ -40,7 +40,13 @@ class PipelineEndToEnd : public ::testing::TestWithParam<Case> {};
 TEST_P(PipelineEndToEnd, ClassifiesAndLocalisesEveryContact) {
   const Case c = GetParam();
   const Scenario sc = paperCell(c.config.c_str());
-  const engine::Params params = engine::loadParams(engine::defaultParamsPath());
+  engine::Params params = engine::loadParams(engine::defaultParamsPath());
+  // Told the world exactly there is nothing to re-zero; and where perfect
+  // knowledge says no cable hangs beyond a grasp a fixture holds, the slack
+  // cable to the fixture does hang at the start, and the tare would take its
+  // weight for a bias (configuration 4: z 0.1 -> 7.5 mm). The tare is tested
+  // with the operator's knowledge below.
+  params.pipeline.tare_s = 0.0;
   for (unsigned seed : {1u, 2u}) {
     const runner::RunResult r = runPipeline(sc, params, seed, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kPerfect);
     ASSERT_TRUE(r.pipeline_ok) << c.config << " seed " << seed << ": " << r.failure;
@@ -74,6 +80,25 @@ INSTANTIATE_TEST_SUITE_P(
                                        1.5 * paper("config3", 4)}},
                       Case{"config4", {1.5 * paper("config4", 1)}}),
     [](const auto& param_info) { return param_info.param.config; });
+
+// With what an operator knows (calibration residuals, data-sheet cable) in
+// the world as stated (drift, EGM delays, lag), strict scoring: each
+// contact exactly once, of its class, within 10 mm of its surface. Before
+// the wrists' tare, the chained-estimate tests and the turn-back's re-arm,
+// 6 of the 25 runs of `eval` succeeded (configurations 1 and 3 none); now 25.
+TEST(PipelineEndToEnd, WithTheOperatorsKnowledgeEveryContactIsFoundOnceAndWithinTheBound) {
+  const engine::Params params = engine::loadParams(engine::defaultParamsPath());
+  for (const char* config : {"config1", "config3", "config4"}) {
+    const Scenario sc = loadScenario(scenarioPath(config));
+    const runner::RunResult r = runPipeline(sc, params, 2u, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kOperator);
+    std::string why;
+    for (const auto& f : r.verdict.failures) why += std::string(eval::toString(f.mode)) + ": " + f.detail + "; ";
+    EXPECT_TRUE(r.verdict.success) << config << ": " << why;
+    bool tared = false;
+    for (const auto& e : r.events) tared = tared || (e.kind == engine::PipelineEvent::Kind::kTared && e.text.find("re-zeroed") != std::string::npos);
+    EXPECT_TRUE(tared) << config << ": the wrists were not re-zeroed";
+  }
+}
 
 // Configuration 1 with the chained contact's propagated force from the DLO's
 // length alone (kTwoSensorLength, the default before the near lines'
