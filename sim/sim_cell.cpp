@@ -187,14 +187,20 @@ Eigen::Vector3d along(const std::vector<Eigen::Vector3d>& pts, double u) {
   return pts.back();
 }
 
-// A free end hangs straight down from its anchor, then lies on the table
-// pointing away from the rest of the cable (no pendulum swing at the start).
+// A free end hangs from its anchor leaning kEndLean away from the rest of
+// the cable, then lies on the table pointing away from it. Not plumb: a
+// chain of rigid segments hanging exactly vertical cannot buckle, and an end
+// that reaches the table as the grippers come down pushed the gripper up by
+// 4 to 8 N (a real end buckles at pi^2 EI / 4 L^2, tens of mN); leaning, it
+// folds over as a cable does.
+constexpr double kEndLean_rad = 0.35;  // 20 deg
 Eigen::Vector3d freeEnd(const Eigen::Vector3d& anchor, Eigen::Vector3d away, double distance, double radius) {
   away.z() = 0.0;
   away = away.norm() > 1e-9 ? away.normalized() : Eigen::Vector3d::UnitY();
-  const double drop = std::max(anchor.z() - radius, 0.0);
-  if (distance <= drop) return anchor - distance * Eigen::Vector3d::UnitZ();
-  Eigen::Vector3d p = anchor + (distance - drop) * away;
+  const Eigen::Vector3d down = std::sin(kEndLean_rad) * away - std::cos(kEndLean_rad) * Eigen::Vector3d::UnitZ();
+  const double drop = std::max(anchor.z() - radius, 0.0) / std::cos(kEndLean_rad);
+  if (distance <= drop) return anchor + distance * down;
+  Eigen::Vector3d p = anchor + drop * down + (distance - drop) * away;
   p.z() = radius;
   return p;
 }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace capstan::engine {
 namespace {
@@ -13,10 +14,20 @@ constexpr double kLowerSpeed_m_s = 0.02;
 // The shortest leg A is given (a leg that has nowhere to go still runs and
 // ends at once) [m].
 constexpr double kMinLeg_m = 1e-4;
+// The guarded descent: a change of a wrist's vertical pull by this fraction
+// of f_d stops it (10 mN of noise is 50 times under it at 2 N; an end of
+// cable hanging beyond a grasp that reaches the table pushed the simulated
+// gripper up by 4 to 8 N within 2 mm, generated cells with ends of 2.5 to
+// 6 cm), and the DLO is lifted this much before the search [m].
+constexpr double kGuardFraction = 0.25;
+constexpr double kGuardBackoff_m = 0.005;
 }  // namespace
 
 void SearchBehaviour::start(const TickContext& ctx, MotionPort& port) {
   lowering_ = true;
+  backing_off_ = false;
+  fz_R0_ = ctx.f_R_B.z();
+  fz_L0_ = ctx.f_L_B.z();
   const double z = 0.5 * (ctx.X_R.translation().z() + ctx.X_L.translation().z());
   CoordinatedMoveParams a;
   a.distance_m = std::max(0.0, z - pipeline_.search_height_m);
@@ -53,6 +64,26 @@ void SearchBehaviour::startLeg(const TickContext& ctx, MotionPort& port) {
 SearchBehaviour::Result SearchBehaviour::step(const TickContext& ctx, ContactTracker& tracker, ContactBook& book,
                                               MotionPort& port) {
   if (lowering_) {
+    const double guard = kGuardFraction * pipeline_.tension_N;
+    const double dz_R = ctx.f_R_B.z() - fz_R0_, dz_L = ctx.f_L_B.z() - fz_L0_;
+    if (!backing_off_ && !primitiveEnded(port) && (std::abs(dz_R) > guard || std::abs(dz_L) > guard)) {
+      port.abort("the descent met something below");
+      const double z = 0.5 * (ctx.X_R.translation().z() + ctx.X_L.translation().z());
+      char buf[192];
+      std::snprintf(buf, sizeof buf,
+                    "the descent met something below at z = %.1f mm (vertical pulls changed by %.2f %.2f N): lifted "
+                    "%.0f mm, the search runs there",
+                    1e3 * z, dz_R, dz_L, 1e3 * kGuardBackoff_m);
+      book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
+      backing_off_ = true;
+      CoordinatedMoveParams up;
+      up.direction_B = Eigen::Vector3d::UnitZ();
+      up.distance_m = kGuardBackoff_m;
+      up.speed_m_s = kLowerSpeed_m_s;
+      up.tension_N = pipeline_.tension_N;
+      port.run(std::make_unique<CoordinatedMove>(up));
+      return Result::kRunning;
+    }
     if (primitiveEnded(port)) {
       lowering_ = false;
       sweep_index_ = 0;

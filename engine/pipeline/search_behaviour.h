@@ -6,7 +6,10 @@
 
 namespace capstan::engine {
 
-/// Algorithm 2's search: lower the taut DLO to peg height with A, then three
+/// Algorithm 2's search: lower the taut DLO to peg height with A (guarded:
+/// a wrist's vertical force changing by f_d / 4 means the DLO, or an end
+/// hanging beyond a grasp, met something below; the DLO is lifted 5 mm and
+/// searched at that height; ours), then three
 /// legs of A along x_B about where it started, forward to +d, back to -d and
 /// forward to the start (PipelineParams::sweep_distance_m; so it can resume
 /// after the two-peg manoeuvre or a route), the ContactTracker estimating
@@ -44,6 +47,8 @@ class SearchBehaviour {
   EstimatorParams estimator_;
   PipelineParams pipeline_;
   bool lowering_ = true;
+  bool backing_off_ = false;              // lifting after the guarded descent met something
+  double fz_R0_ = 0.0, fz_L0_ = 0.0;      // the wrists' vertical pulls as the descent started [N]
   int leg_ = 1;
   bool turn_back_armed_ = true;           // a leg may turn back at the tension limit (re-armed under it)
   int sweep_index_ = 0;                   // 0, 1, 2
