@@ -2,6 +2,8 @@
 
 #include "engine/model/dlo_graph.h"
 
+#include <cstdio>
+
 namespace capstan::engine {
 
 ContactRecord& ContactBook::open(ContactRecord rec) {
@@ -40,8 +42,23 @@ void ContactBook::fixActive(const TickContext& ctx, MotionPort& port, const char
     last_fixed = rec.estimate_B;
     events.push(PipelineEvent::Kind::kFixed, ctx.t_s, rec.point_id,
                 "p_i fixed at " + mmText(rec.estimate_B) + " (" + why + ")");
+  } else if (!rec.converged) {
+    sayUnestimated(ctx, rec, why);
   }
   active = -1;
+}
+
+void ContactBook::dropActive(const TickContext& ctx, const char* why) {
+  if (active < 0) return;
+  if (!contacts[active].converged) sayUnestimated(ctx, contacts[active], why);
+  eraseActive();
+}
+
+void ContactBook::sayUnestimated(const TickContext& ctx, const ContactRecord& rec, const char* why) {
+  char buf[192];
+  std::snprintf(buf, sizeof buf, "a contact met at %.2f s left unestimated (%s before its estimate converged)",
+                rec.detected_s, why);
+  events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
 }
 
 void ContactBook::publishConvergedEstimate() {

@@ -41,13 +41,18 @@ struct ContactBook {
   /// the lines still pass where they did.
   Eigen::Vector3d pointOf(const ContactRecord& rec) const;
   /// Fixes the active contact in the graph at pointOf if it converged (the
-  /// "fixed" event) and leaves none active.
+  /// "fixed" event) and leaves none active. One that did not converge is
+  /// said (a "recovery" event: when it was met, why it ends).
   void fixActive(const TickContext& ctx, MotionPort& port, const char* why);
+  /// Drops the active record, saying so if it had not converged.
+  void dropActive(const TickContext& ctx, const char* why);
   /// Publishes the active contact's estimate as this tick's
   /// ConvergedEstimate when it converged and is not fixed.
   void publishConvergedEstimate();
 
  private:
+  void sayUnestimated(const TickContext& ctx, const ContactRecord& rec, const char* why);
+
   int next_key_ = 0;
 };
 

@@ -60,7 +60,7 @@ void ContactTracker::step(const TickContext& ctx, const Mode& mode, ContactBook&
   } else if (in_contact_ && released) {
     in_contact_ = false;
     book.events.push(PipelineEvent::Kind::kContactLost, ctx.t_s, -1, "the DLO left the contact");
-    if (book.active >= 0 && !book.contacts[book.active].converged) book.eraseActive();  // nothing to keep
+    if (book.active >= 0 && !book.contacts[book.active].converged) book.dropActive(ctx, "the DLO left it");
     book.fixActive(ctx, port, "contact released");
     book.last_fixed.reset();
   }

@@ -88,7 +88,7 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
   const bool accepted = book.active >= 0 && book.contacts[book.active].converged;
   const bool refined = accepted && ctx.t_s - book.contacts[book.active].converged_s > pipeline_.two_peg_refine_s;
   if (refined || ctx.t_s - move_t0_ > 2.0 * estimator_.W_s) {
-    if (book.active >= 0 && !book.contacts[book.active].converged) book.eraseActive();
+    if (book.active >= 0 && !book.contacts[book.active].converged) book.dropActive(ctx, "two pegs: the next move");
     book.fixActive(ctx, port, "two pegs: the next move");
     book.last_fixed.reset();
     tracker.leaveContact();
