@@ -66,4 +66,9 @@ if(TARGET capstan-run)
   set_tests_properties(cli_directory_as_scenario PROPERTIES LABELS scenario
                        PASS_REGULAR_EXPRESSION "resources/scenarios: is a directory, not a file")
   set_tests_properties(cli_demo PROPERTIES LABELS scenario)
+  # cluster: a one-node Slurm from Debian's packages (scripts/setup --cluster),
+  # scripts/campaign's 4 shards against --jobs 2, a cancelled shard resumed.
+  add_test(NAME cluster_campaign COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cluster/campaign_test.sh ${PROJECT_SOURCE_DIR}
+                                         ${PROJECT_BINARY_DIR}/test_out/cluster)
+  set_tests_properties(cluster_campaign PROPERTIES LABELS cluster RUN_SERIAL TRUE TIMEOUT 900)
 endif()

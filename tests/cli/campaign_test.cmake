@@ -1,6 +1,7 @@
 # cli_campaign: a small campaign (4 generated fixture cells, one run each)
-# gives the same report run whole with --jobs 2 and run as two shards that
-# merge joins; merge names the runs of a shard that is missing.
+# gives the same report run whole with --jobs 2 and run as 2, 4 or 16
+# shards (12 of them empty) that merge joins; merge names the runs of a
+# shard that is missing.
 file(REMOVE_RECURSE ${OUT})
 function(run)
   execute_process(COMMAND ${RUN} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -37,6 +38,29 @@ string(SUBSTRING "${merged_md}" ${i} -1 merged_failed)
 if(NOT whole_failed STREQUAL merged_failed)
   message(FATAL_ERROR "the failed runs differ:\n${whole_failed}\nvs\n${merged_failed}")
 endif()
+# 4 and 16 shards: the same report again.
+foreach(n 4 16)
+  set(dirs)
+  foreach(k RANGE 1 ${n})
+    run(eval --scenario ${OUT}/cells --experiments 1 --jobs 1 --shard ${k}/${n} --out ${OUT}/s${n}_${k})
+    if(NOT rc EQUAL 0 AND NOT rc EQUAL 1)
+      message(FATAL_ERROR "eval --shard ${k}/${n} exited ${rc}:\n${out}\n${err}")
+    endif()
+    list(APPEND dirs ${OUT}/s${n}_${k})
+  endforeach()
+  run(merge ${dirs} --out ${OUT}/merged${n})
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "merge of ${n} shards exited ${rc}:\n${out}\n${err}")
+  endif()
+  file(READ ${OUT}/merged${n}/summary.json m)
+  foreach(part families failure_modes errors by_parameter runs)
+    string(JSON a GET "${whole}" ${part})
+    string(JSON b GET "${m}" ${part})
+    if(NOT a STREQUAL b)
+      message(FATAL_ERROR "${n} shards: the merged report's ${part} differs from the whole campaign's:\n${a}\nvs\n${b}")
+    endif()
+  endforeach()
+endforeach()
 # A shard missing: merge says which runs and exits 1.
 run(merge ${OUT}/shard1 --out ${OUT}/partial)
 if(NOT rc EQUAL 1 OR NOT out MATCHES "runs missing")
