@@ -39,7 +39,13 @@ void ContactTracker::begin(const TickContext& ctx, ContactBook& book, int leg) {
 void ContactTracker::step(const TickContext& ctx, const Mode& mode, ContactBook& book, MotionPort& port) {
   const Eigen::Vector3d p_R = ctx.X_R.translation(), p_L = ctx.X_L.translation();
   const Eigen::Vector3d u = (p_L - p_R).normalized();
-  const double a_R = angleBetween(ctx.f_R_B, u), a_L = angleBetween(ctx.f_L_B, -u);
+  // In the board's plane (ours): the posts bend the DLO about vertical axes,
+  // and the weight a wrist holds (half the span, the end hanging beyond the
+  // grasp) tilts its pull down by 3 deg and more on a heavy cable with a
+  // long end, which in 3D kept both wrists from ever lining up within half
+  // the contact angle again: no release, so no contact after the first leg.
+  const auto flat = [](const Eigen::Vector3d& v) { return Eigen::Vector3d(v.x(), v.y(), 0.0); };
+  const double a_R = angleBetween(flat(ctx.f_R_B), flat(u)), a_L = angleBetween(flat(ctx.f_L_B), -flat(u));
   const double f_min = 0.5 * pipeline_.tension_N;  // a span under half of f_d is not taut enough to tell
   const bool taut = ctx.f_R_B.norm() > f_min && ctx.f_L_B.norm() > f_min;
   const double on = pipeline_.contact_angle_rad;
