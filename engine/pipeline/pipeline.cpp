@@ -2,6 +2,7 @@
 
 #include "engine/primitives/coordinated_move.h"
 
+#include <cmath>
 #include <cstdio>
 
 namespace capstan::engine {
@@ -89,7 +90,7 @@ void Pipeline::step(const TickContext& ctx, MotionPort& port) {
   if (state_ == State::kIdle) {
     book_.events.push(PipelineEvent::Kind::kStarted, ctx.t_s, -1, "pipeline started");
     state_ = State::kTension;
-    tension_t0_s_ = ctx.t_s;
+    tension_ticks_ = 0;
     // Take up the slack: a slow descent while the relative loop pulls.
     CoordinatedMoveParams a;
     a.distance_m = kTensionDescent_m;
@@ -108,10 +109,13 @@ void Pipeline::step(const TickContext& ctx, MotionPort& port) {
   }
   switch (state_) {
     case State::kTension: {
+      ++tension_ticks_;
       if (!primitiveEnded(port)) break;
       const double f_taut = kTautFraction * pipeline_.tension_N;
       const bool taut = ctx.f_R_B.norm() > f_taut && ctx.f_L_B.norm() > f_taut;
-      if (!taut && ctx.t_s - tension_t0_s_ < kTautBudget_s) {
+      // In ticks, as the tare: a replay's times are the recording's to 12 digits.
+      const long budget = std::lround(kTautBudget_s / (ctx.dt_s > 0.0 ? ctx.dt_s : 0.004));
+      if (!taut && tension_ticks_ < budget) {
         CoordinatedMoveParams hold;
         hold.direction_B = Eigen::Vector3d::UnitZ();
         hold.distance_m = kHoldAmplitude_m;

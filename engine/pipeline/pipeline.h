@@ -72,7 +72,7 @@ class Pipeline {
 
   PipelineParams pipeline_;
   State state_ = State::kIdle;
-  double tension_t0_s_ = 0.0;
+  long tension_ticks_ = 0;  // ticks A has held f_d waiting for the DLO to come taut
   ContactBook book_;
   ContactTracker tracker_;
   WristTare tare_;

@@ -12,24 +12,29 @@ node="$work/slurm"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 cleanup() {
-  SLURM_CONF="$node/slurm.conf" scancel --user root 2>/dev/null || true
-  "$src/tests/cluster/slurm_node.sh" stop "$node"
-  # None of ours may be left.
-  if pgrep -f "$node/slurm.conf|$node/munge" >/dev/null || pgrep -x slurmctld >/dev/null || pgrep -x slurmd >/dev/null; then
-    echo "FAIL: a daemon is still running after the test:" >&2
-    pgrep -af "slurm|munge" >&2 || true
-    exit 1
+  local rc=$? pids="" f t
+  export SLURM_CONF="$node/slurm.conf"
+  if [[ -f "$node/slurmctld.pid" ]]; then
+    scancel --user "$(id -un)" 2>/dev/null || true
+    for t in $(seq 30); do squeue -h 2>/dev/null | grep -q . || break; sleep 1; done
   fi
+  for f in slurmd slurmctld munged; do [[ -f "$node/$f.pid" ]] && pids+=" $(cat "$node/$f.pid")"; done
+  "$src/tests/cluster/slurm_node.sh" stop "$node" || true
+  # None of the daemons it started may be left (a system Slurm is not ours).
+  for p in $pids; do
+    if kill -0 "$p" 2>/dev/null; then echo "FAIL: daemon $p still running after the test" >&2; rc=1; fi
+  done
+  exit $rc
 }
 rm -rf "$work"
 mkdir -p "$work"
-"$src/tests/cluster/slurm_node.sh" start "$node"
 trap cleanup EXIT
+"$src/tests/cluster/slurm_node.sh" start "$node"
 export SLURM_CONF="$node/slurm.conf"
 
 # Waits until a job has left the queue (at most $2 seconds).
 wait_job() {
-  local job="$1" limit="${2:-600}" t=0
+  local job="$1" limit="${2:-240}" t=0
   while squeue -h -j "$job" 2>/dev/null | grep -q .; do
     sleep 1
     t=$((t + 1))

@@ -30,6 +30,7 @@ for b in munged slurmctld slurmd sinfo; do
 done
 rm -rf "$dir"
 mkdir -p "$dir/state" "$dir/spool"
+trap 'stop' ERR   # a daemon that does not start: the others are stopped
 head -c 1024 /dev/urandom > "$dir/munge.key"
 chmod 600 "$dir/munge.key"
 munged --force --key-file="$dir/munge.key" --socket="$dir/munge.socket" --pid-file="$dir/munged.pid" \
