@@ -15,6 +15,10 @@ double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::clamp(a.dot(b) / n, -1.0, 1.0));
 }
 
+double planarAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return angleBetween(Eigen::Vector3d(a.x(), a.y(), 0.0), Eigen::Vector3d(b.x(), b.y(), 0.0));
+}
+
 SpanLines spanLines(const TickContext& ctx, const Eigen::Vector3d& p_mid, double rho_g, double EI) {
   return spanLines(ctx.X_R.translation(), ctx.X_L.translation(), ctx.f_R_B, ctx.f_L_B, ctx.tau_R_B, ctx.tau_L_B, p_mid,
                    rho_g, EI);

@@ -14,6 +14,10 @@ namespace capstan::engine {
 
 /// The angle between two vectors [rad]; 0 when either is (nearly) zero.
 double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+/// The angle between the horizontal parts of a and b [rad]: in the board's
+/// plane, where posts bend the DLO (the weight a wrist holds tilts its pull
+/// out of it).
+double planarAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 
 /// The contacted surface under the DLO at a contact whose centre-line point
 /// is p [m]: a cable radius [m] towards the obstacle, which lies along the

@@ -44,8 +44,7 @@ void ContactTracker::step(const TickContext& ctx, const Mode& mode, ContactBook&
   // grasp) tilts its pull down by 3 deg and more on a heavy cable with a
   // long end, which in 3D kept both wrists from ever lining up within half
   // the contact angle again: no release, so no contact after the first leg.
-  const auto flat = [](const Eigen::Vector3d& v) { return Eigen::Vector3d(v.x(), v.y(), 0.0); };
-  const double a_R = angleBetween(flat(ctx.f_R_B), flat(u)), a_L = angleBetween(flat(ctx.f_L_B), -flat(u));
+  const double a_R = planarAngle(ctx.f_R_B, u), a_L = planarAngle(ctx.f_L_B, -u);
   const double f_min = 0.5 * pipeline_.tension_N;  // a span under half of f_d is not taut enough to tell
   const bool taut = ctx.f_R_B.norm() > f_min && ctx.f_L_B.norm() > f_min;
   const double on = pipeline_.contact_angle_rad;

@@ -133,7 +133,7 @@ void Pipeline::step(const TickContext& ctx, MotionPort& port) {
       }
       if (pipeline_.tare_s > 0.0) {
         state_ = State::kTare;
-        tare_.start(ctx);
+        tare_.start();
         break;
       }
       state_ = State::kFixture;

@@ -12,16 +12,9 @@ namespace {
 // A's relative loop settles within a fifth of a second after the descent
 // (its bandwidth is 5 /s, k_f_bandwidth_per_s); the mean starts after it.
 constexpr double kSettle_s = 0.2;
-
-// The angle between two vectors' horizontal parts (a contact bends the DLO
-// in the board's plane; the weight tilts the pulls out of it).
-double horizontalAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return angleBetween(Eigen::Vector3d(a.x(), a.y(), 0.0), Eigen::Vector3d(b.x(), b.y(), 0.0));
-}
 }  // namespace
 
-void WristTare::start(const TickContext& ctx) {
-  (void)ctx;
+void WristTare::start() {
   ticks_ = 0;
   n_ = 0;
   f_R_.setZero();
@@ -50,7 +43,7 @@ WristTare::Result WristTare::step(const TickContext& ctx, ContactBook& book, Mot
   const Eigen::Vector3d p_R = ctx.X_R.translation(), p_L = ctx.X_L.translation();
   const Eigen::Vector3d u = (p_L - p_R).normalized();
   char buf[256];
-  const double off_R = horizontalAngle(fR, u), off_L = horizontalAngle(fL, -u);
+  const double off_R = planarAngle(fR, u), off_L = planarAngle(fL, -u);
   const double f_min = 0.5 * pipeline_.tension_N;
   if (fR.norm() < f_min || fL.norm() < f_min || off_R > pipeline_.contact_angle_rad ||
       off_L > pipeline_.contact_angle_rad) {

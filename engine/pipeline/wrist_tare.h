@@ -34,7 +34,7 @@ class WristTare {
     hanging_right_m_ = hanging_right_m;
     hanging_left_m_ = hanging_left_m;
   }
-  void start(const TickContext& ctx);
+  void start();
   /// One tick with the arms still (no primitive runs).
   Result step(const TickContext& ctx, ContactBook& book, MotionPort& port);
   std::string stateName() const { return "re-zero the wrists (still)"; }

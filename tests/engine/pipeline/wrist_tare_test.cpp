@@ -27,7 +27,7 @@ struct Rig {
   int runUntilDone(const TickContext& c0, int max = 1000) {
     TickContext c = c0;
     c.t_s = scene.t_s;
-    tare.start(c);
+    tare.start();
     for (int k = 0; k < max; ++k) {
       c = c0;
       c.t_s = scene.t_s;
