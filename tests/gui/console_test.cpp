@@ -122,26 +122,43 @@ TEST(Console, RunPipelineOnConfiguration1EndsWithTwoUnilateralPoints) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(Console, EstopHaltsTheArmsWithinOneTick) {
+// True while either arm is commanded to move. In configuration 1 the right
+// arm holds still for most of the run (the left one searches), so waiting on
+// one arm alone sampled a few brief moves and at times missed them all.
+bool armsMoving(const engine::Snapshot& s) {
+  return s.command.qdot_right_rad_s.norm() > 1e-3 || s.command.qdot_left_rad_s.norm() > 1e-3;
+}
+
+TEST(Console, EstopZeroesTheCommandWithinOneTickAndTheArmsStopWithinTheirLag) {
   Console c;
   QTest::mouseClick(c.window.findChild<QPushButton*>("runPipeline"), Qt::LeftButton);
-  // Wait until the arms move.
-  ASSERT_TRUE(c.waitFor([&] { return c.eng.snapshot().command.qdot_right_rad_s.norm() > 1e-6; }, 20.0));
+  ASSERT_TRUE(c.waitFor([&] { return armsMoving(c.eng.snapshot()); }, 20.0)) << "the pipeline never moved an arm";
   QTest::mouseClick(c.window.findChild<QPushButton*>("estop"), Qt::LeftButton);
   const long tick_at_press = c.eng.snapshot().tick;
   ASSERT_TRUE(c.waitFor([&] { return c.eng.snapshot().tick > tick_at_press + 2; }, 5.0));
+  {
+    const engine::Snapshot& s = c.eng.snapshot();
+    EXPECT_EQ(s.status, engine::EngineStatus::kEstop);
+    EXPECT_TRUE(s.command.qdot_right_rad_s.isZero());
+    EXPECT_TRUE(s.command.qdot_left_rad_s.isZero());
+  }
+  // The joints follow their command with the arms' first-order lag (20 ms in
+  // the default world) and one cycle of delay each way, so the arms
+  // themselves are still within 10 time constants, 0.2 s, later.
+  const double lag_s = c.scenario.arms.joint_lag_s;
+  const long settle_ticks = static_cast<long>(std::ceil((10.0 * lag_s + 0.02) * 250.0)) + 4;
+  ASSERT_TRUE(c.waitFor([&] { return c.eng.snapshot().tick > tick_at_press + settle_ticks; }, 10.0));
   c.runner.stop();  // freeze the engine to inspect it
-  const engine::Snapshot& s = c.eng.snapshot();
-  EXPECT_EQ(s.status, engine::EngineStatus::kEstop);
-  EXPECT_TRUE(s.command.qdot_right_rad_s.isZero());
-  EXPECT_TRUE(s.command.qdot_left_rad_s.isZero());
-  EXPECT_TRUE(c.backend.read().left.qdot_rad_s.isZero());
+  EXPECT_EQ(c.eng.snapshot().status, engine::EngineStatus::kEstop);
+  const auto m = c.backend.read();
+  EXPECT_LT(m.left.qdot_rad_s.norm(), 1e-3);
+  EXPECT_LT(m.right.qdot_rad_s.norm(), 1e-3);
 }
 
 TEST(Console, EscapeStopsTheArmsWithTheFocusInThe3DView) {
   Console c;
   QTest::mouseClick(c.window.findChild<QPushButton*>("runPipeline"), Qt::LeftButton);
-  ASSERT_TRUE(c.waitFor([&] { return c.eng.snapshot().command.qdot_right_rad_s.norm() > 1e-6; }, 20.0));
+  ASSERT_TRUE(c.waitFor([&] { return armsMoving(c.eng.snapshot()); }, 20.0)) << "the pipeline never moved an arm";
   c.window.activateWindow();
   ASSERT_TRUE(QTest::qWaitForWindowActive(&c.window));
   QWindow* view = c.window.sceneView()->glWindow();
