@@ -191,6 +191,7 @@ void Engine::tickUnsafe(Backend& backend) {
   if (pipeline_) {
     pipeline_->step(ctx_, port_);
     s.pipeline_state = pipeline_->stateName();
+    s.pipeline_progress = pipeline_->progress();
   }
   ArmTwists twists;
   if (primitive_) {

@@ -4,6 +4,7 @@
 #include "engine/model/dlo_graph.h"
 #include "engine/pipeline/contact_record.h"
 #include "engine/pipeline/pipeline_event.h"
+#include "engine/pipeline/pipeline_progress.h"
 #include "engine/primitives/primitive.h"
 
 #include <Eigen/Core>
@@ -48,6 +49,7 @@ struct Snapshot {
   Command command;                                  ///< what was written to the backend.
   std::string primitive;                            ///< active primitive name ("" none).
   std::string pipeline_state;                       ///< the pipeline's state ("" none).
+  PipelineProgress pipeline_progress;               ///< its phase, leg and share of the run.
   PrimitiveStatus primitive_status;                 ///< its state, or the last one's.
   double ik_scale_R = 1.0, ik_scale_L = 1.0;        ///< velocity-limit scaling of the IK this tick.
   double ik_residual_R = 0.0, ik_residual_L = 0.0;  ///< relative twist error after limits.

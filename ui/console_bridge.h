@@ -40,6 +40,12 @@ struct ConsoleState {
 void fillConsoleState(const engine::Snapshot& snapshot, const std::optional<Eigen::Vector3d>& truth_B,
                       double tick_rate_hz, double rtf, long misses, ConsoleState* out);
 
+/// What the pipeline is doing now, in words: its phase (and search leg), the
+/// state's own words, and the contact being estimated with the filter's
+/// largest eigenvalue against T_v, e.g. "search, leg 2 of 3: search back and
+/// forth (A); estimating contact 2: largest eigenvalue 6.1 mm^2, bound 4 mm^2".
+std::string describePipeline(const engine::Snapshot& snapshot);
+
 /// How the GUI talks to the engine running on its own thread (DESIGN.md):
 /// it takes snapshots and posts commands, applied at the start of the next
 /// tick; the e-stop is an atomic checked every tick.

@@ -19,6 +19,7 @@
 #include <QListWidget>
 #include <QMenuBar>
 #include <QPushButton>
+#include <QProgressBar>
 #include <QCheckBox>
 #include <QSpinBox>
 #include <QDockWidget>
@@ -234,7 +235,7 @@ void MainWindow::buildUi() {
                                           "mm");
   plot_err_ = new widgets::TimeSeriesPlot("estimate error (vs ground truth)", {"x", "y", "z"}, "mm");
   plot_eig_ = new widgets::TimeSeriesPlot("eigenvalues of P against T_v", {"l1", "l2", "l3"}, "log10 m^2");
-  plot_eig_->setReference("T_v", std::log10(4e-6));
+  plot_eig_->setReference("T_v = 4 mm^2 (the bound; the engine's own once it estimates)", std::log10(4e-6));
   plot_tension_ = new widgets::TimeSeriesPlot("tension per edge, right to left (eq. 1)",
                                               {"edge 1", "edge 2", "edge 3", "edge 4", "edge 5", "edge 6"}, "N");
   plots_ = {plot_f_R_, plot_f_L_, plot_pull_, plot_tension_, plot_err_, plot_est_, plot_eig_};
@@ -271,13 +272,51 @@ void MainWindow::buildUi() {
   table_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
   table_->horizontalHeader()->setStretchLastSection(true);
   table_->verticalHeader()->setVisible(false);
+  table_->setObjectName("featureTable");
+  // A row selected here is the point selected in the view, and a point
+  // clicked in the view selects its row.
+  table_->setSelectionBehavior(QAbstractItemView::SelectRows);
+  table_->setSelectionMode(QAbstractItemView::SingleSelection);
+  table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+  connect(table_, &QTableWidget::itemSelectionChanged, this, [this] {
+    const auto rows = table_->selectionModel()->selectedRows();
+    scene_->setSelected(rows.isEmpty() ? -1 : rows.front().row());
+  });
+  connect(scene_, &widgets::SceneView::pointClicked, this, [this](int i) {
+    if (i < table_->rowCount()) table_->selectRow(i);
+  });
   events_ = new QListWidget;
   auto* bottom = new QSplitter(Qt::Horizontal);
   bottom->addWidget(table_);
   bottom->addWidget(events_);
   split_main_ = new QSplitter(Qt::Vertical);
   split_main_->addWidget(top);
-  split_main_->addWidget(bottom);
+  // What the pipeline is doing now, above the table and the log.
+  auto* lower = new QWidget;
+  auto* lower_layout = new QVBoxLayout(lower);
+  lower_layout->setContentsMargins(0, 0, 0, 0);
+  auto* status_row = new QHBoxLayout;
+  pipeline_status_ = new QLabel("no pipeline");
+  pipeline_status_->setObjectName("pipelineStatus");
+  pipeline_status_->setStyleSheet("QLabel { font-weight: bold; padding: 2px 6px; }");
+  pipeline_status_->setFixedHeight(pipeline_status_->sizeHint().height());  // a new text never relayouts the window
+  pipeline_status_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Fixed);
+  pipeline_status_->setToolTip("the pipeline's phase, search leg, state and the contact being estimated "
+                               "(the filter's largest eigenvalue against the bound T_v)");
+  pipeline_progress_ = new QProgressBar;
+  pipeline_progress_->setObjectName("pipelineProgress");
+  pipeline_progress_->setRange(0, 100);
+  pipeline_progress_->setValue(0);
+  pipeline_progress_->setMinimumWidth(260);
+  pipeline_progress_->setTextVisible(true);
+  pipeline_progress_->setFormat("idle");
+  pipeline_progress_->setToolTip("the run's progress over its phases: tension, re-zero, fixture check, "
+                                 "the search's three legs (or the fixture's circle), done");
+  status_row->addWidget(pipeline_status_, 1);
+  status_row->addWidget(pipeline_progress_);
+  lower_layout->addLayout(status_row);
+  lower_layout->addWidget(bottom, 1);
+  split_main_->addWidget(lower);
   split_main_->setStretchFactor(0, 4);
   split_main_->setStretchFactor(1, 1);
   split_main_->setSizes({700, 200});
@@ -465,7 +504,23 @@ void MainWindow::refresh() {
   plot_pull_->add(snap.t_s, {snap.f_R_B.x(), snap.f_R_B.y(), snap.f_R_B.z(), snap.f_L_B.x(), snap.f_L_B.y(), snap.f_L_B.z()});
   // Edges in graph order, right gripper first; NaN where there are fewer.
   std::vector<double> tensions(6, std::nan(""));
-  for (std::size_t k = 0; k < s.graph.edges().size() && k < tensions.size(); ++k) tensions[k] = s.graph.edges()[k].tension_N;
+  for (std::size_t k = 0; k < s.graph.edges().size() && k < tensions.size(); ++k) {
+    const auto& e = s.graph.edges()[k];
+    tensions[k] = e.tension_N;
+    // Each edge named by its end points' table rows and classes ("0G-1U").
+    const auto end = [&](int id) {
+      const auto& pts = s.graph.points();
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        if (pts[i].id == id) return QString("%1%2").arg(i).arg(QString::fromStdString(std::string(engine::toString(pts[i].cls))));
+      }
+      return QString("?");
+    };
+    plot_tension_->setSeriesName(k, end(e.from_id) + "-" + end(e.to_id));
+  }
+  if (snap.estimate.valid && snap.estimate.bound_m2 > 0.0 && snap.estimate.bound_m2 != shown_bound_m2_) {
+    shown_bound_m2_ = snap.estimate.bound_m2;
+    plot_eig_->setReference(QString("T_v = %1 mm^2").arg(shown_bound_m2_ * 1e6, 0, 'g', 3), std::log10(shown_bound_m2_));
+  }
   plot_tension_->add(snap.t_s, tensions);
   const double nan = std::nan("");
   // One gap sample when an estimate ends or the next contact's begins, so no
@@ -520,6 +575,7 @@ void MainWindow::refresh() {
     std::fprintf(stderr, "refresh: plots %.1f ms, scene %.1f ms, table %.1f ms\n", t_plots / 1e6, (t_scene - t_plots) / 1e6,
                  (t_table - t_scene) / 1e6);
   }
+  updatePipelineStatus(s);
   const char* st = snap.status == engine::EngineStatus::kOk ? "ok" : snap.status == engine::EngineStatus::kEstop ? "E-STOP" : "FAULT";
   status_->setText(QString("%10 %1 | engine %2%3 | t %4 s | %5 ticks/s, rtf %6, %7 deadline misses | %8 | %9")
                        .arg(QString::fromStdString(snap.measurement.status == engine::BackendStatus::kOk ? "ok" : snap.measurement.status_text))
@@ -534,6 +590,27 @@ void MainWindow::refresh() {
                        .arg(QString::fromStdString((s.backend.empty() ? std::string("backend") : s.backend) +
                                                    (s.recording.empty() ? "" : " (recording " + s.recording + ")"))));
 }
+
+void MainWindow::updatePipelineStatus(const ConsoleState& s) {
+  const engine::Snapshot& snap = s.snapshot;
+  QString text = QString::fromStdString(describePipeline(snap));
+  if (snap.status != engine::EngineStatus::kOk) {
+    text = QString(snap.status == engine::EngineStatus::kEstop ? "E-STOP" : "FAULT") + " (" +
+           QString::fromStdString(snap.status_text) + "); " + text;
+  }
+  // Only what changed (a label's or a bar's repaint is not free on a
+  // software renderer).
+  if (pipeline_status_->text() != text) pipeline_status_->setText(text);
+  const auto& g = snap.pipeline_progress;
+  const int value = snap.pipeline_running ? static_cast<int>(std::lround(100.0 * g.fraction)) : 0;
+  if (pipeline_progress_->value() != value) pipeline_progress_->setValue(value);
+  QString phase = snap.pipeline_running ? QString(engine::toString(g.phase)) : QString("idle");
+  if (g.legs > 0) phase += QString(" %1/%2").arg(g.leg).arg(g.legs);
+  if (pipeline_progress_->format() != phase + "  %p%") pipeline_progress_->setFormat(phase + "  %p%");
+}
+
+QString MainWindow::pipelineStatusText() const { return pipeline_status_->text(); }
+int MainWindow::pipelineProgressPercent() const { return pipeline_progress_->value(); }
 
 void MainWindow::updateScene(const ConsoleState& s) { scene_->setScene(sceneOf(s, robot_, cell_)); }
 

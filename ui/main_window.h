@@ -24,6 +24,7 @@ class QTabWidget;
 class QSlider;
 class QToolBar;
 class QPushButton;
+class QProgressBar;
 QT_END_NAMESPACE
 
 namespace capstan::widgets {
@@ -52,6 +53,10 @@ class MainWindow : public QMainWindow {
   long plotRefreshes() const { return plot_refreshes_; }
   /// The last state shown.
   const ConsoleState& state() const { return state_; }
+  /// The status panel's text now (what the pipeline does, in words).
+  QString pipelineStatusText() const;
+  /// The progress bar's value now, 0 to 100.
+  int pipelineProgressPercent() const;
   /// Feature points in the table now, by class letter.
   int tableCount(char cls) const;
   /// File menu: the window with the 3D view as a PNG; the semantic graph of
@@ -76,6 +81,7 @@ class MainWindow : public QMainWindow {
   std::map<std::string, double> primitiveValues(char which) const;
   void updateScene(const ConsoleState& s);
   void updateTable(const engine::DloGraph& g);
+  void updatePipelineStatus(const ConsoleState& s);
   void message(const QString& text);
 
   ConsoleBridge& bridge_;
@@ -100,6 +106,8 @@ class MainWindow : public QMainWindow {
   QTabWidget* tabs_top_ = nullptr;
   QTabWidget* tabs_bottom_ = nullptr;
   QLabel* status_ = nullptr;
+  QLabel* pipeline_status_ = nullptr;        // what the pipeline does now, in words
+  QProgressBar* pipeline_progress_ = nullptr;  // over its phases
   QComboBox* window_ = nullptr;
   QTimer* timer_ = nullptr;
   QToolBar* timeline_bar_ = nullptr;   // replay: play / pause, seek, speed
@@ -127,6 +135,7 @@ class MainWindow : public QMainWindow {
   bool had_estimate_ = false;          // the last state shown had an estimate
   int last_point_id_ = -1;             // of which point
   bool estopped_ = false;
+  double shown_bound_m2_ = 0.0;        // the T_v the eigenvalue plot draws
   long refreshes_ = 0;
   long plot_refreshes_ = 0;
 };

@@ -10,6 +10,9 @@
 #include <GL/glext.h>
 
 #include <QImage>
+#include <QPainter>
+
+#include "widgets/scene_overlay.h"
 
 #include <osgViewer/Viewer>
 
@@ -121,8 +124,13 @@ bool OffscreenRenderer::render(const SceneData& data, const std::string& png_pat
   glBindFramebuffer(GL_READ_FRAMEBUFFER, m.fbo);
   glReadPixels(0, 0, m.w, m.h, GL_RGBA, GL_UNSIGNED_BYTE, pixels.data());
   // GL's rows run bottom-up.
-  QImage image(pixels.data(), m.w, m.h, m.w * 4, QImage::Format_RGBA8888);
-  if (!image.mirrored(false, true).save(QString::fromStdString(png_path), "PNG")) {
+  QImage image = QImage(pixels.data(), m.w, m.h, m.w * 4, QImage::Format_RGBA8888).mirrored(false, true);
+  {
+    QPainter painter(&image);
+    paintSceneOverlay(painter, data, [&](const Eigen::Vector3d& p, QPointF* at) { return projectWith(*m.viewer->getCamera(), p, 1.0, at); },
+                      image.size(), true);
+  }
+  if (!image.save(QString::fromStdString(png_path), "PNG")) {
     error = "cannot write " + png_path;
     return false;
   }

@@ -43,6 +43,7 @@ struct SceneData {
   Eigen::Vector3d estimate = Eigen::Vector3d::Zero();
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  ///< [m^2]
   std::vector<Eigen::Vector3d> truth;  ///< ground-truth contacts (sim).
+  int selected = -1;                ///< the feature point the operator selected (index into points, -1 none).
 };
 
 }  // namespace capstan::widgets

@@ -5,6 +5,10 @@
 #include <osg/LineWidth>
 #include <osg/MatrixTransform>
 #include <osg/ShapeDrawable>
+#include "widgets/scene_overlay.h"
+
+#include <cmath>
+#include <cstdio>
 
 #include <Eigen/Eigenvalues>
 
@@ -14,18 +18,14 @@ namespace {
 osg::Vec3 v(const Eigen::Vector3d& p) { return osg::Vec3(p.x(), p.y(), p.z()); }
 
 osg::Vec4 classColour(char c) {
-  switch (c) {
-    case 'U': return {0.15f, 0.45f, 1.0f, 1.0f};
-    case 'B': return {1.0f, 0.55f, 0.0f, 1.0f};
-    case 'F': return {0.9f, 0.1f, 0.1f, 1.0f};
-    default: return {0.6f, 0.6f, 0.6f, 1.0f};
-  }
+  const Eigen::Vector4d k = classColourRgba(c);
+  return osg::Vec4(k.x(), k.y(), k.z(), k.w());
 }
 
 // Blue (slack) to red (2x f_d at 4 N) by tension.
 osg::Vec4 tensionColour(double t) {
-  const float a = static_cast<float>(std::clamp(t / 4.0, 0.0, 1.0));
-  return {a, 0.2f, 1.0f - a, 1.0f};
+  const Eigen::Vector4d k = tensionColourRgba(t);
+  return osg::Vec4(k.x(), k.y(), k.z(), k.w());
 }
 
 osg::ref_ptr<osg::ShapeDrawable> shape(osg::Shape* s, const osg::Vec4& colour) {
@@ -59,7 +59,17 @@ class Lines {
   osg::ref_ptr<osg::Vec4Array> c_ = new osg::Vec4Array;
 };
 
+
 }  // namespace
+
+bool projectWith(const osg::Camera& cam, const Eigen::Vector3d& p, double dpr, QPointF* out) {
+  if (!cam.getViewport()) return false;
+  const osg::Vec3d q(p.x(), p.y(), p.z());
+  if ((q * cam.getViewMatrix()).z() >= 0.0) return false;  // behind the camera
+  const osg::Vec3d s = q * cam.getViewMatrix() * cam.getProjectionMatrix() * cam.getViewport()->computeWindowMatrix();
+  *out = QPointF(s.x() / dpr, (cam.getViewport()->height() - s.y()) / dpr);
+  return true;
+}
 
 SceneGraph::SceneGraph()
     : root_(new osg::Group), dynamic_(new osg::Group), robot_(new osg::Group), cell_(new osg::Group) {
@@ -72,7 +82,13 @@ SceneGraph::SceneGraph()
   axes.add({0, 0, 0}, {0.1f, 0, 0}, {1, 0, 0, 1});
   axes.add({0, 0, 0}, {0, 0.1f, 0}, {0, 0.7f, 0, 1});
   axes.add({0, 0, 0}, {0, 0, 0.1f}, {0, 0, 1, 1});
+  // The table grid, every 50 mm, a shade darker than the table.
+  Lines grid;
+  const osg::Vec4 grid_colour(0.42f, 0.38f, 0.32f, 1.0f);
+  for (double x = 0.15; x <= 0.75 + 1e-9; x += kGridSpacing_m) grid.add(osg::Vec3(x, -0.5f, 0.0005f), osg::Vec3(x, 0.5f, 0.0005f), grid_colour);
+  for (double y = -0.5; y <= 0.5 + 1e-9; y += kGridSpacing_m) grid.add(osg::Vec3(0.15f, y, 0.0005f), osg::Vec3(0.75f, y, 0.0005f), grid_colour);
   osg::ref_ptr<osg::Geode> ag = new osg::Geode;
+  ag->addDrawable(grid.geometry(1.0f));
   ag->addDrawable(axes.geometry(2.0f));
   root_->addChild(ag);
   root_->addChild(dynamic_);
@@ -91,10 +107,10 @@ void SceneGraph::updateCell(const SceneData& d) {
   osg::ref_ptr<osg::Geode> g = new osg::Geode;
   for (const auto& post : d.posts) {
     g->addDrawable(shape(new osg::Cylinder(v(post.base) + osg::Vec3(0, 0, post.height / 2), post.radius, post.height),
-                         {0.55f, 0.55f, 0.6f, 1.0f}));
+                         {0.13f, 0.16f, 0.22f, 1.0f}));  // dark slate on the light table
   }
   for (const auto& b : d.fixtures) {
-    g->addDrawable(shape(new osg::Box(v(b.center), b.size.x(), b.size.y(), b.size.z()), {0.35f, 0.3f, 0.3f, 1.0f}));
+    g->addDrawable(shape(new osg::Box(v(b.center), b.size.x(), b.size.y(), b.size.z()), {0.32f, 0.12f, 0.36f, 1.0f}));
   }
   cell_->addChild(g);
 }
@@ -154,6 +170,13 @@ void SceneGraph::update(const SceneData& d, const std::array<bool, kLayers>& vis
     const float r = p.cls == 'G' ? 0.008f : 0.006f;
     g->addDrawable(shape(new osg::Sphere(v(p.p), r), classColour(p.cls)));
   }
+  if (d.selected >= 0 && d.selected < static_cast<int>(d.points.size()) && layer(L::kGraph)) {
+    // The selected point: a translucent halo around it.
+    auto halo = shape(new osg::Sphere(v(d.points[static_cast<std::size_t>(d.selected)].p), 0.014f), {1.0f, 0.95f, 0.0f, 0.55f});
+    halo->getOrCreateStateSet()->setMode(GL_BLEND, osg::StateAttribute::ON);
+    halo->getOrCreateStateSet()->setRenderingHint(osg::StateSet::TRANSPARENT_BIN);
+    g->addDrawable(halo);
+  }
   for (const auto& t : d.truth)
     if (layer(L::kTruth)) g->addDrawable(shape(new osg::Sphere(v(t), 0.0025f), {0.1f, 0.7f, 0.2f, 1.0f}));
   g->addDrawable(shape(new osg::Sphere(v(d.tcp_R), 0.01f), {0.3f, 0.3f, 0.35f, 1.0f}));
@@ -161,7 +184,8 @@ void SceneGraph::update(const SceneData& d, const std::array<bool, kLayers>& vis
   if (d.has_estimate && layer(L::kEstimate)) {
     // The 3-sigma covariance ellipsoid: a unit sphere scaled by 3 sqrt(lambda) along P's eigenvectors.
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(d.covariance);
-    const Eigen::Vector3d s = 3.0 * es.eigenvalues().cwiseMax(1e-12).cwiseSqrt().cwiseMax(0.002);
+    // At least 6 mm a semi-axis, so a converged estimate stays visible at the default view.
+    const Eigen::Vector3d s = (3.0 * es.eigenvalues().cwiseMax(1e-12).cwiseSqrt()).cwiseMax(0.006);
     osg::Matrixd M;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) M(c, r) = es.eigenvectors()(r, c) * s[c];  // OSG is row-vector: M(row=c, col=r)

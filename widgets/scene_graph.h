@@ -2,15 +2,23 @@
 
 #include "widgets/scene_data.h"
 
+#include <osg/Camera>
 #include <osg/Group>
+
+#include <QPointF>
 #include <osg/MatrixTransform>
 #include <osg/Vec3d>
 #include <osg/ref_ptr>
+
 
 #include <array>
 #include <vector>
 
 namespace capstan::widgets {
+
+/// Where p in {B} falls in `camera`'s viewport, in logical pixels (device
+/// pixels / dpr, top left origin); false behind the camera.
+bool projectWith(const osg::Camera& camera, const Eigen::Vector3d& p, double dpr, QPointF* out);
 
 /// The 3D scene as an OpenSceneGraph graph, shared by the console's view
 /// (SceneView) and the headless renderer (OffscreenRenderer): a static part

@@ -1,10 +1,12 @@
 #include "widgets/scene_view.h"
 
 #include "widgets/scene_graph.h"
+#include "widgets/scene_overlay.h"
 
 #include <QElapsedTimer>
 #include <QMouseEvent>
 #include <QOpenGLFunctions>
+#include <QOpenGLExtraFunctions>
 #include <QOpenGLWindow>
 #include <QPainter>
 #include <QSurfaceFormat>
@@ -12,7 +14,9 @@
 #include <QWheelEvent>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
+#include <functional>
 
 #include <osgGA/TrackballManipulator>
 #include <osgViewer/Viewer>
@@ -65,6 +69,36 @@ class SceneView::GlWindow : public QOpenGLWindow {
     viewer->getCamera()->setProjectionMatrixAsPerspective(35.0, static_cast<double>(w) / std::max(h, 1), 0.01, 20.0);
   }
 
+ public:
+  /// Where feature point i of the scene is drawn, in the window's logical
+  /// pixels (top left origin); false when it is behind the eye or absent.
+  bool project(int i, QPointF* out) const {
+    if (i < 0 || i >= static_cast<int>(pending.points.size())) return false;
+    return projectPoint(pending.points[static_cast<std::size_t>(i)].p, out);
+  }
+  bool projectPoint(const Eigen::Vector3d& p, QPointF* out) const {
+    if (!viewer) return false;
+    return projectWith(*viewer->getCamera(), p, dpr, out);
+  }
+  /// The feature point drawn nearest to a click, within 12 pixels; -1 none.
+  int pick(const QPointF& at) const {
+    int best = -1;
+    double best_d = 12.0;
+    for (int i = 0; i < static_cast<int>(pending.points.size()); ++i) {
+      QPointF q;
+      if (!project(i, &q)) continue;
+      const double d = std::hypot(q.x() - at.x(), q.y() - at.y());
+      if (d < best_d) {
+        best_d = d;
+        best = i;
+      }
+    }
+    return best;
+  }
+  std::function<void(int)> on_pick;  // a click (no drag) on a feature point
+
+ protected:
+
   void paintGL() override {
     if (!viewer) return;
     ++frames;
@@ -79,6 +113,37 @@ class SceneView::GlWindow : public QOpenGLWindow {
     QElapsedTimer t;
     t.start();
     viewer->frame();
+    {
+      // Labels and the legend, by Qt over the 3D picture; OSG is told its GL
+      // state is no longer what it left.
+      QPainter painter(this);
+      paintSceneOverlay(painter, pending, [this](const Eigen::Vector3d& p, QPointF* at) { return projectPoint(p, at); },
+                        size(), !hidden[SceneGraph::kGraph]);
+      painter.end();
+      // Qt's GL paint engine leaves its shader program, buffers and
+      // vertex attributes bound; OSG draws fixed-function and believes the
+      // defaults are current after a reset.
+      QOpenGLExtraFunctions* gl = context()->extraFunctions();
+      gl->glUseProgram(0);
+      gl->glBindVertexArray(0);
+      gl->glBindBuffer(GL_ARRAY_BUFFER, 0);
+      gl->glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
+      for (GLuint a = 0; a < 8; ++a) gl->glDisableVertexAttribArray(a);
+      gl->glActiveTexture(GL_TEXTURE0);
+      gl->glBindTexture(GL_TEXTURE_2D, 0);
+      gl->glDisable(GL_SCISSOR_TEST);
+      gl->glDisable(GL_STENCIL_TEST);
+      gl->glDisable(GL_BLEND);
+      gl->glEnable(GL_DEPTH_TEST);
+      gl->glDepthMask(GL_TRUE);
+      gl->glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+      if (osg::State* st = window->getState()) {
+        st->reset();
+        st->dirtyAllModes();
+        st->dirtyAllAttributes();
+        st->dirtyAllVertexArrays();
+      }
+    }
     if (qEnvironmentVariableIsSet("CAPSTAN_PROFILE_FINISH")) context()->functions()->glFinish();
     paint_ns += t.nsecsElapsed();
     if (qEnvironmentVariableIsSet("CAPSTAN_PROFILE") && frames % 100 == 0) {
@@ -88,13 +153,20 @@ class SceneView::GlWindow : public QOpenGLWindow {
   }
 
   static int osgButton(Qt::MouseButton b) { return b == Qt::LeftButton ? 1 : b == Qt::MiddleButton ? 2 : 3; }
+  QPointF press_at;
   void mousePressEvent(QMouseEvent* e) override {
     if (!window) return;
+    press_at = e->position();
     window->getEventQueue()->mouseButtonPress(e->position().x() * dpr, e->position().y() * dpr, osgButton(e->button()));
     update();
   }
   void mouseReleaseEvent(QMouseEvent* e) override {
     if (!window) return;
+    // A left click that did not drag selects the feature point under it.
+    if (e->button() == Qt::LeftButton && (e->position() - press_at).manhattanLength() < 4.0 && on_pick) {
+      const int i = pick(e->position());
+      if (i >= 0) on_pick(i);
+    }
     window->getEventQueue()->mouseButtonRelease(e->position().x() * dpr, e->position().y() * dpr, osgButton(e->button()));
     update();
   }
@@ -124,6 +196,25 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent) {
   layout->setContentsMargins(0, 0, 0, 0);
   layout->addWidget(container);
   setMinimumSize(320, 240);
+  gl_->on_pick = [this](int i) {
+    setSelected(i);
+    emit pointClicked(i);
+  };
+}
+
+void SceneView::setSelected(int index) {
+  if (gl_->pending.selected == index) return;
+  selected_ = index;
+  gl_->pending.selected = index;
+  gl_->dirty = true;
+  gl_->update();
+}
+
+bool SceneView::pointPosition(int index, QPoint* at) const {
+  QPointF q;
+  if (!gl_->project(index, &q)) return false;
+  *at = q.toPoint();
+  return true;
 }
 
 SceneView::~SceneView() = default;
@@ -140,6 +231,7 @@ void SceneView::setLayerVisible(Layer l, bool visible) {
 
 void SceneView::setScene(const SceneData& scene) {
   gl_->pending = scene;
+  gl_->pending.selected = selected_ < static_cast<int>(scene.points.size()) ? selected_ : -1;
   gl_->dirty = true;
   gl_->update();
 }

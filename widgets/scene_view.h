@@ -47,8 +47,19 @@ class SceneView : public QWidget {
   /// The native window the view draws in (it has the keyboard focus after a
   /// click in the view).
   QWindow* glWindow() const;
+  /// The feature point shown selected (a halo and a bold label; -1 none).
+  void setSelected(int index);
+  int selected() const { return selected_; }
+  /// Where feature point `index` is drawn, in the view's pixels; false when
+  /// it is not in view.
+  bool pointPosition(int index, QPoint* at) const;
+
+ signals:
+  /// The operator clicked feature point `index` in the view.
+  void pointClicked(int index);
 
  private:
+  int selected_ = -1;
   class GlWindow;
   GlWindow* gl_ = nullptr;  // owned by the container widget
 };

@@ -1,6 +1,8 @@
 #include "widgets/time_series_plot.h"
 
 #include <QChart>
+#include <QGraphicsSimpleTextItem>
+#include <QToolTip>
 #include <QChartView>
 #include <QLegendMarker>
 #include <QLineSeries>
@@ -12,6 +14,14 @@
 #include <QTextStream>
 #include <QVBoxLayout>
 #include <QWheelEvent>
+#include <QMouseEvent>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QPixmap>
+#include <QSignalBlocker>
+#include <QToolButton>
+
+#include <cctype>
 
 #include <algorithm>
 #include <cmath>
@@ -19,12 +29,44 @@
 
 namespace capstan::widgets {
 
+QColor quantityColour(const std::string& name, std::size_t k) {
+  // x red, y green, z blue, as the 3D view's axes; a torque (Tx), the left
+  // wrist's (L fx) and a truth (x true) in shades of the same hue.
+  std::string n = name;
+  bool truth = false, left = false, torque = false;
+  if (n.size() > 5 && n.compare(n.size() - 5, 5, " true") == 0) {
+    truth = true;
+    n.resize(n.size() - 5);
+  }
+  if (n.rfind("L ", 0) == 0) left = true;
+  if (n.rfind("R ", 0) == 0 || left) n = n.substr(2);
+  if (n.size() == 2 && n[0] == 'T') torque = true;
+  const char axis = n.empty() ? '\0' : static_cast<char>(std::tolower(static_cast<unsigned char>(n.back())));
+  const bool is_axis = (n.size() == 1 || ((n[0] == 'F' || n[0] == 'f' || n[0] == 'T') && n.size() == 2)) &&
+                       (axis == 'x' || axis == 'y' || axis == 'z');
+  if (is_axis) {
+    QColor c = axis == 'x' ? QColor(0xd6, 0x27, 0x28) : axis == 'y' ? QColor(0x2c, 0xa0, 0x2c) : QColor(0x1f, 0x77, 0xb4);
+    if (torque || truth) c = c.lighter(160);
+    if (left) c = c.darker(160);
+    return c;
+  }
+  static const QColor kPalette[] = {QColor(0x20, 0x9f, 0xdf), QColor(0x99, 0xca, 0x53), QColor(0xf6, 0xa6, 0x25),
+                                    QColor(0x6d, 0x5f, 0xd5), QColor(0xbf, 0x59, 0x3e), QColor(0x2a, 0x9d, 0x8f),
+                                    QColor(0x8c, 0x56, 0x4b), QColor(0x44, 0x44, 0x44)};
+  return kPalette[k % std::size(kPalette)];
+}
+
 TimeSeriesPlot::TimeSeriesPlot(const QString& title, const std::vector<std::string>& names, const QString& unit,
                                QWidget* parent)
     : QWidget(parent), gap_runs_(names.size()), visible_(names.size(), true), y_(names.size()), names_(names) {
   chart_ = new QChart;
   chart_->setTitle(title);
-  chart_->legend()->setAlignment(Qt::AlignRight);
+  // The legend is a row of the widget's own above the chart (a chart's
+  // legend at the side took a third of the width; at the top it showed
+  // nothing once the entries were wider than the plot): the curves get the
+  // panel's whole width.
+  chart_->legend()->hide();
+  unit_ = unit;
   chart_->setMargins(QMargins(2, 2, 2, 2));
   ax_ = new QValueAxis;
   ax_->setTitleText("t [s]");
@@ -32,34 +74,57 @@ TimeSeriesPlot::TimeSeriesPlot(const QString& title, const std::vector<std::stri
   ay_->setTitleText(unit);
   chart_->addAxis(ax_, Qt::AlignBottom);
   chart_->addAxis(ay_, Qt::AlignLeft);
-  // Qt's light theme's first five, then three more: no two series of one
-  // plot share a colour (the theme repeats after five: Fx and Tz were alike).
-  static const QColor kPalette[] = {QColor(0x20, 0x9f, 0xdf), QColor(0x99, 0xca, 0x53), QColor(0xf6, 0xa6, 0x25),
-                                    QColor(0x6d, 0x5f, 0xd5), QColor(0xbf, 0x59, 0x3e), QColor(0x2a, 0x9d, 0x8f),
-                                    QColor(0x8c, 0x56, 0x4b), QColor(0x44, 0x44, 0x44)};
   for (const auto& n : names) {
     auto* s = new QLineSeries;
     s->setName(QString::fromStdString(n));
     chart_->addSeries(s);  // the theme sets the pen here; the colour is ours
     QPen pen = s->pen();
-    pen.setColor(kPalette[series_.size() % std::size(kPalette)]);
+    pen.setColor(quantityColour(n, series_.size()));
     s->setPen(pen);
     s->attachAxis(ax_);
     s->attachAxis(ay_);
     series_.push_back(s);
   }
-  // A click on a legend entry shows or hides its series.
+  // The legend: one checkable entry per series (click: show or hide it),
+  // then the event markers' colours, wrapped.
+  auto* legend = new QWidget;
+  auto* row = new QHBoxLayout(legend);
+  row->setContentsMargins(4, 0, 4, 0);
+  row->setSpacing(2);
   for (std::size_t k = 0; k < series_.size(); ++k) {
-    for (QLegendMarker* m : chart_->legend()->markers(series_[k])) {
-      connect(m, &QLegendMarker::clicked, this, [this, k] { setSeriesVisible(k, !visible_[k]); });
-    }
+    auto* b = new QToolButton;
+    b->setCheckable(true);
+    b->setChecked(true);
+    b->setAutoRaise(true);
+    b->setToolButtonStyle(Qt::ToolButtonTextBesideIcon);
+    b->setObjectName(QString("legend_%1").arg(k));
+    b->setText(series_[k]->name());
+    b->setToolTip("show or hide " + series_[k]->name());
+    QPixmap swatch(14, 4);
+    swatch.fill(series_[k]->pen().color());
+    b->setIcon(QIcon(swatch));
+    b->setIconSize(QSize(14, 4));
+    connect(b, &QToolButton::toggled, this, [this, k](bool on) {
+      if (visible_[k] != on) setSeriesVisible(k, on);
+    });
+    row->addWidget(b);
+    legend_buttons_.push_back(b);
   }
+  row->addStretch(1);
+  markers_label_ = new QLabel;
+  markers_label_->setWordWrap(true);
+  markers_label_->setContentsMargins(6, 0, 4, 0);
+  markers_label_->setVisible(false);
   view_ = new QChartView(chart_);
   view_->setRenderHint(QPainter::Antialiasing, false);
   view_->viewport()->installEventFilter(this);
+  view_->viewport()->setMouseTracking(true);  // the value under the cursor
   auto* l = new QVBoxLayout(this);
   l->setContentsMargins(0, 0, 0, 0);
-  l->addWidget(view_);
+  l->setSpacing(0);
+  l->addWidget(legend);
+  l->addWidget(markers_label_);
+  l->addWidget(view_, 1);
   setMinimumHeight(140);
 }
 
@@ -93,6 +158,13 @@ void TimeSeriesPlot::addMarker(double t, const std::string& kind) {
       QLineSeries* entry = addLine(markerColour(k), Qt::SolidLine);
       entry->setName(QString::fromStdString(kind));
       marker_legend_.push_back(entry);
+      QString text = "<small>events: ";
+      for (std::size_t i = 0; i < marker_kinds_.size(); ++i) {
+        text += QString("<span style='color:%1'>&#9646;</span>&nbsp;%2 &nbsp;")
+                    .arg(markerColour(static_cast<int>(i)).name(), QString::fromStdString(marker_kinds_[i]));
+      }
+      markers_label_->setText(text + "</small>");
+      markers_label_->setVisible(true);
     }
   }
   marker_t_.emplace_back(t, k);
@@ -109,6 +181,10 @@ void TimeSeriesPlot::setSeriesVisible(std::size_t k, bool visible) {
     QColor c = m->labelBrush().color();
     c.setAlphaF(visible ? 1.0 : 0.35);
     m->setLabelBrush(QBrush(c));
+  }
+  if (k < legend_buttons_.size() && legend_buttons_[k]->isChecked() != visible) {
+    const QSignalBlocker block(legend_buttons_[k]);
+    legend_buttons_[k]->setChecked(visible);
   }
   refresh(true);
 }
@@ -166,7 +242,32 @@ void TimeSeriesPlot::setPaused(bool paused) {
   }
 }
 
+QString TimeSeriesPlot::valuesAt(double t_s) const {
+  if (t_.empty()) return {};
+  auto it = std::lower_bound(t_.begin(), t_.end(), t_s);
+  if (it == t_.end()) --it;
+  if (it != t_.begin() && std::abs(*std::prev(it) - t_s) < std::abs(*it - t_s)) --it;
+  const auto i = static_cast<std::size_t>(it - t_.begin());
+  QString text = QString("t %1 s").arg(t_[i], 0, 'f', 2);
+  for (std::size_t k = 0; k < series_.size(); ++k) {
+    if (!visible_[k] || !std::isfinite(y_[k][i])) continue;
+    text += QString("\n%1  %2 %3").arg(series_[k]->name()).arg(y_[k][i], 0, 'g', 4).arg(unit_);
+  }
+  return text;
+}
+
 bool TimeSeriesPlot::eventFilter(QObject* watched, QEvent* event) {
+  if (watched == view_->viewport() && event->type() == QEvent::MouseMove) {
+    // The values of the visible series at the sample under the cursor.
+    auto* m = static_cast<QMouseEvent*>(event);
+    const QPointF at = m->position();
+    if (chart_->plotArea().contains(at)) {
+      hover_text_ = valuesAt(chart_->mapToValue(at).x());
+      QToolTip::showText(m->globalPosition().toPoint(), hover_text_, view_);
+    } else {
+      QToolTip::hideText();
+    }
+  }
   if (watched != view_->viewport() || !paused_) return QWidget::eventFilter(watched, event);
   if (event->type() == QEvent::Wheel) {
     // Paused: the wheel zooms the time axis about the cursor, with Shift it scrolls.
@@ -244,6 +345,30 @@ void TimeSeriesPlot::refresh(bool even_hidden) {
     m->replace({QPointF(tm, lo - pad), QPointF(tm, hi + pad)});
   }
   for (std::size_t i = used; i < markers_.size(); ++i) markers_[i]->clear();
+  placeReferenceLabel();
+}
+
+void TimeSeriesPlot::placeReferenceLabel() {
+  if (!reference_label_) return;
+  // Just above the line, at the plot's left edge.
+  const QPointF at = chart_->mapToPosition(QPointF(ax_->min(), reference_value_), reference_);
+  reference_label_->setPos(at.x() + 4.0, at.y() - reference_label_->boundingRect().height() - 1.0);
+}
+
+QStringList TimeSeriesPlot::legendEntries() const {
+  QStringList out;
+  for (const auto* b : legend_buttons_) out << b->text();
+  for (const auto& k : marker_kinds_) out << QString::fromStdString(k);
+  return out;
+}
+
+QColor TimeSeriesPlot::seriesColour(std::size_t k) const { return k < series_.size() ? series_[k]->pen().color() : QColor(); }
+
+void TimeSeriesPlot::setSeriesName(std::size_t k, const QString& name) {
+  if (k >= series_.size() || series_[k]->name() == name) return;
+  series_[k]->setName(name);
+  names_[k] = name.toStdString();
+  if (k < legend_buttons_.size()) legend_buttons_[k]->setText(name);
 }
 
 QLineSeries* TimeSeriesPlot::addLine(const QColor& colour, Qt::PenStyle style) {
@@ -281,7 +406,11 @@ void TimeSeriesPlot::setReference(const QString& name, double value) {
   if (!reference_) {
     reference_ = addLine(QColor(200, 0, 0), Qt::DashDotLine);
     reference_->setName(name);
+    reference_label_ = new QGraphicsSimpleTextItem(chart_);
+    reference_label_->setBrush(QColor(200, 0, 0));
+    reference_label_->setZValue(10);
   }
+  reference_label_->setText(name);
 }
 
 void TimeSeriesPlot::contextMenuEvent(QContextMenuEvent* e) {

@@ -10,12 +10,22 @@
 
 QT_BEGIN_NAMESPACE
 class QChart;
+class QGraphicsSimpleTextItem;
+class QLabel;
+class QToolButton;
 class QChartView;
 class QLineSeries;
 class QValueAxis;
 QT_END_NAMESPACE
 
 namespace capstan::widgets {
+
+/// The colour of a series by the quantity its name says: x red, y green, z
+/// blue (as the 3D view's axes) for "x", "Fx", "R fx"; torques ("Tx") and
+/// truths ("x true") lighter, the left wrist's ("L fx") darker; other names
+/// take the k-th colour of a palette. So one quantity has one colour in
+/// every plot.
+QColor quantityColour(const std::string& name, std::size_t k);
 
 /// A time-series plot (Qt Charts) with its own ring buffer: add samples at
 /// any rate, refresh() redraws the visible window (moving, `window_s` wide),
@@ -59,8 +69,21 @@ class TimeSeriesPlot : public QWidget {
   /// Writes the samples in the visible window as CSV (t_s first, a column
   /// per series); false on failure.
   bool saveCsv(const QString& path) const;
-  /// A constant reference line (e.g. a threshold), drawn dashed.
+  /// A constant reference line (e.g. a threshold), drawn dashed and
+  /// labelled with `name` on the plot.
   void setReference(const QString& name, double value);
+  /// Renames series k (its legend entry and CSV column).
+  void setSeriesName(std::size_t k, const QString& name);
+  QString seriesName(std::size_t k) const { return k < names_.size() ? QString::fromStdString(names_[k]) : QString(); }
+  /// The colour series k is drawn in.
+  QColor seriesColour(std::size_t k) const;
+  /// The visible series' values at the sample nearest t_s, one per line
+  /// with the unit ("t 24.30 s\nFx  0.05 N, N m ..."): the hover tooltip.
+  QString valuesAt(double t_s) const;
+  /// The tooltip the cursor last showed ("" none).
+  QString hoverText() const { return hover_text_; }
+  /// The legend's text now: every series' name, then the markers' kinds.
+  QStringList legendEntries() const;
 
  protected:
   void contextMenuEvent(QContextMenuEvent* e) override;
@@ -92,6 +115,13 @@ class TimeSeriesPlot : public QWidget {
   std::vector<QLineSeries*> marker_legend_;       // one empty series per kind: its legend entry
   std::vector<std::string> names_;
   QLineSeries* reference_ = nullptr;
+  QGraphicsSimpleTextItem* reference_label_ = nullptr;  // the reference's name on the plot
+  void placeReferenceLabel();
+  QString unit_;
+  std::vector<QToolButton*> legend_buttons_;  // one per series: its name and colour; checked while shown
+  QLabel* markers_label_ = nullptr;           // the event markers' colours by kind
+
+  QString hover_text_;
   double reference_value_ = 0.0;
   double now_s_ = -1.0;
   double window_s_ = 30.0;

@@ -34,6 +34,8 @@ class FixtureBehaviour {
   Result step(const TickContext& ctx, ContactBook& book, MotionPort& port);
   /// D's failures are its own (a direction ends, the other follows); the
   /// check's B failing fails the pipeline.
+  /// The fixture is being circled (D), not checked (B).
+  bool circling() const { return phase_ == Phase::kCircleCcw || phase_ == Phase::kCircleCw; }
   bool handlesPrimitiveFailure() const { return phase_ == Phase::kCircleCcw || phase_ == Phase::kCircleCw; }
   std::string stateName() const;
 

@@ -1,5 +1,7 @@
 #include "engine/pipeline/pipeline.h"
 
+#include <algorithm>
+
 #include "engine/primitives/coordinated_move.h"
 
 #include <cmath>
@@ -68,6 +70,52 @@ std::string Pipeline::stateName() const {
     case State::kFailed: return "failed";
   }
   return "?";
+}
+
+const char* toString(PipelineProgress::Phase p) {
+  using P = PipelineProgress::Phase;
+  switch (p) {
+    case P::kNone: return "idle";
+    case P::kTension: return "tension";
+    case P::kTare: return "re-zero the wrists";
+    case P::kFixtureCheck: return "fixture check";
+    case P::kFixtureCircle: return "circle the fixture";
+    case P::kSearch: return "search";
+    case P::kTwoPegs: return "two pegs";
+    case P::kRoute: return "route around a contact";
+    case P::kDone: return "done";
+    case P::kFailed: return "failed";
+  }
+  return "?";
+}
+
+PipelineProgress Pipeline::progress() const {
+  using P = PipelineProgress::Phase;
+  PipelineProgress g;
+  // Shares of the bar by phase: the search's legs take most of a run.
+  constexpr double kAfterTension = 0.05, kAfterTare = 0.10, kAfterCheck = 0.20, kSearchEnd = 0.95;
+  const double leg_share = (kSearchEnd - kAfterCheck) / SearchBehaviour::kLegs;
+  const auto inSearch = [&](P phase) {
+    g.phase = phase;
+    g.leg = std::clamp(search_.legNumber(), 1, SearchBehaviour::kLegs);
+    g.legs = SearchBehaviour::kLegs;
+    g.fraction = kAfterCheck + leg_share * (g.leg - 1);
+  };
+  switch (state_) {
+    case State::kIdle: g.phase = P::kNone; break;
+    case State::kTension: g.phase = P::kTension; g.fraction = 0.0; break;
+    case State::kTare: g.phase = P::kTare; g.fraction = kAfterTension; break;
+    case State::kFixture:
+      g.phase = fixture_.circling() ? P::kFixtureCircle : P::kFixtureCheck;
+      g.fraction = fixture_.circling() ? kAfterCheck : kAfterTare;
+      break;
+    case State::kSearch: inSearch(P::kSearch); break;
+    case State::kTwoPegs: inSearch(P::kTwoPegs); break;
+    case State::kRoute: inSearch(P::kRoute); break;
+    case State::kDone: g.phase = P::kDone; g.fraction = 1.0; break;
+    case State::kFailed: g.phase = P::kFailed; g.fraction = 1.0; break;
+  }
+  return g;
 }
 
 void Pipeline::fail(const TickContext& ctx, const std::string& why) {

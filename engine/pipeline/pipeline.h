@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "engine/pipeline/pipeline_progress.h"
+
 namespace capstan::engine {
 
 /// The Section VI pipeline (Algorithms 1 to 3) on the engine tick, as a
@@ -51,6 +53,8 @@ class Pipeline {
   bool done() const { return state_ == State::kDone || state_ == State::kFailed; }
   bool failed() const { return state_ == State::kFailed; }
   std::string stateName() const;
+  /// Where the run is among the pipeline's phases, for a progress display.
+  PipelineProgress progress() const;
   const std::vector<PipelineEvent>& events() const { return book_.events.all(); }
   const std::vector<ContactRecord>& contacts() const { return book_.contacts; }
   /// The contact being estimated, or nullptr.

@@ -39,6 +39,9 @@ class SearchBehaviour {
   /// The current leg's direction: +1 forward, -1 backward.
   int leg() const { return leg_; }
   bool lowering() const { return lowering_; }
+  /// The leg under way, 1 to kLegs (the lowering counts as leg 1's start).
+  int legNumber() const { return sweep_index_ + 1; }
+  static constexpr int kLegs = 3;
   std::string stateName() const {
     return lowering_ ? "lower to peg height (A)" : "search back and forth (A)";
   }

@@ -343,14 +343,25 @@ TEST(Console, OnTheHardwareBackendTheOperatorSeesAFaultAndResetsIt) {
   EXPECT_NE(window.state().snapshot.measurement.status_text.find("egm left"), std::string::npos)
       << window.state().snapshot.measurement.status_text;
   EXPECT_EQ(window.state().snapshot.status, engine::EngineStatus::kFault);
-  // Back, and released by the operator.
+  // Back, and released by the operator. A controller starts its sequence
+  // over; the client takes that only after a silence (a restart), so the
+  // new one starts after it, not at whatever moment the GUI saw the fault.
+  QTest::qWait(static_cast<int>(1000 * hardware::SequenceTracker::kRestartSilence_s) + 100);
   egm_l = std::make_unique<FakeEgmController>("127.0.0.1", backend.egmPort(engine::Arm::kLeft));
   egm_l->start();
   QTest::qWait(500);
   EXPECT_EQ(status(), engine::BackendStatus::kFault) << "a fault latches until the operator resets";
   action("Reset fault")->trigger();
   EXPECT_TRUE(waitFor([&] { return status() == engine::BackendStatus::kOk; }, 5.0))
-      << window.state().snapshot.measurement.status_text;
+      << window.state().snapshot.measurement.status_text << [&] {
+           std::string t;
+           for (const auto& st : backend.streamStats()) {
+             t += "\nreceived " + std::to_string(st.received) + " foreign " + std::to_string(st.foreign) + " malformed " +
+                  std::to_string(st.malformed) + " out_of_order " + std::to_string(st.out_of_order) + " restarts " +
+                  std::to_string(st.restarts) + " age " + std::to_string(st.age_s);
+           }
+           return t;
+         }();
   runner.stop();
   backend.stop();
 }
