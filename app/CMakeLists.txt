@@ -12,6 +12,6 @@ endif()
 
 if(CAPSTAN_BUILD_GUI)
   set(CMAKE_AUTOMOC ON)
-  add_executable(capstan-console capstan_console.cpp engine_runner.cpp engine_runner.h cell_scene.cpp)
+  add_executable(capstan-console capstan_console.cpp engine_runner.cpp engine_runner.h cell_scene.cpp cell_editor.cpp cell_editor.h)
   target_link_libraries(capstan-console PRIVATE capstan::ui capstan::sim capstan::hardware Threads::Threads capstan::warnings)
 endif()

@@ -1,6 +1,6 @@
 // capstan-console: the operator console, on the simulated cell (default),
 // the real cell or a recording.
-//   capstan-console [--scenario FILE] [--params FILE] [--run-pipeline] [--record DIR]
+//   capstan-console [--scenario FILE] [--params FILE] [--run-pipeline] [--edit-cell] [--record DIR]
 //                   [--backend sim | hardware --hw-config FILE | replay --log FILE.mcap]
 //                   [--quit-after SECONDS [--screenshot FILE]]
 #include "app/engine_runner.h"
@@ -18,12 +18,16 @@
 #include "engine/io/session_script.h"
 #include "sim/session_runner.h"
 #include "sim/sim_backend.h"
+#include "app/cell_editor.h"
 #include "app/cell_scene.h"
 #include "ui/console_scene.h"
 #include "ui/main_window.h"
 #include "widgets/scene_view.h"
 
 #include <QApplication>
+#include <QDockWidget>
+#include <QMenuBar>
+#include <QScrollArea>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
@@ -145,7 +149,7 @@ int runScript(QApplication& app, const std::string& script_file, const std::stri
 }  // namespace
 
 const char* const kUsage =
-    "usage: capstan-console [--scenario FILE] [--params FILE] [--run-pipeline] [--record DIR]\n"
+    "usage: capstan-console [--scenario FILE] [--params FILE] [--run-pipeline] [--edit-cell] [--record DIR]\n"
     "                       [--backend sim | --backend hardware --hw-config FILE | --backend replay --log FILE.mcap]\n"
     "                       [--script FILE [--out DIR]]\n"
     "                       [--quit-after SECONDS [--screenshot FILE]]   (quit after SECONDS, printing the rates;\n"
@@ -172,6 +176,7 @@ int main(int argc, char** argv) {
   std::string screenshot;
   double quit_after = -1.0;
   bool run_pipeline = false;
+  bool edit_cell = false;  // open the cell editor at start
   bool scenario_given = false;
   std::string script_file, out_dir = "out/session";
   std::string backend_name = "sim", hw_config, log_file, record_dir;
@@ -201,6 +206,7 @@ int main(int argc, char** argv) {
       }
     }
     else if (a == "--run-pipeline") run_pipeline = true;
+    else if (a == "--edit-cell") edit_cell = true;
     else if (a == "--script") script_file = value();
     else if (a == "--out") out_dir = value();
     else if (a == "--backend") {
@@ -299,6 +305,23 @@ int main(int argc, char** argv) {
                              : backend_name == "replay" ? "replay of " + log_file
                                                         : (meta.scenario.empty() ? scenario_file : meta.scenario) + " (simulated cell)";
     window.setWindowTitle(QString::fromStdString("Capstan operator console: " + what));
+    // The cell editor (simulated cell): hidden until Cell > Cell editor.
+    if (backend_name == "sim") {
+      auto* editor = new app::CellEditor(sim::loadScenario(scenario_file));
+      auto* dock = new QDockWidget("Cell editor", &window);
+      dock->setObjectName("cellEditorDock");
+      auto* scroll = new QScrollArea;
+      scroll->setWidget(editor);
+      scroll->setWidgetResizable(true);
+      dock->setWidget(scroll);
+      window.addDockWidget(Qt::LeftDockWidgetArea, dock);
+      dock->setVisible(edit_cell);
+      window.menuBar()->addMenu("Cell")->addAction(dock->toggleViewAction());
+      QObject::connect(window.sceneView(), &widgets::SceneView::tableClicked, editor, [editor, dock](double x, double y) {
+        if (dock->isVisible()) editor->placeAt(x, y);
+      });
+      QObject::connect(editor, &app::CellEditor::cellChanged, &window, [&window, editor] { window.setCell(editor->cellScene()); });
+    }
     window.resize(1400, 900);
     window.show();
     runner.start();

@@ -162,8 +162,17 @@ void EngineRunner::loop() {
     // Pace to the control rate times the speed factor (a simulator has no clock of its own).
     next += std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(wall_period));
     const auto now = clock::now();
-    if (next > now) std::this_thread::sleep_until(next);
-    else if (now - next > std::chrono::milliseconds(100)) next = now;  // fell far behind: do not try to catch up
+    if (next > now) {
+      std::this_thread::sleep_until(next);
+    } else {
+      if (now - next > std::chrono::milliseconds(100)) next = now;  // fell far behind: do not try to catch up
+      // A simulator or a replay asked to run faster than it can is always
+      // behind and would never sleep: a SCHED_FIFO thread that never sleeps
+      // kept a core from Qt's painting threads and stalled the window for
+      // seconds. It gives up 0.2 ms a tick (the real cell paces itself in
+      // read() and is never here for long).
+      if (!caps.realtime) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
   }
 }
 

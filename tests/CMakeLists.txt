@@ -30,7 +30,7 @@ target_compile_definitions(mcap_log_test PRIVATE CAPSTAN_NPM_DIR="${PROJECT_BINA
 if(CAPSTAN_BUILD_GUI)
   find_program(XVFB_RUN xvfb-run REQUIRED)
   set(CMAKE_AUTOMOC ON)
-  add_executable(console_test gui/console_test.cpp ${PROJECT_SOURCE_DIR}/app/engine_runner.cpp ${PROJECT_SOURCE_DIR}/app/cell_scene.cpp)
+  add_executable(console_test gui/console_test.cpp gui/legibility_test.cpp gui/fixed_bridge.h ${PROJECT_SOURCE_DIR}/app/engine_runner.cpp ${PROJECT_SOURCE_DIR}/app/cell_scene.cpp ${PROJECT_SOURCE_DIR}/app/cell_editor.cpp ${PROJECT_SOURCE_DIR}/app/cell_editor.h)
   target_link_libraries(console_test PRIVATE capstan::ui capstan::sim capstan::hardware capstan_egm_fake Qt6::Test GTest::gtest Threads::Threads capstan::warnings)
   set_target_properties(console_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
   target_compile_definitions(console_test PRIVATE CAPSTAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -612,6 +612,11 @@ void MainWindow::updatePipelineStatus(const ConsoleState& s) {
 QString MainWindow::pipelineStatusText() const { return pipeline_status_->text(); }
 int MainWindow::pipelineProgressPercent() const { return pipeline_progress_->value(); }
 
+void MainWindow::setCell(widgets::SceneData cell) {
+  cell_ = std::move(cell);
+  if (have_state_) updateScene(state_);
+}
+
 void MainWindow::updateScene(const ConsoleState& s) { scene_->setScene(sceneOf(s, robot_, cell_)); }
 
 void MainWindow::updateTable(const engine::DloGraph& g) {

@@ -47,6 +47,8 @@ class MainWindow : public QMainWindow {
              double max_tension_N, QWidget* parent = nullptr);
   ~MainWindow() override;
   widgets::SceneView* sceneView() const { return scene_; }
+  /// Replaces the static part of the scene (the cell editor's obstacles).
+  void setCell(widgets::SceneData cell);
   /// Refreshes that took a new state so far (for the rate figures).
   long refreshes() const { return refreshes_; }
   /// Plot redraws so far.

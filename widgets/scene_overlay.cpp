@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <vector>
 
 namespace capstan::widgets {
 
@@ -31,11 +32,15 @@ QColor qcolour(const Eigen::Vector4d& c, double scale = 1.0) {
                           static_cast<float>(c.z() * scale), static_cast<float>(c.w()));
 }
 
+// The box a text takes with its bottom left at `at`.
+QRectF textBox(const QPainter& p, const QPointF& at, const QString& text) {
+  const QFontMetrics fm(p.font());
+  return QRectF(at.x(), at.y() - fm.ascent(), fm.horizontalAdvance(text) + 4, fm.height());
+}
+
 // A text on a light box, its bottom left at `at`.
 void boxedText(QPainter& p, const QPointF& at, const QString& text, const QColor& colour) {
-  const QFontMetrics fm(p.font());
-  const QRectF r(at.x(), at.y() - fm.ascent(), fm.horizontalAdvance(text) + 4, fm.height());
-  p.fillRect(r.adjusted(-1, -1, 1, 1), QColor(255, 255, 255, 185));
+  p.fillRect(textBox(p, at, text).adjusted(-1, -1, 1, 1), QColor(255, 255, 255, 185));
   p.setPen(colour);
   p.drawText(QPointF(at.x() + 2, at.y()), text);
 }
@@ -98,7 +103,10 @@ void paintSceneOverlay(QPainter& p, const SceneData& d, const Projector& project
   if (project(Eigen::Vector3d(0.16, -0.49, 0.0), &at)) {
     boxedText(p, at, QString("grid %1 mm").arg(kGridSpacing_m * 1e3, 0, 'f', 0), QColor(60, 50, 40));
   }
-  // Each feature point: its table row, class and position.
+  // Each feature point: its table row, class and position; a label that
+  // would cover one drawn before moves down a line, or up (two contacts of
+  // a hook lie a slot apart).
+  std::vector<QRectF> taken;
   for (std::size_t i = 0; graph_visible && i < d.points.size(); ++i) {
     const auto& q = d.points[i];
     if (!project(q.p, &at)) continue;
@@ -109,7 +117,19 @@ void paintSceneOverlay(QPainter& p, const SceneData& d, const Projector& project
     p.setFont(lf);
     char text[96];
     std::snprintf(text, sizeof text, "%zu %c  %.0f %.0f %.0f mm", i, q.cls, q.p.x() * 1e3, q.p.y() * 1e3, q.p.z() * 1e3);
-    boxedText(p, at + QPointF(8, -8), text, selected ? QColor(0, 0, 0) : qcolour(classColourRgba(q.cls), 0.5));
+    QPointF place = at + QPointF(8, -8);
+    const double line = QFontMetrics(p.font()).height() + 2;
+    for (const double dy : {0.0, line, -line, 2 * line, -2 * line}) {
+      const QRectF r = textBox(p, at + QPointF(8, -8 + dy), text);
+      bool free = true;
+      for (const auto& t : taken) free = free && !t.intersects(r);
+      if (free) {
+        place = at + QPointF(8, -8 + dy);
+        break;
+      }
+    }
+    taken.push_back(textBox(p, place, text));
+    boxedText(p, place, text, selected ? QColor(0, 0, 0) : qcolour(classColourRgba(q.cls), 0.5));
   }
   p.setFont(f);
   if (size.width() > 260 && size.height() > 200) legend(p);

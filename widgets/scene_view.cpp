@@ -96,6 +96,22 @@ class SceneView::GlWindow : public QOpenGLWindow {
     return best;
   }
   std::function<void(int)> on_pick;  // a click (no drag) on a feature point
+  std::function<void(double, double)> on_table;  // a click (no drag) on the table plane z = 0, in {B} [m]
+  /// Where the ray through a click meets the table plane z = 0, in {B} [m].
+  bool onTable(const QPointF& at, Eigen::Vector2d* xy) const {
+    if (!viewer || !viewer->getCamera()->getViewport()) return false;
+    const osg::Camera* cam = viewer->getCamera();
+    const osg::Matrixd vpw = cam->getViewMatrix() * cam->getProjectionMatrix() * cam->getViewport()->computeWindowMatrix();
+    const osg::Matrixd inv = osg::Matrixd::inverse(vpw);
+    const double wx = at.x() * dpr, wy = cam->getViewport()->height() - at.y() * dpr;
+    const osg::Vec3d a = osg::Vec3d(wx, wy, 0.0) * inv, b = osg::Vec3d(wx, wy, 1.0) * inv;
+    if (std::abs(b.z() - a.z()) < 1e-12) return false;
+    const double t = -a.z() / (b.z() - a.z());
+    if (t < 0.0 || t > 1.0) return false;
+    const osg::Vec3d p = a + (b - a) * t;
+    *xy = Eigen::Vector2d(p.x(), p.y());
+    return true;
+  }
 
  protected:
 
@@ -138,7 +154,6 @@ class SceneView::GlWindow : public QOpenGLWindow {
       gl->glDepthMask(GL_TRUE);
       gl->glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
       if (osg::State* st = window->getState()) {
-        st->reset();
         st->dirtyAllModes();
         st->dirtyAllAttributes();
         st->dirtyAllVertexArrays();
@@ -166,6 +181,11 @@ class SceneView::GlWindow : public QOpenGLWindow {
     if (e->button() == Qt::LeftButton && (e->position() - press_at).manhattanLength() < 4.0 && on_pick) {
       const int i = pick(e->position());
       if (i >= 0) on_pick(i);
+    }
+    Eigen::Vector2d xy;
+    if (e->button() == Qt::LeftButton && (e->position() - press_at).manhattanLength() < 4.0 && on_table &&
+        onTable(e->position(), &xy)) {
+      on_table(xy.x(), xy.y());
     }
     window->getEventQueue()->mouseButtonRelease(e->position().x() * dpr, e->position().y() * dpr, osgButton(e->button()));
     update();
@@ -200,6 +220,7 @@ SceneView::SceneView(QWidget* parent) : QWidget(parent) {
     setSelected(i);
     emit pointClicked(i);
   };
+  gl_->on_table = [this](double x, double y) { emit tableClicked(x, y); };
 }
 
 void SceneView::setSelected(int index) {
@@ -209,6 +230,8 @@ void SceneView::setSelected(int index) {
   gl_->dirty = true;
   gl_->update();
 }
+
+bool SceneView::tablePoint(const QPoint& at, Eigen::Vector2d* xy_m) const { return gl_->onTable(QPointF(at), xy_m); }
 
 bool SceneView::pointPosition(int index, QPoint* at) const {
   QPointF q;

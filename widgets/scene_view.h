@@ -53,10 +53,15 @@ class SceneView : public QWidget {
   /// Where feature point `index` is drawn, in the view's pixels; false when
   /// it is not in view.
   bool pointPosition(int index, QPoint* at) const;
+  /// Where a click at `at` (view pixels) meets the table plane z = 0 [m].
+  bool tablePoint(const QPoint& at, Eigen::Vector2d* xy_m) const;
 
  signals:
   /// The operator clicked feature point `index` in the view.
   void pointClicked(int index);
+  /// The operator clicked the table plane (z = 0) at (x, y) in {B} [m]
+  /// (the cell editor places and moves obstacles there).
+  void tableClicked(double x_m, double y_m);
 
  private:
   int selected_ = -1;

@@ -65,6 +65,10 @@ t1=$(date +%s.%N)
 [[ "$(cat "$work/c1/report/merge_exit")" == 0 ]] || fail "the merge of 4 shards had runs missing: $(cat "$work/c1/merge.txt")"
 n=$(ls "$work/c1/cells/fixture"/*.yaml | wc -l)
 [[ "$n" -eq 8 ]] || fail "the generation job made $n cells, not 8"
+# --status counts the runs from the shards' logs: all 8 done, none running.
+"$src/scripts/campaign" --status "$work/c1" > "$work/c1_status.txt"
+grep -q "runs: 8 of 8 done" "$work/c1_status.txt" || fail "--status did not count 8 runs done: $(cat "$work/c1_status.txt")"
+grep -q "no shard running" "$work/c1_status.txt" || fail "--status says a shard still runs: $(cat "$work/c1_status.txt")"
 
 # 2. The same campaign on one machine, --jobs 2.
 t2=$(date +%s.%N)

@@ -38,6 +38,7 @@
 #include <QAction>
 
 #include "engine/run/run_driver.h"
+#include "fixed_bridge.h"
 #include "eval/contact_scorer.h"
 
 #include <gtest/gtest.h>
@@ -226,26 +227,6 @@ TEST(Console, ThePrimitivePanelRefusesBadTargetsAndForces) {
   c.waitFor([] { return false; }, 0.3);
   EXPECT_EQ(c.eng.snapshot().primitive, primitive_before) << "a refused primitive ran";
 }
-
-// A bridge with one fixed state: the engine ticked a fixed number of times.
-class FixedBridge : public ui::ConsoleBridge {
- public:
-  explicit FixedBridge(ui::ConsoleState s) : state_(std::move(s)) {}
-  bool take(ui::ConsoleState* out) override {
-    if (taken_) return false;
-    *out = state_;
-    taken_ = true;
-    return true;
-  }
-  void post(const engine::EngineCommand&) override {}
-  void setEstop(bool) override {}
-  void setSpeed(double) override {}
-  void setPaused(bool) override {}
-
- private:
-  ui::ConsoleState state_;
-  bool taken_ = false;
-};
 
 // The 3D view of configuration 1 after the scripted pull, from the front,
 // against tests/gui/reference/config1_front.png (mean squared error per
