@@ -24,12 +24,13 @@
 #include <QVBoxLayout>
 
 #include <cmath>
+#include <numbers>
 
 namespace capstan::app {
 namespace {
 
 using Type = sim::ObstacleSpec::Type;
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = std::numbers::pi / 180.0;
 
 // A spin box in mm (or deg) for a value kept in m (or rad); wide bounds on
 // purpose: the loader, not the widget, says what is out of range.

@@ -62,11 +62,15 @@ class Lines {
 
 }  // namespace
 
+osg::Matrixd worldToWindow(const osg::Camera& cam) {
+  return cam.getViewMatrix() * cam.getProjectionMatrix() * cam.getViewport()->computeWindowMatrix();
+}
+
 bool projectWith(const osg::Camera& cam, const Eigen::Vector3d& p, double dpr, QPointF* out) {
   if (!cam.getViewport()) return false;
   const osg::Vec3d q(p.x(), p.y(), p.z());
   if ((q * cam.getViewMatrix()).z() >= 0.0) return false;  // behind the camera
-  const osg::Vec3d s = q * cam.getViewMatrix() * cam.getProjectionMatrix() * cam.getViewport()->computeWindowMatrix();
+  const osg::Vec3d s = q * worldToWindow(cam);
   *out = QPointF(s.x() / dpr, (cam.getViewport()->height() - s.y()) / dpr);
   return true;
 }

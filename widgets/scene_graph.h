@@ -19,6 +19,9 @@ namespace capstan::widgets {
 /// Where p in {B} falls in `camera`'s viewport, in logical pixels (device
 /// pixels / dpr, top left origin); false behind the camera.
 bool projectWith(const osg::Camera& camera, const Eigen::Vector3d& p, double dpr, QPointF* out);
+/// {B} to `camera`'s window coordinates (device pixels, bottom left origin);
+/// the camera must have a viewport.
+osg::Matrixd worldToWindow(const osg::Camera& camera);
 
 /// The 3D scene as an OpenSceneGraph graph, shared by the console's view
 /// (SceneView) and the headless renderer (OffscreenRenderer): a static part

@@ -101,8 +101,7 @@ class SceneView::GlWindow : public QOpenGLWindow {
   bool onTable(const QPointF& at, Eigen::Vector2d* xy) const {
     if (!viewer || !viewer->getCamera()->getViewport()) return false;
     const osg::Camera* cam = viewer->getCamera();
-    const osg::Matrixd vpw = cam->getViewMatrix() * cam->getProjectionMatrix() * cam->getViewport()->computeWindowMatrix();
-    const osg::Matrixd inv = osg::Matrixd::inverse(vpw);
+    const osg::Matrixd inv = osg::Matrixd::inverse(worldToWindow(*cam));
     const double wx = at.x() * dpr, wy = cam->getViewport()->height() - at.y() * dpr;
     const osg::Vec3d a = osg::Vec3d(wx, wy, 0.0) * inv, b = osg::Vec3d(wx, wy, 1.0) * inv;
     if (std::abs(b.z() - a.z()) < 1e-12) return false;

@@ -4,7 +4,6 @@
 #include <QGraphicsSimpleTextItem>
 #include <QToolTip>
 #include <QChartView>
-#include <QLegendMarker>
 #include <QLineSeries>
 #include <QValueAxis>
 #include <QContextMenuEvent>
@@ -155,9 +154,6 @@ void TimeSeriesPlot::addMarker(double t, const std::string& kind) {
     k = static_cast<int>(it - marker_kinds_.begin());
     if (it == marker_kinds_.end()) {
       marker_kinds_.push_back(kind);
-      QLineSeries* entry = addLine(markerColour(k), Qt::SolidLine);
-      entry->setName(QString::fromStdString(kind));
-      marker_legend_.push_back(entry);
       QString text = "<small>events: ";
       for (std::size_t i = 0; i < marker_kinds_.size(); ++i) {
         text += QString("<span style='color:%1'>&#9646;</span>&nbsp;%2 &nbsp;")
@@ -175,13 +171,6 @@ void TimeSeriesPlot::setSeriesVisible(std::size_t k, bool visible) {
   visible_[k] = visible;
   series_[k]->setVisible(visible);
   for (auto* r : gap_runs_[k]) r->setVisible(visible);
-  // The legend entry stays, dimmed while hidden, so it can be clicked back.
-  for (QLegendMarker* m : chart_->legend()->markers(series_[k])) {
-    m->setVisible(true);
-    QColor c = m->labelBrush().color();
-    c.setAlphaF(visible ? 1.0 : 0.35);
-    m->setLabelBrush(QBrush(c));
-  }
   if (k < legend_buttons_.size() && legend_buttons_[k]->isChecked() != visible) {
     const QSignalBlocker block(legend_buttons_[k]);
     legend_buttons_[k]->setChecked(visible);
@@ -220,7 +209,6 @@ void TimeSeriesPlot::fillSeries(long first, long stride, double& lo, double& hi)
       run->setPen(series_[k]->pen());
       run->setUseOpenGL(use_gl_);
       run->setVisible(visible_[k]);
-      chart_->legend()->markers(run).front()->setVisible(false);
       extra.push_back(run);
     }
     for (size_t r = 0; r < extra.size(); ++r) extra[r]->replace(r + 1 < runs.size() ? runs[r + 1] : QList<QPointF>());
@@ -333,7 +321,6 @@ void TimeSeriesPlot::refresh(bool even_hidden) {
     if (tm < t0 || tm > t1) continue;
     if (used == markers_.size()) {
       QLineSeries* m = addLine(QColor(150, 150, 150), Qt::SolidLine);  // solid: dashed lines cost the software renderer about 4 frames/s
-      chart_->legend()->markers(m).front()->setVisible(false);
       markers_.push_back(m);
     }
     QLineSeries* m = markers_[used++];

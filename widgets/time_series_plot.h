@@ -112,7 +112,6 @@ class TimeSeriesPlot : public QWidget {
   std::vector<std::deque<double>> y_;
   std::deque<std::pair<double, int>> marker_t_;  // time, index into marker_kinds_ (-1: none)
   std::vector<std::string> marker_kinds_;
-  std::vector<QLineSeries*> marker_legend_;       // one empty series per kind: its legend entry
   std::vector<std::string> names_;
   QLineSeries* reference_ = nullptr;
   QGraphicsSimpleTextItem* reference_label_ = nullptr;  // the reference's name on the plot

@@ -1,7 +1,5 @@
 #include "engine/pipeline/pipeline.h"
 
-#include <algorithm>
-
 #include "engine/primitives/coordinated_move.h"
 
 #include <cmath>
@@ -97,7 +95,7 @@ PipelineProgress Pipeline::progress() const {
   const double leg_share = (kSearchEnd - kAfterCheck) / SearchBehaviour::kLegs;
   const auto inSearch = [&](P phase) {
     g.phase = phase;
-    g.leg = std::clamp(search_.legNumber(), 1, SearchBehaviour::kLegs);
+    g.leg = search_.legNumber();
     g.legs = SearchBehaviour::kLegs;
     g.fraction = kAfterCheck + leg_share * (g.leg - 1);
   };
