@@ -559,6 +559,7 @@ int main(int argc, char** argv) {
       widgets::SceneData cell;
       std::optional<ui::ConsoleState> current;
       if (renderer.init(1280, 800, render_error)) {
+        app::ensureOffscreenApp();  // the overlay's labels are painted by Qt: fonts need a QGuiApplication
         for (const auto& st : script.steps) {
           if (st.kind == engine::ScriptStep::Kind::kLoadScenario) {
             // A bad scenario is the session's to report, with the script's line.

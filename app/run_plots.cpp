@@ -14,11 +14,8 @@
 #include <set>
 
 namespace capstan::app {
-namespace {
 
-// One QApplication for the process, on the offscreen platform unless one
-// exists already (Qt Charts render there; PLATFORM.md).
-void ensureApp() {
+void ensureOffscreenApp() {
   if (QCoreApplication::instance()) return;
   if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen");
   ensureXdgRuntimeDir();
@@ -29,10 +26,8 @@ void ensureApp() {
   (void)app;
 }
 
-}  // namespace
-
 bool writeErrorPlot(const runner::RunResult& run, const std::string& path) {
-  ensureApp();
+  ensureOffscreenApp();
   widgets::TimeSeriesPlot plot(QString("%1 seed %2: estimation error").arg(QString::fromStdString(run.scenario)).arg(run.seed),
                                {"e_x", "e_y", "e_z"}, "mm");
   plot.resize(1000, 420);
@@ -106,7 +101,7 @@ QColor classColour(const std::string& cls) {
 }  // namespace
 
 std::vector<std::string> writeCampaignPlots(const std::vector<eval::RunRecord>& runs, const std::string& out_dir) {
-  ensureApp();
+  ensureOffscreenApp();
   std::set<std::string> keys;
   for (const auto& r : runs) {
     for (const auto& kv : r.drawn) keys.insert(kv.first);

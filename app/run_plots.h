@@ -8,6 +8,11 @@
 
 namespace capstan::app {
 
+/// One QApplication for the process, on Qt's offscreen platform unless one
+/// exists already or QT_QPA_PLATFORM names another (PLATFORM.md). Qt Charts
+/// and the screenshots' QPainter overlay (labels, legend: fonts) need it.
+void ensureOffscreenApp();
+
 /// Writes the run's estimation error per axis over time, with the events
 /// marked (the paper's Figs. 7 and 8), as a PNG at `path`, drawn by the
 /// console's TimeSeriesPlot without a display (Qt's offscreen platform).

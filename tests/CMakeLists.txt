@@ -58,6 +58,10 @@ if(TARGET capstan-run)
   set(cli_out ${PROJECT_BINARY_DIR}/test_out/cli_demo)
   add_test(NAME cli_demo COMMAND ${CMAKE_COMMAND} -DRUN=$<TARGET_FILE:capstan-run> -DOUT=${cli_out}
                                  -DWITH_PLOT=${CAPSTAN_BUILD_GUI} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/demo_test.cmake)
+  add_test(NAME cli_session COMMAND ${CMAKE_COMMAND} -DRUN=$<TARGET_FILE:capstan-run> -DOUT=${PROJECT_BINARY_DIR}/test_out/cli_session
+                                    -DSCRIPT=${PROJECT_SOURCE_DIR}/resources/scripts/demo.yaml -DWITH_PLOT=${CAPSTAN_BUILD_GUI}
+                                    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/session_test.cmake)
+  set_tests_properties(cli_session PROPERTIES LABELS scenario TIMEOUT 300)
   add_test(NAME cli_campaign COMMAND ${CMAKE_COMMAND} -DRUN=$<TARGET_FILE:capstan-run> -DOUT=${PROJECT_BINARY_DIR}/test_out/cli_campaign
                                      -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/campaign_test.cmake)
   set_tests_properties(cli_campaign PROPERTIES LABELS scenario TIMEOUT 300)

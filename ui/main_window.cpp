@@ -251,9 +251,11 @@ void MainWindow::buildUi() {
   tabs_bottom_->addTab(plot_err_, "error");
   tabs_bottom_->addTab(plot_est_, "estimate");
   tabs_bottom_->addTab(plot_eig_, "P vs T_v");
-  for (auto* p : plots_) {
-    p->setUseOpenGL(QGuiApplication::platformName() != "offscreen");
-  }
+  // The plots draw with Qt's raster engine. Qt Charts' OpenGL series put a
+  // QOpenGLWidget in the window, which makes Qt compose the whole window
+  // with GL every frame: on a software renderer (llvmpipe under Xvfb) that
+  // held the view at 12 frames/s and the plots at 9 Hz, against 38 and 28
+  // without it (docs/console.md).
   split_right_->addWidget(tabs_top_);
   split_right_->addWidget(tabs_bottom_);
   auto* top = new QSplitter(Qt::Horizontal);

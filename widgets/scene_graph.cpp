@@ -188,15 +188,17 @@ void SceneGraph::update(const SceneData& d, const std::array<bool, kLayers>& vis
   if (d.has_estimate && layer(L::kEstimate)) {
     // The 3-sigma covariance ellipsoid: a unit sphere scaled by 3 sqrt(lambda) along P's eigenvectors.
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(d.covariance);
-    // At least 6 mm a semi-axis, so a converged estimate stays visible at the default view.
-    const Eigen::Vector3d s = (3.0 * es.eigenvalues().cwiseMax(1e-12).cwiseSqrt()).cwiseMax(0.006);
+    // At least 12 mm a semi-axis, so a converged estimate stays visible at the
+    // default view: a contact point's own sphere is 6 mm, and an ellipsoid
+    // no larger than it was hidden inside it (it was never seen before).
+    const Eigen::Vector3d s = (3.0 * es.eigenvalues().cwiseMax(1e-12).cwiseSqrt()).cwiseMax(0.012);
     osg::Matrixd M;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) M(c, r) = es.eigenvectors()(r, c) * s[c];  // OSG is row-vector: M(row=c, col=r)
     M.setTrans(v(d.estimate));
     osg::ref_ptr<osg::MatrixTransform> xf = new osg::MatrixTransform(M);
     osg::ref_ptr<osg::Geode> eg = new osg::Geode;
-    auto sd = shape(new osg::Sphere(osg::Vec3(), 1.0f), {1.0f, 0.85f, 0.1f, 0.35f});
+    auto sd = shape(new osg::Sphere(osg::Vec3(), 1.0f), {1.0f, 0.9f, 0.1f, 0.5f});
     sd->getOrCreateStateSet()->setMode(GL_BLEND, osg::StateAttribute::ON);
     sd->getOrCreateStateSet()->setRenderingHint(osg::StateSet::TRANSPARENT_BIN);
     sd->getOrCreateStateSet()->setMode(GL_NORMALIZE, osg::StateAttribute::ON);

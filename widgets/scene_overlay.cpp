@@ -38,28 +38,32 @@ QRectF textBox(const QPainter& p, const QPointF& at, const QString& text) {
   return QRectF(at.x(), at.y() - fm.ascent(), fm.horizontalAdvance(text) + 4, fm.height());
 }
 
-// A text on a light box, its bottom left at `at`.
-void boxedText(QPainter& p, const QPointF& at, const QString& text, const QColor& colour) {
-  p.fillRect(textBox(p, at, text).adjusted(-1, -1, 1, 1), QColor(255, 255, 255, 185));
+// A text on a light box, its bottom left at `at`; returns the box.
+QRect boxedText(QPainter& p, const QPointF& at, const QString& text, const QColor& colour) {
+  const QRectF box = textBox(p, at, text).adjusted(-1, -1, 1, 1);
+  p.fillRect(box, QColor(255, 255, 255, 185));
   p.setPen(colour);
   p.drawText(QPointF(at.x() + 2, at.y()), text);
+  return box.toAlignedRect().adjusted(-1, -1, 1, 1);
 }
 
-void legend(QPainter& p) {
+QRect legend(QPainter& p) {
   struct Row { QColor colour; QString text; bool line; };
   const Row rows[] = {
       {qcolour(classColourRgba('G')), "G  gripper", false},
       {qcolour(classColourRgba('U')), "U  unilateral (peg)", false},
       {qcolour(classColourRgba('B')), "B  bilateral (hook)", false},
       {qcolour(classColourRgba('F')), "F  fixture", false},
-      {QColor(255, 217, 26), "estimate, 3 sigma", false},
+      {QColor(255, 230, 26), "estimate, 3 sigma (min 12 mm)", false},
       {QColor(26, 178, 51), "ground truth (sim)", false},
       {QColor(217, 0, 217), "wrist pull, 20 mm/N", true},
   };
   QFont f = p.font();
   f.setPixelSize(12);
   p.setFont(f);
-  const int row = 17, w = 178, h = row * 7 + 52;
+  int widest = 0;
+  for (const auto& r : rows) widest = std::max(widest, QFontMetrics(f).horizontalAdvance(r.text));
+  const int row = 17, w = std::max(178, widest + 34), h = row * 7 + 52;
   const QRect box(8, 8, w, h);
   p.fillRect(box, QColor(255, 255, 255, 205));
   p.setPen(QColor(150, 150, 150));
@@ -84,11 +88,14 @@ void legend(QPainter& p) {
   p.drawText(QPoint(bar.left(), y + 20), "0");
   p.drawText(QPoint(bar.center().x() - 3, y + 20), QString::number(kTensionScaleTop_N / 2, 'g', 2));
   p.drawText(QPoint(bar.right() - 8, y + 20), QString::number(kTensionScaleTop_N, 'g', 2) + "+");
+  return box.adjusted(-1, -1, 2, 2);
 }
 
 }  // namespace
 
-void paintSceneOverlay(QPainter& p, const SceneData& d, const Projector& project, QSize size, bool graph_visible) {
+std::vector<QRect> paintSceneOverlay(QPainter& p, const SceneData& d, const Projector& project, QSize size,
+                                     bool graph_visible) {
+  std::vector<QRect> painted;
   p.setRenderHint(QPainter::TextAntialiasing, true);
   QFont f = p.font();
   f.setPixelSize(13);
@@ -98,10 +105,15 @@ void paintSceneOverlay(QPainter& p, const SceneData& d, const Projector& project
   const std::pair<Eigen::Vector3d, QString> axes[] = {{{0.105, 0, 0}, "x"}, {{0, 0.105, 0}, "y"}, {{0, 0, 0.105}, "z {B}"}};
   const QColor axis_colour[] = {QColor(200, 0, 0), QColor(0, 140, 0), QColor(0, 0, 200)};
   for (int k = 0; k < 3; ++k) {
-    if (project(axes[k].first, &at)) boxedText(p, at, axes[k].second, axis_colour[k]);
+    if (project(axes[k].first, &at)) painted.push_back(boxedText(p, at, axes[k].second, axis_colour[k]));
   }
   if (project(Eigen::Vector3d(0.16, -0.49, 0.0), &at)) {
-    boxedText(p, at, QString("grid %1 mm").arg(kGridSpacing_m * 1e3, 0, 'f', 0), QColor(60, 50, 40));
+    // The grid's corner may lie beyond the view's edge: the label stays inside.
+    const QString grid = QString("grid %1 mm").arg(kGridSpacing_m * 1e3, 0, 'f', 0);
+    const QRectF box = textBox(p, at, grid);
+    const double w = p.device()->width() / p.device()->devicePixelRatioF();
+    at.setX(std::clamp(at.x(), 4.0, std::max(4.0, w - box.width() - 4.0)));
+    painted.push_back(boxedText(p, at, grid, QColor(60, 50, 40)));
   }
   // Each feature point: its table row, class and position; a label that
   // would cover one drawn before moves down a line, or up (two contacts of
@@ -129,10 +141,11 @@ void paintSceneOverlay(QPainter& p, const SceneData& d, const Projector& project
       }
     }
     taken.push_back(textBox(p, place, text));
-    boxedText(p, place, text, selected ? QColor(0, 0, 0) : qcolour(classColourRgba(q.cls), 0.5));
+    painted.push_back(boxedText(p, place, text, selected ? QColor(0, 0, 0) : qcolour(classColourRgba(q.cls), 0.5)));
   }
   p.setFont(f);
-  if (size.width() > 260 && size.height() > 200) legend(p);
+  if (size.width() > 260 && size.height() > 200) painted.push_back(legend(p));
+  return painted;
 }
 
 }  // namespace capstan::widgets

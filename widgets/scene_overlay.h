@@ -3,9 +3,11 @@
 #include "widgets/scene_data.h"
 
 #include <QPointF>
+#include <QRect>
 #include <QSize>
 
 #include <functional>
+#include <vector>
 
 class QPainter;
 
@@ -22,7 +24,9 @@ using Projector = std::function<bool(const Eigen::Vector3d& p_B, QPointF* at)>;
 /// left. Text is drawn by Qt, not by OSG: osgText's glyph textures stalled
 /// Mesa's software renderer for seconds whenever a label changed.
 /// `graph_visible` is the Graph layer's switch (the labels go with it).
-void paintSceneOverlay(QPainter& painter, const SceneData& scene, const Projector& project, QSize size,
+/// Returns the boxes it painted, in logical pixels (the view copies only
+/// these onto its GL frame).
+std::vector<QRect> paintSceneOverlay(QPainter& painter, const SceneData& scene, const Projector& project, QSize size,
                        bool graph_visible);
 
 /// The colour of a feature point's class in the view ('G', 'U', 'B', 'F'), RGBA 0..1.

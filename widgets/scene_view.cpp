@@ -4,6 +4,7 @@
 #include "widgets/scene_overlay.h"
 
 #include <QElapsedTimer>
+#include <QImage>
 #include <QMouseEvent>
 #include <QOpenGLFunctions>
 #include <QOpenGLExtraFunctions>
@@ -34,6 +35,7 @@ class SceneView::GlWindow : public QOpenGLWindow {
   std::array<bool, SceneGraph::kLayers> hidden{};
   double dpr = 1.0;
   long frames = 0;
+  QImage overlay;  // the labels and legend, painted by Qt's raster engine each frame
   qint64 paint_ns = 0;  // OSG frame time since the last profile line (CAPSTAN_PROFILE)
 
   void setPreset(Preset p) {
@@ -129,11 +131,32 @@ class SceneView::GlWindow : public QOpenGLWindow {
     t.start();
     viewer->frame();
     {
-      // Labels and the legend, by Qt over the 3D picture; OSG is told its GL
-      // state is no longer what it left.
+      // Labels and the legend, by Qt over the 3D picture. The text is
+      // painted by the raster engine into an image, and only the boxes it
+      // painted are drawn with GL (a whole-view image cost llvmpipe 7 to
+      // 12 ms a frame): text drawn by Qt's GL engine puts a GL glyph cache
+      // on the shared font engines, which Qt Charts' static text item frees
+      // at exit after the GL context is gone (a crash on quit). OSG is then
+      // told its GL state is no longer what it left.
+      const QSize device(static_cast<int>(width() * dpr), static_cast<int>(height() * dpr));
+      if (overlay.size() != device) overlay = QImage(device, QImage::Format_ARGB32_Premultiplied);
+      overlay.setDevicePixelRatio(dpr);
+      overlay.fill(Qt::transparent);
+      std::vector<QRect> boxes;
+      {
+        QPainter image_painter(&overlay);
+        boxes = paintSceneOverlay(image_painter, pending, [this](const Eigen::Vector3d& p, QPointF* at) { return projectPoint(p, at); },
+                                  size(), !hidden[SceneGraph::kGraph]);
+      }
       QPainter painter(this);
-      paintSceneOverlay(painter, pending, [this](const Eigen::Vector3d& p, QPointF* at) { return projectPoint(p, at); },
-                        size(), !hidden[SceneGraph::kGraph]);
+      const QRect view(QPoint(0, 0), size());
+      for (const QRect& box : boxes) {
+        const QRect b = box.intersected(view);
+        if (b.isEmpty()) continue;
+        const QRect source(static_cast<int>(b.x() * dpr), static_cast<int>(b.y() * dpr), static_cast<int>(b.width() * dpr),
+                           static_cast<int>(b.height() * dpr));
+        painter.drawImage(b, overlay.copy(source));
+      }
       painter.end();
       // Qt's GL paint engine leaves its shader program, buffers and
       // vertex attributes bound; OSG draws fixed-function and believes the

@@ -178,13 +178,6 @@ void TimeSeriesPlot::setSeriesVisible(std::size_t k, bool visible) {
   refresh(true);
 }
 
-void TimeSeriesPlot::setUseOpenGL(bool on) {
-  use_gl_ = on;
-  for (auto* s : series_) s->setUseOpenGL(on);
-  for (auto& runs : gap_runs_)
-    for (auto* s : runs) s->setUseOpenGL(on);
-}
-
 void TimeSeriesPlot::fillSeries(long first, long stride, double& lo, double& hi) {
   const long n = static_cast<long>(t_.size()) - first;
   for (size_t k = 0; k < series_.size(); ++k) {
@@ -207,7 +200,6 @@ void TimeSeriesPlot::fillSeries(long first, long stride, double& lo, double& hi)
     while (extra.size() + 1 < runs.size()) {
       QLineSeries* run = addLine(series_[k]->pen().color(), Qt::SolidLine);
       run->setPen(series_[k]->pen());
-      run->setUseOpenGL(use_gl_);
       run->setVisible(visible_[k]);
       extra.push_back(run);
     }

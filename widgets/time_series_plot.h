@@ -48,9 +48,6 @@ class TimeSeriesPlot : public QWidget {
   std::pair<double, double> timeRange() const;
   /// Drops every sample and marker (a replay that seeks starts the plot over).
   void clear();
-  /// Draws the series with OpenGL (faster in a window; never offscreen,
-  /// where Qt 6.4 has no OpenGL and the lines would be missing).
-  void setUseOpenGL(bool on);
   void setWindow(double window_s) { window_s_ = window_s; }
   /// The shared time [s]: the window ends there even when this plot's own
   /// data stopped earlier (an estimate that ended), so every plot shows the
@@ -104,7 +101,6 @@ class TimeSeriesPlot : public QWidget {
   /// estimated): drawn apart, with the curve's pen, not joined across the gap.
   std::vector<std::vector<QLineSeries*>> gap_runs_;
   std::vector<QLineSeries*> markers_;
-  bool use_gl_ = false;
   std::vector<bool> visible_;
   QValueAxis* ax_ = nullptr;
   QValueAxis* ay_ = nullptr;

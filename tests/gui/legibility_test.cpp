@@ -159,6 +159,44 @@ TEST(Legibility, APointSelectedInTheTableIsHighlightedInTheViewAndAClickInTheVie
   EXPECT_EQ(window.sceneView()->selected(), other);
 }
 
+// The active estimate's 3-sigma ellipsoid is in sight at the default view
+// even once it has converged to micrometres: it used to be drawn no larger
+// than the point's own sphere and was hidden inside it.
+TEST(Legibility, AConvergedEstimatesEllipsoidIsVisibleAtTheDefaultView) {
+  AtSixtySeconds at;
+  ui::ConsoleState state = at.state;
+  ASSERT_GE(state.graph.points().size(), 3u);
+  const int contact = 1;
+  state.has_estimate = true;
+  state.estimate = state.graph.points()[contact].p_B;
+  state.covariance = Eigen::Matrix3d::Identity() * 1e-10;  // 3 sigma = 30 um
+  FixedBridge bridge(state);
+  ui::MainWindow window(bridge, at.robot, app::cellScene(at.sc), at.sc.max_tension_N);
+  window.resize(1280, 800);
+  window.show();
+  window.refresh();
+  pump(300);
+  QPoint px;
+  ASSERT_TRUE(window.sceneView()->pointPosition(contact, &px));
+  window.sceneView()->setLayerVisible(widgets::SceneView::Layer::kEstimate, false);
+  pump(200);
+  const QImage without = window.sceneView()->grabFramebuffer();
+  window.sceneView()->setLayerVisible(widgets::SceneView::Layer::kEstimate, true);
+  pump(200);
+  const QImage with = window.sceneView()->grabFramebuffer();
+  ASSERT_EQ(without.size(), with.size());
+  // Pixels about the point that turned yellower (red and green up, blue not).
+  int yellower = 0;
+  for (int y = std::max(0, px.y() - 25); y < std::min(with.height(), px.y() + 25); ++y) {
+    for (int x = std::max(0, px.x() - 25); x < std::min(with.width(), px.x() + 25); ++x) {
+      const QColor a(without.pixel(x, y)), b(with.pixel(x, y));
+      const int warm = (b.red() - a.red()) + (b.green() - a.green()) - 2 * (b.blue() - a.blue());
+      yellower += warm > 40 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(yellower, 30) << "no ellipsoid about the estimate at " << px.x() << "," << px.y();
+}
+
 QString tempFile(const char* name) {
   const auto dir = std::filesystem::temp_directory_path() / "capstan_editor_test";
   std::filesystem::create_directories(dir);
