@@ -1,11 +1,10 @@
 # The default demo session: configuration 1, the whole pipeline, checked.
 # capstan-run script resources/scripts/demo.yaml --out out/demo   (headless)
-# The engine is told the simulated world exactly here (an ablation, not a
-# result): with an operator's knowledge of the cell (calibration residuals,
-# data-sheet tolerances) the pipeline does not yet pass configuration 1
-# reliably (docs/measurements.md "Operator knowledge"). Remove this line to
-# see it as a real cell would.
-- knowledge: perfect
+# The engine knows only what an operator of the real cell would (the cable
+# as measured, its data sheet's tolerances, a friction guess, the tools'
+# calibration with its residuals): the five configurations pass so in 25 of
+# 25 runs (docs/measurements.md). `- knowledge: perfect` before load_scenario
+# tells the engine the simulated world exactly (an ablation).
 - load_scenario: config1
 - camera: front
 - run_pipeline: {}
