@@ -110,6 +110,10 @@ int runScript(QApplication& app, const std::string& script_file, const std::stri
   window.resize(1400, 900);
   window.show();
   sim::SessionHooks hooks;
+  hooks.scenario_loaded = [&](const sim::Scenario& loaded) {
+    widgets::SceneData cell = app::cellScene(loaded);
+    QMetaObject::invokeMethod(&window, [&] { window.startCell(cell); }, Qt::BlockingQueuedConnection);
+  };
   hooks.on_tick = [&](const engine::Snapshot& snap, const std::optional<Eigen::Vector3d>& truth_B) {
     bridge.onTick(snap, truth_B);
   };

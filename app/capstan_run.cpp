@@ -560,16 +560,10 @@ int main(int argc, char** argv) {
       std::optional<ui::ConsoleState> current;
       if (renderer.init(1280, 800, render_error)) {
         app::ensureOffscreenApp();  // the overlay's labels are painted by Qt: fonts need a QGuiApplication
-        for (const auto& st : script.steps) {
-          if (st.kind == engine::ScriptStep::Kind::kLoadScenario) {
-            // A bad scenario is the session's to report, with the script's line.
-            try {
-              cell = app::cellScene(sim::loadScenario(sim::resolveScenario(st.text)));
-            } catch (const engine::ConfigError&) {
-            }
-            break;
-          }
-        }
+        hooks.scenario_loaded = [&](const sim::Scenario& loaded) {
+          cell = app::cellScene(loaded);  // each scenario's own obstacles in its screenshots
+          current.reset();
+        };
         hooks.on_tick = [&](const engine::Snapshot& snap, const std::optional<Eigen::Vector3d>& truth_B) {
           // What a screenshot draws: the last tick's state.
           if (!current) current.emplace();

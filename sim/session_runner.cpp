@@ -92,6 +92,7 @@ SessionResult runSession(const engine::SessionScript& script, const std::string&
           s.driver->addObserver(logger);
           s.seen.clear();
           log << "load_scenario " << s.scenario->name << "\n";
+          if (hooks.scenario_loaded) hooks.scenario_loaded(*s.scenario);
           std::string error;
           const std::string base = out_dir + "/" + s.scenario->name + "_session";
           engine::RunLogMeta meta = runLogMeta(*s.scenario, *s.backend);

@@ -3,6 +3,7 @@
 #include "engine/run/engine_command.h"
 #include "engine/snapshot.h"
 #include "engine/io/session_script.h"
+#include "sim/scenario.h"
 
 #include <functional>
 #include <optional>
@@ -14,6 +15,9 @@ namespace capstan::sim {
 /// What a session does with the steps only a window can do (camera,
 /// screenshot); the headless runner leaves them empty.
 struct SessionHooks {
+  /// After a load_scenario step loaded its scenario (a window shows its
+  /// cell and starts its plots and log over).
+  std::function<void(const Scenario& scenario)> scenario_loaded;
   std::function<bool(const std::string& preset)> camera;
   std::function<bool(const std::string& path)> screenshot;
   /// After every tick: its snapshot (the events it produced in it) and the

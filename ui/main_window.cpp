@@ -619,6 +619,13 @@ void MainWindow::setCell(widgets::SceneData cell) {
   if (have_state_) updateScene(state_);
 }
 
+void MainWindow::startCell(widgets::SceneData cell) {
+  for (auto* p : plots_) p->clear();
+  events_->clear();
+  had_estimate_ = false;
+  setCell(std::move(cell));
+}
+
 void MainWindow::updateScene(const ConsoleState& s) { scene_->setScene(sceneOf(s, robot_, cell_)); }
 
 void MainWindow::updateTable(const engine::DloGraph& g) {

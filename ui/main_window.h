@@ -49,6 +49,9 @@ class MainWindow : public QMainWindow {
   widgets::SceneView* sceneView() const { return scene_; }
   /// Replaces the static part of the scene (the cell editor's obstacles).
   void setCell(widgets::SceneData cell);
+  /// Another cell from now on (a session's next scenario): its obstacles in
+  /// the view, and the plots and the event log started over.
+  void startCell(widgets::SceneData cell);
   /// Refreshes that took a new state so far (for the rate figures).
   long refreshes() const { return refreshes_; }
   /// Plot redraws so far.

@@ -96,6 +96,7 @@ QRect legend(QPainter& p) {
 std::vector<QRect> paintSceneOverlay(QPainter& p, const SceneData& d, const Projector& project, QSize size,
                                      bool graph_visible) {
   std::vector<QRect> painted;
+  const double view_w = size.width();
   p.setRenderHint(QPainter::TextAntialiasing, true);
   QFont f = p.font();
   f.setPixelSize(13);
@@ -111,8 +112,7 @@ std::vector<QRect> paintSceneOverlay(QPainter& p, const SceneData& d, const Proj
     // The grid's corner may lie beyond the view's edge: the label stays inside.
     const QString grid = QString("grid %1 mm").arg(kGridSpacing_m * 1e3, 0, 'f', 0);
     const QRectF box = textBox(p, at, grid);
-    const double w = p.device()->width() / p.device()->devicePixelRatioF();
-    at.setX(std::clamp(at.x(), 4.0, std::max(4.0, w - box.width() - 4.0)));
+    at.setX(std::clamp(at.x(), 4.0, std::max(4.0, view_w - box.width() - 4.0)));
     painted.push_back(boxedText(p, at, grid, QColor(60, 50, 40)));
   }
   // Each feature point: its table row, class and position; a label that
@@ -129,14 +129,17 @@ std::vector<QRect> paintSceneOverlay(QPainter& p, const SceneData& d, const Proj
     p.setFont(lf);
     char text[96];
     std::snprintf(text, sizeof text, "%zu %c  %.0f %.0f %.0f mm", i, q.cls, q.p.x() * 1e3, q.p.y() * 1e3, q.p.z() * 1e3);
-    QPointF place = at + QPointF(8, -8);
+    // Right of the point, or left of it where the view's edge would cut it.
+    const double text_w = textBox(p, QPointF(), text).width();
+    const double dx = at.x() + 8 + text_w > view_w ? -8 - text_w : 8;
+    QPointF place = at + QPointF(dx, -8);
     const double line = QFontMetrics(p.font()).height() + 2;
     for (const double dy : {0.0, line, -line, 2 * line, -2 * line}) {
-      const QRectF r = textBox(p, at + QPointF(8, -8 + dy), text);
+      const QRectF r = textBox(p, at + QPointF(dx, -8 + dy), text);
       bool free = true;
       for (const auto& t : taken) free = free && !t.intersects(r);
       if (free) {
-        place = at + QPointF(8, -8 + dy);
+        place = at + QPointF(dx, -8 + dy);
         break;
       }
     }
