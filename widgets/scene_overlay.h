@@ -26,8 +26,13 @@ using Projector = std::function<bool(const Eigen::Vector3d& p_B, QPointF* at)>;
 /// `graph_visible` is the Graph layer's switch (the labels go with it).
 /// Returns the boxes it painted, in logical pixels (the view copies only
 /// these onto its GL frame).
+/// `with_legend` false leaves the legend out (a view that caches it draws
+/// paintSceneLegend's image instead).
 std::vector<QRect> paintSceneOverlay(QPainter& painter, const SceneData& scene, const Projector& project, QSize size,
-                       bool graph_visible);
+                                     bool graph_visible, bool with_legend = true);
+/// The legend alone, at the top left; returns its box. The same in every
+/// frame of a view at least 260 x 200.
+QRect paintSceneLegend(QPainter& painter);
 
 /// The colour of a feature point's class in the view ('G', 'U', 'B', 'F'), RGBA 0..1.
 Eigen::Vector4d classColourRgba(char cls);

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <vector>
 
 #include <osgGA/TrackballManipulator>
 #include <osgViewer/Viewer>
@@ -35,7 +36,9 @@ class SceneView::GlWindow : public QOpenGLWindow {
   std::array<bool, SceneGraph::kLayers> hidden{};
   double dpr = 1.0;
   long frames = 0;
-  QImage overlay;  // the labels and legend, painted by Qt's raster engine each frame
+  QImage overlay;            // the labels, painted by Qt's raster engine each frame
+  std::vector<QRect> boxes;  // what the last frame painted in it
+  QImage legend;             // painted once
   qint64 paint_ns = 0;  // OSG frame time since the last profile line (CAPSTAN_PROFILE)
 
   void setPreset(Preset p) {
@@ -131,7 +134,7 @@ class SceneView::GlWindow : public QOpenGLWindow {
     t.start();
     viewer->frame();
     {
-      // Labels and the legend, by Qt over the 3D picture. The text is
+      // Labels and the legend, by Qt over the 3D picture. The labels are
       // painted by the raster engine into an image, and only the boxes it
       // painted are drawn with GL (a whole-view image cost llvmpipe 7 to
       // 12 ms a frame): text drawn by Qt's GL engine puts a GL glyph cache
@@ -139,14 +142,20 @@ class SceneView::GlWindow : public QOpenGLWindow {
       // at exit after the GL context is gone (a crash on quit). OSG is then
       // told its GL state is no longer what it left.
       const QSize device(static_cast<int>(width() * dpr), static_cast<int>(height() * dpr));
-      if (overlay.size() != device) overlay = QImage(device, QImage::Format_ARGB32_Premultiplied);
+      if (overlay.size() != device) {
+        overlay = QImage(device, QImage::Format_ARGB32_Premultiplied);
+        overlay.fill(Qt::transparent);
+        boxes.clear();
+      }
       overlay.setDevicePixelRatio(dpr);
-      overlay.fill(Qt::transparent);
-      std::vector<QRect> boxes;
       {
         QPainter image_painter(&overlay);
+        // Only the last frame's boxes are cleared, not the whole image.
+        image_painter.setCompositionMode(QPainter::CompositionMode_Source);
+        for (const QRect& b : boxes) image_painter.fillRect(b, Qt::transparent);
+        image_painter.setCompositionMode(QPainter::CompositionMode_SourceOver);
         boxes = paintSceneOverlay(image_painter, pending, [this](const Eigen::Vector3d& p, QPointF* at) { return projectPoint(p, at); },
-                                  size(), !hidden[SceneGraph::kGraph]);
+                                  size(), !hidden[SceneGraph::kGraph], false);
       }
       QPainter painter(this);
       const QRect view(QPoint(0, 0), size());
@@ -156,6 +165,21 @@ class SceneView::GlWindow : public QOpenGLWindow {
         const QRect source(static_cast<int>(b.x() * dpr), static_cast<int>(b.y() * dpr), static_cast<int>(b.width() * dpr),
                            static_cast<int>(b.height() * dpr));
         painter.drawImage(b, overlay.copy(source));
+      }
+      // The legend never changes: painted once, and the GL engine keeps its
+      // texture (the same image) from frame to frame.
+      if (width() > 260 && height() > 200) {
+        if (legend.isNull() || legend.devicePixelRatio() != dpr) {
+          QImage l(QSize(static_cast<int>(260 * dpr), static_cast<int>(220 * dpr)), QImage::Format_ARGB32_Premultiplied);
+          l.setDevicePixelRatio(dpr);
+          l.fill(Qt::transparent);
+          QPainter lp(&l);
+          const QRect r = paintSceneLegend(lp);
+          lp.end();
+          legend = l.copy(QRect(0, 0, static_cast<int>((r.right() + 1) * dpr), static_cast<int>((r.bottom() + 1) * dpr)));
+          legend.setDevicePixelRatio(dpr);
+        }
+        painter.drawImage(QPointF(0, 0), legend);
       }
       painter.end();
       // Qt's GL paint engine leaves its shader program, buffers and
