@@ -103,7 +103,12 @@ TEST_F(HwCheck, AHealthyCellExitsZeroAndNothingMoves) {
   EXPECT_NE(r.output.find("every stream healthy"), std::string::npos);
   EXPECT_NE(r.output.find("F [0.500 0.000 -1.250] N"), std::string::npos);
   EXPECT_NE(r.output.find("  -70.000"), std::string::npos);  // the arm angle, from the external joint
-  EXPECT_GT(right.replies(), 500u);
+  // It answered the controller all along (a silent client loses the EGM
+  // session): most of its cycles, counted against what the fake sent, not
+  // against the wall clock (a VM with half its CPU stolen wakes the loop
+  // late and it answers the newer of two messages: 465 of 625 seen).
+  EXPECT_GT(static_cast<double>(right.replies()), 0.6 * static_cast<double>(right.sent()));
+  EXPECT_GT(right.replies(), 100u);
   // Answered with the current position: the joints have not moved.
   const auto j = right.jointsDeg();
   EXPECT_NEAR(j[0], 10.0, 1e-9);
@@ -168,7 +173,9 @@ TEST_F(HwCheck, HwCalibrateRecoversTheToolsFromStillPoses) {
         const Eigen::VectorXd q = robot.arm(arm).clampToLimits(robot.home(arm) + offset);
         setPose(arm == engine::Arm::kRight ? right : left, arm == engine::Arm::kRight ? ft_right : ft_left, arm, q);
       }
-      for (int i = 0; i < 140 && !done; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      // 2.5 s a pose for hw-calibrate's 1 s of stillness (1.4 s was too
+      // short once when the VM had half its CPU stolen and a pose was missed).
+      for (int i = 0; i < 250 && !done; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   });
   const std::string out = (std::filesystem::path(config).parent_path() / "fitted.yaml").string();

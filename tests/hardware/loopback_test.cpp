@@ -115,18 +115,27 @@ TEST(HardwareLoopback, TenSecondsAt250HzWithBothArmsAndTheJointMapping) {
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
   const double rate = ticks / wall;
   std::printf("loopback: %ld ticks in %.2f s = %.1f Hz, %ld not ok\n", ticks, wall, rate, not_ok);
-  // One tick per EGM cycle: the controller is the clock (its own rate is
-  // the fake's business; the rate is printed, not asserted).
+  // The controller is the clock: read() waits for its next cycle, so there
+  // are never more ticks than cycles (a read() that did not wait would tick
+  // thousands of times a second). Fewer is the scheduler's doing: a test
+  // thread stalled past a 4 ms cycle finds two messages and takes the newer
+  // (1916 to 2394 ticks for 2500 cycles on this 2-core VM, idle or loaded,
+  // which is why this is no longer within 3 %); the rate is printed, not
+  // asserted, and timing bars belong in bench/ (capstan-run rt-check). The
+  // lower bound still catches a read() that waits for every other cycle.
   const double cycles = static_cast<double>(cell.egm_right->sent() - sent0);
-  EXPECT_NEAR(static_cast<double>(ticks), cycles, 0.03 * cycles);
+  EXPECT_LE(static_cast<double>(ticks), 1.03 * cycles) << "read() does not wait for the controller's cycle";
+  EXPECT_GE(static_cast<double>(ticks), 0.6 * cycles) << "read() waits past the next cycle";
   EXPECT_GT(cycles, 2000.0) << "10 s at 250 Hz";
   EXPECT_EQ(not_ok, 0) << m.status_text;
-  EXPECT_GE(cell.egm_right->replies() - replies0, static_cast<std::uint64_t>(ticks * 0.97));
+  EXPECT_GE(cell.egm_right->replies() - replies0, static_cast<std::uint64_t>(ticks * 0.97)) << "a reply for every tick";
   EXPECT_EQ(cell.egm_right->badReplies(), 0u);
   EXPECT_EQ(cell.egm_left->badReplies(), 0u);
-  // The arm angle moved by about 0.02 rad/s x 10 s, the other joints did not.
+  // The arm angle moved by 0.02 rad/s over the ticks' control periods (the
+  // backend plans one 4 ms period a tick: the fake's own pace, 218 to 250
+  // cycles a second here, is not the arm's), the other joints did not.
   const auto j = cell.egm_right->jointsDeg();
-  EXPECT_NEAR(j[6], -70.0 + 0.02 * wall / kDeg, 0.6);
+  EXPECT_NEAR(j[6], -70.0 + 0.02 * static_cast<double>(ticks) * 0.004 / kDeg, 0.6);
   EXPECT_NEAR(j[0], 10.0, 1e-6);
   EXPECT_NEAR(j[5], 60.0, 1e-6);
   EXPECT_NEAR(cell.egm_right->lastSpeedDegS()[6], 0.02 / kDeg, 1e-6);
@@ -188,7 +197,12 @@ TEST(HardwareLoopback, EgmWatchdogFiresWithinThreeCyclesAndHoldsTheArms) {
   std::printf("egm watchdog: fault %.1f ms after the last message: %s\n", detected_s * 1e3, m.status_text.c_str());
   ASSERT_EQ(m.status, engine::BackendStatus::kFault);
   EXPECT_NE(m.status_text.find("egm left"), std::string::npos) << m.status_text;
-  EXPECT_LE(detected_s, 3 * 0.004 + 0.004);  // three cycles, plus one cycle of slack for scheduling
+  // Not before three cycles of silence, and within them plus two cycles of
+  // slack for the test thread's wake-up (one cycle was enough until this
+  // VM woke it 4 to 5 ms late: 17.2 ms seen, while the fault's own text
+  // measured the silence at 16.4; the product's deadline is rt-check's).
+  EXPECT_GE(detected_s, 3 * 0.004 - 0.001) << "the watchdog fired before three cycles of silence";
+  EXPECT_LE(detected_s, 3 * 0.004 + 2 * 0.004);
   // The right arm is held where it was, whatever the engine asks.
   const auto held = cell.egm_right->jointsDeg();
   engine::Command cmd;
