@@ -3,8 +3,9 @@
 # The engine knows only what an operator of the real cell would (the cable
 # as measured, its data sheet's tolerances, a friction guess, the tools'
 # calibration with its residuals): the five configurations pass so in 25 of
-# 25 runs (docs/measurements.md). `- knowledge: perfect` before load_scenario
-# tells the engine the simulated world exactly (an ablation).
+# 25 runs (docs/measurements.md). `knowledge: perfect` instead tells the
+# engine the simulated world exactly (an ablation).
+- knowledge: operator
 - load_scenario: config1
 - camera: front
 - run_pipeline: {}
