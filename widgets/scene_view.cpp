@@ -170,7 +170,7 @@ class SceneView::GlWindow : public QOpenGLWindow {
       // texture (the same image) from frame to frame.
       if (width() > 260 && height() > 200) {
         if (legend.isNull() || legend.devicePixelRatio() != dpr) {
-          QImage l(QSize(static_cast<int>(260 * dpr), static_cast<int>(220 * dpr)), QImage::Format_ARGB32_Premultiplied);
+          QImage l(QSize(static_cast<int>(480 * dpr), static_cast<int>(360 * dpr)), QImage::Format_ARGB32_Premultiplied);  // room for larger fonts
           l.setDevicePixelRatio(dpr);
           l.fill(Qt::transparent);
           QPainter lp(&l);
