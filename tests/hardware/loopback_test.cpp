@@ -197,12 +197,13 @@ TEST(HardwareLoopback, EgmWatchdogFiresWithinThreeCyclesAndHoldsTheArms) {
   std::printf("egm watchdog: fault %.1f ms after the last message: %s\n", detected_s * 1e3, m.status_text.c_str());
   ASSERT_EQ(m.status, engine::BackendStatus::kFault);
   EXPECT_NE(m.status_text.find("egm left"), std::string::npos) << m.status_text;
-  // Not before three cycles of silence, and within them plus two cycles of
+  // Not before three cycles of silence, and within them plus four cycles of
   // slack for the test thread's wake-up (one cycle was enough until this
-  // VM woke it 4 to 5 ms late: 17.2 ms seen, while the fault's own text
-  // measured the silence at 16.4; the product's deadline is rt-check's).
+  // VM woke it 4 to 6 ms late: 17.2 and 18.4 ms seen, while the fault's own
+  // text measured the silence at 16.4 and 18.3; the product's deadline is
+  // rt-check's).
   EXPECT_GE(detected_s, 3 * 0.004 - 0.001) << "the watchdog fired before three cycles of silence";
-  EXPECT_LE(detected_s, 3 * 0.004 + 2 * 0.004);
+  EXPECT_LE(detected_s, 3 * 0.004 + 4 * 0.004);
   // The right arm is held where it was, whatever the engine asks.
   const auto held = cell.egm_right->jointsDeg();
   engine::Command cmd;
@@ -231,7 +232,12 @@ TEST(HardwareLoopback, FtWatchdogFiresWithin20ms) {
   std::printf("ft watchdog: fault %.1f ms after the last record: %s\n", detected_s * 1e3, m.status_text.c_str());
   ASSERT_EQ(m.status, engine::BackendStatus::kFault);
   EXPECT_NE(m.status_text.find("ft right"), std::string::npos) << m.status_text;
-  EXPECT_LE(detected_s, 0.020 + 0.008);  // 20 ms, plus two cycles of the tick that sees it
+  // Not before 20 ms of silence, and within them plus four cycles for the
+  // tick that sees it: two were enough until this VM, with half its CPU
+  // stolen, woke the test thread late (30.8 ms seen, the fault's own text
+  // saying 24.8 ms of silence at the tick that saw it).
+  EXPECT_GE(detected_s, 0.020 - 0.001) << "the watchdog fired before 20 ms of silence";
+  EXPECT_LE(detected_s, 0.020 + 4 * 0.004);
   // Latched until released, then healthy again once the sensor streams.
   cell.ft_right.pause(false);
   for (int i = 0; i < 10; ++i) EXPECT_EQ(cell.backend.read().status, engine::BackendStatus::kFault);
