@@ -93,12 +93,7 @@ QRect legend(QPainter& p) {
 
 }  // namespace
 
-QRect paintSceneLegend(QPainter& p) {
-  QFont f = p.font();
-  f.setPixelSize(13);
-  p.setFont(f);
-  return legend(p);
-}
+QRect paintSceneLegend(QPainter& p) { return legend(p); }
 
 std::vector<QRect> paintSceneOverlay(QPainter& p, const SceneData& d, const Projector& project, QSize size,
                                      bool graph_visible, bool with_legend) {
@@ -154,7 +149,7 @@ std::vector<QRect> paintSceneOverlay(QPainter& p, const SceneData& d, const Proj
     painted.push_back(boxedText(p, place, text, selected ? QColor(0, 0, 0) : qcolour(classColourRgba(q.cls), 0.5)));
   }
   p.setFont(f);
-  if (with_legend && size.width() > 260 && size.height() > 200) painted.push_back(legend(p));
+  if (with_legend && legendFits(size)) painted.push_back(legend(p));
   return painted;
 }
 

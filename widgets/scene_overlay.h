@@ -31,8 +31,10 @@ using Projector = std::function<bool(const Eigen::Vector3d& p_B, QPointF* at)>;
 std::vector<QRect> paintSceneOverlay(QPainter& painter, const SceneData& scene, const Projector& project, QSize size,
                                      bool graph_visible, bool with_legend = true);
 /// The legend alone, at the top left; returns its box. The same in every
-/// frame of a view at least 260 x 200.
+/// frame of a view where legendFits.
 QRect paintSceneLegend(QPainter& painter);
+/// Whether a view of `size` (logical pixels) shows the legend.
+inline bool legendFits(QSize size) { return size.width() > 260 && size.height() > 200; }
 
 /// The colour of a feature point's class in the view ('G', 'U', 'B', 'F'), RGBA 0..1.
 Eigen::Vector4d classColourRgba(char cls);

@@ -168,7 +168,7 @@ class SceneView::GlWindow : public QOpenGLWindow {
       }
       // The legend never changes: painted once, and the GL engine keeps its
       // texture (the same image) from frame to frame.
-      if (width() > 260 && height() > 200) {
+      if (legendFits(size())) {
         if (legend.isNull() || legend.devicePixelRatio() != dpr) {
           QImage l(QSize(static_cast<int>(480 * dpr), static_cast<int>(360 * dpr)), QImage::Format_ARGB32_Premultiplied);  // room for larger fonts
           l.setDevicePixelRatio(dpr);
