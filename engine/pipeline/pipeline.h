@@ -43,6 +43,7 @@ class Pipeline {
     tracker_.setDloLength(between_m, axial_stiffness_N);
     fixture_.setDlo(between_m, hanging_right_m, hanging_left_m);
     tare_.setDlo(between_m, hanging_right_m, hanging_left_m);
+    search_.setHanging(hanging_right_m, hanging_left_m);
   }
   /// The DLO's diameter [m] (0: unknown): each contact's surface point
   /// (ContactRecord::surfaceB) lies a radius from the centre line.

@@ -21,6 +21,14 @@ constexpr double kMinLeg_m = 1e-4;
 // 6 cm), and the DLO is lifted this much before the search [m].
 constexpr double kGuardFraction = 0.25;
 constexpr double kGuardBackoff_m = 0.005;
+// How much higher than its length an end hanging beyond a grasp may reach
+// the table [m]: the grasp is placed within a few mm along the DLO, and a
+// simulated grasp sits on the segment node nearest it (up to half a 25 mm
+// segment). On 64 generated tuning cells (generator seed 1) 18 descents
+// were stopped by an end landing, 7 to 13 mm above its length at most, one
+// wrist's pull changing by 0.5 to 1.4 N and the other's by under 0.1 N; the
+// search then ran above the posts and every one of those runs failed.
+constexpr double kEndReachMargin_m = 0.02;
 }  // namespace
 
 void SearchBehaviour::start(const TickContext& ctx, MotionPort& port) {
@@ -66,7 +74,13 @@ SearchBehaviour::Result SearchBehaviour::step(const TickContext& ctx, ContactTra
   if (lowering_) {
     const double guard = kGuardFraction * pipeline_.tension_N;
     const double dz_R = ctx.f_R_B.z() - fz_R0_, dz_L = ctx.f_L_B.z() - fz_L0_;
-    if (!backing_off_ && !primitiveEnded(port) && (std::abs(dz_R) > guard || std::abs(dz_L) > guard)) {
+    // A wrist whose own end can reach the table no longer guards: the end
+    // lands there (folding over, on a real cable at tens of mN) and its pull
+    // changes by the end's weight and stiffness, not by an obstacle's.
+    const bool guard_R = hanging_R_m_ <= 0.0 || ctx.X_R.translation().z() > hanging_R_m_ + kEndReachMargin_m;
+    const bool guard_L = hanging_L_m_ <= 0.0 || ctx.X_L.translation().z() > hanging_L_m_ + kEndReachMargin_m;
+    if (!backing_off_ && !primitiveEnded(port) &&
+        ((guard_R && std::abs(dz_R) > guard) || (guard_L && std::abs(dz_L) > guard))) {
       port.abort("the descent met something below");
       const double z = 0.5 * (ctx.X_R.translation().z() + ctx.X_L.translation().z());
       char buf[192];

@@ -7,9 +7,10 @@
 namespace capstan::engine {
 
 /// Algorithm 2's search: lower the taut DLO to peg height with A (guarded:
-/// a wrist's vertical force changing by f_d / 4 means the DLO, or an end
-/// hanging beyond a grasp, met something below; the DLO is lifted 5 mm and
-/// searched at that height; ours), then three
+/// a wrist's vertical force changing by f_d / 4 means the DLO met something
+/// below; the DLO is lifted 5 mm and searched at that height; ours; a
+/// wrist low enough for the end hanging beyond its grasp to reach the table
+/// no longer guards, setHanging), then three
 /// legs of A along x_B about where it started, forward to +d, back to -d and
 /// forward to the start (PipelineParams::sweep_distance_m; so it can resume
 /// after the two-peg manoeuvre or a route), the ContactTracker estimating
@@ -25,6 +26,14 @@ class SearchBehaviour {
   SearchBehaviour(const EstimatorParams& estimator, const PipelineParams& pipeline)
       : estimator_(estimator), pipeline_(pipeline) {}
 
+  /// The free DLO hanging beyond each grasp [m] (0: none or unknown): once a
+  /// wrist is within that (plus kEndReachMargin_m) of the table its end
+  /// lands there, and the change of its vertical pull is the end's, not an
+  /// obstacle's.
+  void setHanging(double right_m, double left_m) {
+    hanging_R_m_ = right_m;
+    hanging_L_m_ = left_m;
+  }
   /// Lowers the DLO to search_height_m; the legs follow.
   void start(const TickContext& ctx, MotionPort& port);
   Result step(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port);
@@ -52,6 +61,7 @@ class SearchBehaviour {
   bool lowering_ = true;
   bool backing_off_ = false;              // lifting after the guarded descent met something
   double fz_R0_ = 0.0, fz_L0_ = 0.0;      // the wrists' vertical pulls as the descent started [N]
+  double hanging_R_m_ = 0.0, hanging_L_m_ = 0.0;  // the free ends beyond the grasps [m]
   int leg_ = 1;
   bool turn_back_armed_ = true;           // a leg may turn back at the tension limit (re-armed under it)
   int sweep_index_ = 0;                   // 0, 1, 2

@@ -207,5 +207,33 @@ TEST(SearchBehaviour, SearchMotionNeverRoutes) {
   EXPECT_TRUE(r.converged());
 }
 
+// The guarded descent: a wrist's vertical pull changing by half of f_d stops
+// it (something below the DLO), unless that wrist is low enough for the end
+// hanging beyond its grasp to reach the table (the end lands there; on 64
+// generated tuning cells 18 descents stopped so, and the search ran above
+// the posts).
+TEST(SearchBehaviour, TheDescentStopsOnAVerticalPullChangeButNotOnTheWristsOwnEndLanding) {
+  for (const double hanging_left_m : {0.0, 0.05, 0.12}) {
+    Rig r;
+    r.scene.moveBy(V(0, 0, 0.07));  // grippers at z = 0.10 m
+    r.search.setHanging(0.02, hanging_left_m);
+    r.begin();
+    r.run(10, r.straight());
+    ASSERT_TRUE(r.port.aborted.empty());
+    // The left wrist's pull changes upward by half of f_d.
+    const R res = r.run(5, [&] {
+      TickContext c = r.scene.straight();
+      c.f_L_B.z() += 0.5 * r.params.pipeline.tension_N;
+      return c;
+    });
+    EXPECT_EQ(res, R::kRunning);
+    // 0 (unknown) and 5 cm of end cannot reach the table from 10 cm: the
+    // descent stops; 12 cm lands there: it goes on.
+    const bool expect_stop = hanging_left_m < 0.08;
+    EXPECT_EQ(r.port.wasAborted("the descent met something below"), expect_stop) << hanging_left_m;
+    EXPECT_EQ(countEvents(r.book.events, K::kRecovery), expect_stop ? 1 : 0) << hanging_left_m;
+  }
+}
+
 }  // namespace
 }  // namespace capstan::engine
