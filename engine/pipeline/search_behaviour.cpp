@@ -15,10 +15,8 @@ constexpr double kLowerSpeed_m_s = 0.02;
 // ends at once) [m].
 constexpr double kMinLeg_m = 1e-4;
 // The guarded descent: a change of a wrist's vertical pull by this fraction
-// of f_d stops it (10 mN of noise is 50 times under it at 2 N; an end of
-// cable hanging beyond a grasp that reaches the table pushed the simulated
-// gripper up by 4 to 8 N within 2 mm, generated cells with ends of 2.5 to
-// 6 cm), and the DLO is lifted this much before the search [m].
+// of f_d stops it (10 mN of noise is 50 times under it at 2 N), and the DLO
+// is lifted this much before the search [m].
 constexpr double kGuardFraction = 0.25;
 constexpr double kGuardBackoff_m = 0.005;
 // How much higher than its length an end hanging beyond a grasp may reach
@@ -77,10 +75,11 @@ SearchBehaviour::Result SearchBehaviour::step(const TickContext& ctx, ContactTra
     // A wrist whose own end can reach the table no longer guards: the end
     // lands there (folding over, on a real cable at tens of mN) and its pull
     // changes by the end's weight and stiffness, not by an obstacle's.
-    const bool guard_R = hanging_R_m_ <= 0.0 || ctx.X_R.translation().z() > hanging_R_m_ + kEndReachMargin_m;
-    const bool guard_L = hanging_L_m_ <= 0.0 || ctx.X_L.translation().z() > hanging_L_m_ + kEndReachMargin_m;
+    auto met = [&](double dz, double z_tcp, double hanging) {
+      return std::abs(dz) > guard && (hanging <= 0.0 || z_tcp > hanging + kEndReachMargin_m);
+    };
     if (!backing_off_ && !primitiveEnded(port) &&
-        ((guard_R && std::abs(dz_R) > guard) || (guard_L && std::abs(dz_L) > guard))) {
+        (met(dz_R, ctx.X_R.translation().z(), hanging_R_m_) || met(dz_L, ctx.X_L.translation().z(), hanging_L_m_))) {
       port.abort("the descent met something below");
       const double z = 0.5 * (ctx.X_R.translation().z() + ctx.X_L.translation().z());
       char buf[192];
