@@ -63,7 +63,6 @@ Params readParams(YamlMap& root) {
     p.pipeline.new_contact_angle_rad = m.numberIn("new_contact_angle_deg", 0.1, 45.0) * kDeg;
     p.pipeline.chain_min_crossing_rad = m.numberIn("chain_min_crossing_deg", 0.0, 89.0) * kDeg;
     p.pipeline.triangulation_spread_rad = m.numberIn("triangulation_spread_deg", 0.0, 90.0) * kDeg;
-    p.pipeline.triangulated_min_crossing_rad = m.numberIn("triangulated_min_crossing_deg", 0.0, 89.0) * kDeg;
     p.pipeline.turn_back_fraction = m.numberIn("turn_back_fraction", 0.1, 1.0);
     p.pipeline.two_peg_refine_s = m.nonNegative("two_peg_refine_s");
     p.pipeline.slot_pairing_m = m.positive("slot_pairing_m");
@@ -159,7 +158,6 @@ std::string toYamlString(const Params& p) {
   out << YAML::Key << "new_contact_angle_deg" << YAML::Value << p.pipeline.new_contact_angle_rad / kDeg;
   out << YAML::Key << "chain_min_crossing_deg" << YAML::Value << p.pipeline.chain_min_crossing_rad / kDeg;
   out << YAML::Key << "triangulation_spread_deg" << YAML::Value << p.pipeline.triangulation_spread_rad / kDeg;
-  out << YAML::Key << "triangulated_min_crossing_deg" << YAML::Value << p.pipeline.triangulated_min_crossing_rad / kDeg;
   out << YAML::Key << "turn_back_fraction" << YAML::Value << p.pipeline.turn_back_fraction;
   out << YAML::Key << "two_peg_refine_s" << YAML::Value << p.pipeline.two_peg_refine_s;
   out << YAML::Key << "slot_pairing_m" << YAML::Value << p.pipeline.slot_pairing_m;

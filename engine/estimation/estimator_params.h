@@ -84,11 +84,8 @@ struct PipelineParams {
   /// error by 1 / (1 - cos angle): 17x at 20 deg) [rad].
   double chain_min_crossing_rad = 0.35;
   /// How far the near wrist's lines must have turned about a chained contact
-  /// before their crossing gives the propagated force its direction [rad].
+  /// before their crossing says where along the near line it lies [rad].
   double triangulation_spread_rad = 0.175;
-  /// The smallest crossing angle of eq. (5)'s lines once triangulated (an
-  /// error across the propagated line moves the crossing by 1 / sin angle) [rad].
-  double triangulated_min_crossing_rad = 0.175;
   /// A search leg (or route's C) turns back when a wrist's force reaches this
   /// fraction of the safety tension limit (configuration 1 peaks at 0.72) [-].
   double turn_back_fraction = 0.85;

@@ -39,6 +39,13 @@ void ContactBook::fixActive(const TickContext& ctx, MotionPort& port, const char
       fp->surface_B = rec.surfaceB();
       fp->fixed = true;
     }
+    // The first contact of a chain is both its ends; a chained one the end
+    // on the span it bent.
+    if (!last_fixed) {
+      chain_end_R = chain_end_L = rec.estimate_B;
+    } else {
+      (chain_side == Arm::kRight ? chain_end_R : chain_end_L) = rec.estimate_B;
+    }
     last_fixed = rec.estimate_B;
     events.push(PipelineEvent::Kind::kFixed, ctx.t_s, rec.point_id,
                 "p_i fixed at " + mmText(rec.estimate_B) + " (" + why + ")");

@@ -23,6 +23,10 @@ struct ContactBook {
   int active = -1;                                  ///< index into contacts, -1 none.
   std::optional<Eigen::Vector3d> last_fixed;        ///< p_{i-1} once a contact of this chain is fixed [m].
   Arm chain_side = Arm::kLeft;                      ///< the span a new contact after p_i bent.
+  /// The chain's ends: the fixed contact nearest each gripper along the DLO
+  /// (the first contact of a chain is both). A new contact bends the span
+  /// between one of them and its gripper.
+  std::optional<Eigen::Vector3d> chain_end_R, chain_end_L;
   ContactEstimator est;                             ///< the active contact's filter (eq. 3 or 5).
   ConvergenceMonitor mon;                           ///< and its monitor.
   EventLog events;
@@ -46,6 +50,17 @@ struct ContactBook {
   void fixActive(const TickContext& ctx, MotionPort& port, const char* why);
   /// Drops the active record, saying so if it had not converged.
   void dropActive(const TickContext& ctx, const char* why);
+  /// The chain ends (the DLO left its contacts: a sweep reversed, a
+  /// release, the two-peg manoeuvre's next move): no p_{i-1}, no ends.
+  void endChain() {
+    last_fixed.reset();
+    chain_end_R.reset();
+    chain_end_L.reset();
+  }
+  /// The end of the chain on a span.
+  const std::optional<Eigen::Vector3d>& chainEnd(Arm side) const {
+    return side == Arm::kRight ? chain_end_R : chain_end_L;
+  }
   /// Publishes the active contact's estimate as this tick's
   /// ConvergedEstimate when it converged and is not fixed.
   void publishConvergedEstimate();

@@ -19,6 +19,12 @@ double planarAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return angleBetween(Eigen::Vector3d(a.x(), a.y(), 0.0), Eigen::Vector3d(b.x(), b.y(), 0.0));
 }
 
+double signedPlanarAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const double cross = b.x() * a.y() - b.y() * a.x(), dot = a.x() * b.x() + a.y() * b.y();
+  if (std::hypot(a.x(), a.y()) < 1e-12 || std::hypot(b.x(), b.y()) < 1e-12) return 0.0;
+  return std::atan2(cross, dot);
+}
+
 SpanLines spanLines(const TickContext& ctx, const Eigen::Vector3d& p_mid, double rho_g, double EI) {
   return spanLines(ctx.X_R.translation(), ctx.X_L.translation(), ctx.f_R_B, ctx.f_L_B, ctx.tau_R_B, ctx.tau_L_B, p_mid,
                    rho_g, EI);

@@ -18,6 +18,9 @@ double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 /// plane, where posts bend the DLO (the weight a wrist holds tilts its pull
 /// out of it).
 double planarAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+/// The same, signed: from b to a about +z, in (-pi, pi] [rad]; 0 when
+/// either horizontal part is (nearly) zero.
+double signedPlanarAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 
 /// The contacted surface under the DLO at a contact whose centre-line point
 /// is p [m]: a cable radius [m] towards the obstacle, which lies along the

@@ -11,6 +11,10 @@
 namespace capstan::engine {
 namespace {
 constexpr double kPi = std::numbers::pi;
+// The side test's smoothing of each wrist's line angle [s]: 0.4 deg of
+// noise a tick at 2 N and 0.03 N (the noisiest sensor the benchmark draws)
+// falls under 0.1 deg, a fifteenth of the angle it decides at.
+constexpr double kSideSmoothing_s = 0.2;
 }  // namespace
 
 ContactTracker::ContactTracker(const ModelParams& model, const EstimatorParams& estimator,
@@ -32,6 +36,7 @@ void ContactTracker::begin(const TickContext& ctx, ContactBook& book, int leg) {
   book.open(rec);
   window_ref_n_ = 0;
   tri_.reset();
+  side_.pending = false;
   book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1,
                    std::string("contact while moving ") + (leg > 0 ? "forward" : "backward"));
 }
@@ -67,7 +72,7 @@ void ContactTracker::step(const TickContext& ctx, const Mode& mode, ContactBook&
     book.events.push(PipelineEvent::Kind::kContactLost, ctx.t_s, -1, "the DLO left the contact");
     if (book.active >= 0 && !book.contacts[book.active].converged) book.dropActive(ctx, "the DLO left it");
     book.fixActive(ctx, port, "contact released");
-    book.last_fixed.reset();
+    book.endChain();
   }
   // While both wrists line up again (the cable left the contact, or is
   // about to) their lines say nothing of it: no update then, or the filter
@@ -97,6 +102,9 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   const bool torque_origin = estimator_.torque_line_origin;
   const SpanLines lines = spanLines(p_R, p_L, ctx.f_R_B, ctx.f_L_B, torque_origin ? ctx.tau_R_B : Eigen::Vector3d::Zero(),
                                     torque_origin ? ctx.tau_L_B : Eigen::Vector3d::Zero(), p_mid, rho_g, EI);
+  // A new contact after p_i: not estimated before the motion has said which
+  // span it bent.
+  if (last_fixed && side_.pending && !sideDecided(ctx, lines, book)) return;
   const Eigen::Vector3d& fR = lines.f_R;
   const Eigen::Vector3d& fL = lines.f_L;
   // The DLO's bend at the contact: between its two lines (straight, they are
@@ -135,26 +143,35 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
         if ((*p_guess - *last_fixed).norm() > 1e-4) f_prop = (*p_guess - *last_fixed).normalized() * f_n.norm();
       }
     }
-    double min_crossing = pipeline_.chain_min_crossing_rad;
+    bool triangulated = false;
     if (triangulate_ && f_n.norm() > 1e-6) {
-      // Once the near lines have turned enough, f_{i-1} points at their
-      // least-squares crossing instead of at the point the DLO's length puts
-      // on the near line (whose error is the length's times 1 / (1 - cos
-      // angle)); the two lines of eq. (5) must then cross at
-      // triangulated_min_crossing (an error across the propagated line moves
-      // the crossing by 1 / sin angle along the near one: 6x at 10 deg).
+      // Once the near lines have turned by triangulation_spread about the
+      // new contact, their least-squares crossing says where along this
+      // tick's near line it lies: eq. (5)'s second line passes through the
+      // crossing, across the near line in the board's plane, instead of
+      // along the force propagated from p_{i-1} (ours). The propagated line
+      // crosses the near one at the DLO's bend there, under 10 deg when the
+      // new contact and p_{i-1} stand nearly in line from the gripper (a
+      // slot's far post: 8 deg), where an error across it moves the
+      // crossing by 1 / sin angle along the near line; the triangulation's
+      // error along it falls with the turn the motion gives instead.
       tri_.add(f_n.normalized(), p_n);
       if (tri_.spread_rad() > pipeline_.triangulation_spread_rad) {
         const auto p_tri = tri_.crossing();
         if (p_tri && (*p_tri - *last_fixed).norm() > 1e-4) {
-          f_prop = (*p_tri - *last_fixed).normalized() * f_n.norm();
-          min_crossing = pipeline_.triangulated_min_crossing_rad;
+          const Eigen::Vector3d across = Eigen::Vector3d::UnitZ().cross(f_n);
+          if (across.norm() > 1e-9) {
+            ok = book.est.updateTwoForces(f_n, p_n, across.normalized() * f_n.norm(), *p_tri);
+            triangulated = true;
+          }
         }
       }
     }
-    // Only when the two lines cross at a useful angle: while the DLO barely
-    // bends at the new contact its position along the near line is unknown.
-    if (angleBetween(f_prop, -f_n) > min_crossing && angleBetween(f_prop, f_n) > min_crossing) {
+    // Before that, only when the two lines cross at a useful angle: while
+    // the DLO barely bends at the new contact its position along the near
+    // line is unknown.
+    const double min_crossing = pipeline_.chain_min_crossing_rad;
+    if (!triangulated && angleBetween(f_prop, -f_n) > min_crossing && angleBetween(f_prop, f_n) > min_crossing) {
       ok = book.est.updateTwoForces(f_n, p_n, f_prop, *last_fixed);  // eq. (5)
     }
   } else {
@@ -243,6 +260,12 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
     book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
     book.est.reset();
     book.mon.reset();
+    // Its lines pass beside the chain's end: the span may be the other one
+    // (the lines this one gave so far carry on if it is chosen again).
+    if (!one_sensor) {
+      startSideTest();
+      (book.chain_side == Arm::kRight ? side_.tri_R : side_.tri_L) = tri_;
+    }
   } else if (ev == EstimateEvent::kConverged) {
     rec.converged = true;
     rec.converged_s = ctx.t_s;
@@ -291,20 +314,25 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
                          "a second contact within W: two pegs at once");
         two_pegs_pending_ = true;
       } else {
-        book.events.push(PipelineEvent::Kind::kNewContact, ctx.t_s, rec.point_id,
-                         std::string("new contact on the ") + (off_R > off_L ? "right" : "left") + " span");
-        // The paper's chain goes on towards the left gripper; the right
-        // span bent means the new contact lies between p_i and R.
-        if (first) book.chain_side = off_R > off_L ? Arm::kRight : Arm::kLeft;
         const int leg = rec.sweep_leg;
-        book.fixActive(ctx, port, "new contact");
         if (mode.routing) {
           // Algorithm 3, lines 18-21: back to the recovery pose first;
           // the next contact is estimated when the search meets it again.
+          // The paper's chain goes on towards the left gripper; the right
+          // span turned more off p_i means the contact lies between p_i and R.
+          book.events.push(PipelineEvent::Kind::kNewContact, ctx.t_s, rec.point_id,
+                           std::string("new contact on the ") + (off_R > off_L ? "right" : "left") + " span");
+          if (first) book.chain_side = off_R > off_L ? Arm::kRight : Arm::kLeft;
+          book.fixActive(ctx, port, "new contact");
           new_contact_routing_ = true;
         } else {
+          book.events.push(PipelineEvent::Kind::kNewContact, ctx.t_s, rec.point_id, "new contact");
+          book.fixActive(ctx, port, "new contact");
           begin(ctx, book, mode.leg);
           book.contacts[book.active].sweep_leg = leg;
+          // The one-sensor baseline estimates every contact from its one
+          // line (no chain): no span to choose, and no right wrist to choose it by.
+          if (kind_ != EstimatorKind::kOneSensor) startSideTest();
         }
       }
     }
@@ -316,6 +344,68 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
       f->covariance_m2 = r->covariance_m2;
     }
   }
+}
+
+void ContactTracker::startSideTest() {
+  side_ = SideTest{};
+  side_.pending = true;
+}
+
+bool ContactTracker::sideDecided(const TickContext& ctx, const SpanLines& lines, ContactBook& book) {
+  // A new contact bends the span between one of the chain's ends and its
+  // gripper: that wrist's line turns about the new contact as the grippers
+  // move, while the other's goes on passing through the end of its span
+  // (a wrapped post's tangent moves by r (1 - cos) of the turn). The angles
+  // at detection are no guide: each carries the error of the end's estimate
+  // (1 deg for 2 mm across the DLO at 12 cm), and when the new contact and
+  // the end stand nearly in line from the gripper (a slot's far post) the
+  // bent line turns off the end by 0.5 deg/s of a 6 mm/s sweep. So each
+  // line's angle to its end is smoothed, taken as the baseline once the
+  // smoothing settled, and the span is the one whose angle has since moved
+  // by new_contact_angle, at least twice the other's.
+  if (!book.chain_end_R || !book.chain_end_L) {
+    side_.pending = false;
+    return true;
+  }
+  // The lines the motion gives meanwhile pass through the new contact on
+  // the span it bent: kept for its triangulation (none of the turn is lost).
+  if (lines.f_R.norm() > 1e-6) side_.tri_R.add(lines.f_R.normalized(), lines.o_R);
+  if (lines.f_L.norm() > 1e-6) side_.tri_L.add(lines.f_L.normalized(), lines.o_L);
+  const double a_R = signedPlanarAngle(lines.f_R, *book.chain_end_R - lines.o_R);
+  const double a_L = signedPlanarAngle(lines.f_L, *book.chain_end_L - lines.o_L);
+  const double dt = ctx.dt_s > 0.0 ? ctx.dt_s : 0.004;
+  const double alpha = std::min(1.0, dt / kSideSmoothing_s);
+  if (side_.ticks == 0) {
+    side_.smooth_R = a_R;
+    side_.smooth_L = a_L;
+  } else {
+    side_.smooth_R += alpha * (a_R - side_.smooth_R);
+    side_.smooth_L += alpha * (a_L - side_.smooth_L);
+  }
+  ++side_.ticks;
+  if (side_.ticks <= std::lround(kSideSmoothing_s / dt)) {
+    side_.base_R = side_.smooth_R;
+    side_.base_L = side_.smooth_L;
+    return false;
+  }
+  const double d_R = std::abs(side_.smooth_R - side_.base_R), d_L = std::abs(side_.smooth_L - side_.base_L);
+  const double turned = std::max(d_R, d_L);
+  if (turned < pipeline_.new_contact_angle_rad || std::min(d_R, d_L) > 0.5 * turned) return false;
+  const Arm side = d_R > d_L ? Arm::kRight : Arm::kLeft;
+  book.chain_side = side;
+  book.last_fixed = book.chainEnd(side);
+  book.est.reset();
+  book.mon.reset();
+  tri_ = side == Arm::kRight ? side_.tri_R : side_.tri_L;
+  side_.pending = false;
+  char buf[192];
+  std::snprintf(buf, sizeof buf,
+                "the new contact bent the %s span: its wrist's line turned %.1f deg off the contact at %s, the "
+                "other's %.1f deg",
+                side == Arm::kRight ? "right" : "left", std::max(d_R, d_L) * 180.0 / kPi,
+                mmText(*book.last_fixed).c_str(), std::min(d_R, d_L) * 180.0 / kPi);
+  book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1, buf);
+  return true;
 }
 
 void ContactTracker::insertContactPoint(const TickContext& ctx, ContactBook& book, MotionPort& port,

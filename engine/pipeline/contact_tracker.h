@@ -66,6 +66,11 @@ class ContactTracker {
  private:
   void estimate(const TickContext& ctx, const Mode& mode, ContactBook& book, MotionPort& port);
   void insertContactPoint(const TickContext& ctx, ContactBook& book, MotionPort& port, ContactRecord& rec);
+  /// Which span a new contact bent, from the evidence of the motion (ours):
+  /// true once decided (book.chain_side and book.last_fixed then name the
+  /// span and the chain's end it is estimated from).
+  bool sideDecided(const TickContext& ctx, const SpanLines& lines, ContactBook& book);
+  void startSideTest();
 
   ModelParams model_;
   EstimatorParams estimator_;
@@ -86,6 +91,16 @@ class ContactTracker {
   Eigen::Vector3d window_ref_B_ = Eigen::Vector3d::Zero();
   int window_ref_n_ = 0;
   NearLineTriangulation tri_;
+  // The side test: each wrist's line against the chain's end on its span,
+  // smoothed, and its value once the smoothing settled (the baseline).
+  struct SideTest {
+    bool pending = false;
+    int ticks = 0;
+    double smooth_R = 0.0, smooth_L = 0.0;
+    double base_R = 0.0, base_L = 0.0;
+    NearLineTriangulation tri_R, tri_L;  // each wrist's lines meanwhile: the chosen span's carry on in tri_
+  };
+  SideTest side_;
   Eigen::Vector3d run_start_B_ = Eigen::Vector3d::Zero();  // the estimate at the monitor's first good step
   double run_start_s_ = 0.0;
 };

@@ -138,7 +138,7 @@ SearchBehaviour::Result SearchBehaviour::step(const TickContext& ctx, ContactTra
       // The sweep reversed: what this leg found is done (its contacts now
       // unwrap and their lines lose the angle that located them).
       book.fixActive(ctx, port, "sweep reversed");
-      book.last_fixed.reset();
+      book.endChain();
       tracker.leaveContact();
       tracker.awaitRelease(true);  // no new contact before the DLO has left these
     }

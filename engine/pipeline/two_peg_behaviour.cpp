@@ -90,7 +90,7 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
   if (refined || ctx.t_s - move_t0_ > 2.0 * estimator_.W_s) {
     if (book.active >= 0 && !book.contacts[book.active].converged) book.dropActive(ctx, "two pegs: the next move");
     book.fixActive(ctx, port, "two pegs: the next move");
-    book.last_fixed.reset();
+    book.endChain();
     tracker.leaveContact();
     ++index_;
     return startMove(ctx, tracker, book, port);

@@ -51,9 +51,8 @@ pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
                                     # contact is a new contact (0.026 rad: 5x what 10 mN of noise turns at 2 N)
   chain_min_crossing_deg: 20.05352282957881   # a chained contact's lines of eq. (5) must cross at
                                     # least this much (0.35 rad; the length error grows 1/(1-cos))
-  triangulation_spread_deg: 10.026761414789405  # near lines turned this far: aim the propagated
-                                    # force at their crossing (0.175 rad)
-  triangulated_min_crossing_deg: 10.026761414789405  # then the crossing angle needed (0.175 rad)
+  triangulation_spread_deg: 10.026761414789405  # near lines turned this far: their crossing places
+                                    # the chained contact along the near line (0.175 rad)
   turn_back_fraction: 0.85          # a search leg / route's C turns back at this fraction of the
                                     # tension limit (configuration 1 peaks at 0.72) [-]
   two_peg_refine_s: 1.0             # the peg left by the two-peg manoeuvre is refined this long [s]

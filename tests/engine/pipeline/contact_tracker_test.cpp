@@ -158,24 +158,76 @@ TEST(ContactTracker, SmallTurnOfTheLeftForceIsNoNewContact) {
   EXPECT_FALSE(r.book.contacts[0].fixed);
 }
 
-TEST(ContactTracker, ChainedContactConvergesBetweenTheFixedOneAndTheLeftGripper) {
-  // The paper's straight spans (EI = 0): the first point then sits on the peg,
-  // and the chained one's propagated line starts there.
-  Params p = test::defaultParams();
-  p.model.bending_stiffness_Nm2 = 0.0;
-  Rig r(p);
-  ASSERT_GT(convergeOnPeg1(r), 0);
-  r.run(static_cast<int>(p.estimator.W_s / r.scene.dt_s) + 10, r.peg(kPeg1));
-  r.scene.moveBy(kOnToPeg2);
-  const double length = (r.scene.p_R - kPeg1).norm() + (kPeg1 - kPeg2).norm() + (kPeg2 - r.scene.p_L).norm();
-  r.tracker.setDloLength(length, 0.0);
-  ASSERT_GT(r.runUntil(K::kConverged, 300, r.pegs(kPeg1, kPeg2)), 0);
-  ASSERT_EQ(r.book.contacts.size(), 2u);
-  EXPECT_LT((r.book.contacts[1].estimate_B - kPeg2).norm(), 1e-3);
-  // In the graph in DLO order: R, p1, p2, L.
-  const DloGraph& g = r.port.graph();
-  EXPECT_EQ(g.indexOf(r.book.contacts[0].point_id), 1);
-  EXPECT_EQ(g.indexOf(r.book.contacts[1].point_id), 2);
+// The side tests' events: "the new contact bent the right span: ...".
+int sideDecisions(const EventLog& log, const std::string& side) {
+  int n = 0;
+  for (const auto& e : log.all()) n += e.text.find("bent the " + side + " span") != std::string::npos ? 1 : 0;
+  return n;
+}
+
+// A context builder that moves both grippers at the search's speed along +x
+// every tick, the right span pulled towards on_R, the left towards on_L.
+auto sweeping(Rig& r, const V& on_R, const V& on_L) {
+  return [&r, on_R, on_L] {
+    r.scene.moveBy(V(0.006 * r.scene.dt_s, 0.0, 0.0));
+    return r.scene.pegs(on_R, on_L);
+  };
+}
+
+TEST(ContactTracker, TheSpanANewContactBentIsTheOneWhoseLineTurnsOffTheChainsEnd) {
+  // A new contact on the left span (kPeg2) or on the right one (between the
+  // right gripper and kPeg1), the other span still on kPeg1.
+  const V right_peg(0.425, -0.10, 0.03);
+  for (Arm side : {Arm::kLeft, Arm::kRight}) {
+    const std::string name = side == Arm::kLeft ? "left" : "right";
+    Rig r;
+    ASSERT_GT(convergeOnPeg1(r), 0);
+    r.run(static_cast<int>(r.params.estimator.W_s / r.scene.dt_s) + 10, r.peg(kPeg1));
+    const V on_R = side == Arm::kLeft ? kPeg1 : right_peg;
+    const V on_L = side == Arm::kLeft ? kPeg2 : kPeg1;
+    r.scene.moveBy(kOnToPeg2);
+    // (The right span's is the paper's T_c1 jump, once the filter has moved.)
+    ASSERT_GT(r.runUntil(K::kNewContact, 2000, sweeping(r, on_R, on_L)), 0) << name;
+    // Standing still the lines say nothing of the span: no decision, and
+    // the new contact is not estimated meanwhile.
+    r.run(250, [&r, on_R, on_L] { return r.scene.pegs(on_R, on_L); });
+    EXPECT_EQ(sideDecisions(r.book.events, "left") + sideDecisions(r.book.events, "right"), 0) << name;
+    EXPECT_EQ(countEvents(r.book.events, K::kConverged), 1) << name;
+    // Moving, the bent span's line turns about the new contact (here by
+    // about 1 deg/s off the chain's end).
+    r.run(1000, sweeping(r, on_R, on_L));
+    EXPECT_EQ(sideDecisions(r.book.events, name), 1) << name;
+    EXPECT_EQ(sideDecisions(r.book.events, side == Arm::kLeft ? "right" : "left"), 0) << name;
+    EXPECT_EQ(r.book.chain_side, side) << name;
+    ASSERT_TRUE(r.book.last_fixed.has_value());
+    EXPECT_LT((*r.book.last_fixed - r.book.contacts[0].estimate_B).norm(), 1e-9) << name;
+  }
+}
+
+TEST(ContactTracker, AChainedContactConvergesBetweenTheFixedOneAndTheGripperOfTheSpanItBent) {
+  // The paper's straight spans (EI = 0): the first point then sits on the peg.
+  // The DLO's length unknown: the chained contact is where the near wrist's
+  // lines cross as the sweep turns them about it, on the left span (kPeg2)
+  // or on the right one.
+  const V right_peg(0.425, -0.10, 0.03);
+  for (Arm side : {Arm::kLeft, Arm::kRight}) {
+    const bool left = side == Arm::kLeft;
+    Params p = test::defaultParams();
+    p.model.bending_stiffness_Nm2 = 0.0;
+    Rig r(p);
+    ASSERT_GT(convergeOnPeg1(r), 0);
+    r.run(static_cast<int>(p.estimator.W_s / r.scene.dt_s) + 10, r.peg(kPeg1));
+    r.scene.moveBy(kOnToPeg2);
+    const V chained = left ? kPeg2 : right_peg;
+    ASSERT_GT(r.runUntil(K::kConverged, 3000, left ? sweeping(r, kPeg1, kPeg2) : sweeping(r, right_peg, kPeg1)), 0);
+    ASSERT_EQ(r.book.contacts.size(), 2u);
+    EXPECT_EQ(sideDecisions(r.book.events, left ? "left" : "right"), 1);
+    EXPECT_LT((r.book.contacts[1].estimate_B - chained).norm(), 1e-3);
+    // In the graph in DLO order: R, p1, p2, L on the left; R, p2, p1, L on the right.
+    const DloGraph& g = r.port.graph();
+    EXPECT_EQ(g.indexOf(r.book.contacts[0].point_id), left ? 1 : 2);
+    EXPECT_EQ(g.indexOf(r.book.contacts[1].point_id), left ? 2 : 1);
+  }
 }
 
 TEST(ContactTracker, SecondContactWithinWWhileSearchingIsTwoPegs) {
