@@ -34,6 +34,20 @@ TEST(ContactGeometry, AngleBetweenAZeroVectorIsZero) {
   EXPECT_EQ(angleBetween(V(1e-7, 0, 0), V(0, 1e-7, 0)), 0.0);  // |a||b| < 1e-12
 }
 
+TEST(ContactGeometry, SignedPlanarAngleTurnsFromTheSecondToTheFirstAboutZ) {
+  EXPECT_NEAR(signedPlanarAngle(V::UnitY(), V::UnitX()), kPi / 2, 1e-12);   // x to y: counterclockwise
+  EXPECT_NEAR(signedPlanarAngle(V::UnitX(), V::UnitY()), -kPi / 2, 1e-12);
+  EXPECT_NEAR(std::abs(signedPlanarAngle(-V::UnitX(), V::UnitX())), kPi, 1e-12);
+  // The vertical parts do not count; its size is planarAngle's.
+  const V a(0.3, -1.2, 0.7), b(-2.0, 0.1, -5.0);
+  EXPECT_NEAR(std::abs(signedPlanarAngle(a, b)), planarAngle(a, b), 1e-12);
+  EXPECT_NEAR(signedPlanarAngle(a, b), -signedPlanarAngle(b, a), 1e-12);
+  EXPECT_NEAR(signedPlanarAngle(a + 3.0 * V::UnitZ(), b), signedPlanarAngle(a, b), 1e-12);
+  // No horizontal part: 0.
+  EXPECT_EQ(signedPlanarAngle(V::UnitZ(), V::UnitX()), 0.0);
+  EXPECT_EQ(signedPlanarAngle(V::UnitX(), V::Zero()), 0.0);
+}
+
 TEST(ContactGeometry, StretchedLengthUnderTension) {
   EXPECT_NEAR(stretchedLength(0.30, 2.0, 800.0), 0.30 * (1.0 + 2.0 / 800.0), 1e-15);
   EXPECT_DOUBLE_EQ(stretchedLength(0.30, 2.0, 0.0), 0.30);    // inextensible
