@@ -44,7 +44,7 @@ void ContactBook::fixActive(const TickContext& ctx, MotionPort& port, const char
     if (!last_fixed) {
       chain_end_R = chain_end_L = rec.estimate_B;
     } else {
-      (chain_side == Arm::kRight ? chain_end_R : chain_end_L) = rec.estimate_B;
+      chainEnd(chain_side) = rec.estimate_B;
     }
     last_fixed = rec.estimate_B;
     events.push(PipelineEvent::Kind::kFixed, ctx.t_s, rec.point_id,

@@ -61,6 +61,7 @@ struct ContactBook {
   const std::optional<Eigen::Vector3d>& chainEnd(Arm side) const {
     return side == Arm::kRight ? chain_end_R : chain_end_L;
   }
+  std::optional<Eigen::Vector3d>& chainEnd(Arm side) { return side == Arm::kRight ? chain_end_R : chain_end_L; }
   /// Publishes the active contact's estimate as this tick's
   /// ConvergedEstimate when it converged and is not fixed.
   void publishConvergedEstimate();
