@@ -4,6 +4,7 @@
 #include "engine/io/json_value.h"
 #include "engine/io/mcap.h"
 #include "engine/io/run_log.h"
+#include "engine/io/tick_block.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -74,6 +75,16 @@ struct Msg {
   }
 };
 
+bool isFormat3(const mcap::File& f) {
+  for (const auto& m : f.metadata) {
+    if (m.name == "capstan") {
+      const auto it = m.values.find("format");
+      return it != m.values.end() && it->second == "capstan-run-log 3";
+    }
+  }
+  return false;
+}
+
 void readMeta(const mcap::File& f, const std::string& file, RunLogMeta& meta) {
   const mcap::Metadata* md = nullptr;
   for (const auto& m : f.metadata) {
@@ -85,8 +96,9 @@ void readMeta(const mcap::File& f, const std::string& file, RunLogMeta& meta) {
     if (it == md->values.end()) throw ConfigError(file, std::string("metadata.") + key, "missing");
     return it->second;
   };
-  if (get("format") != "capstan-run-log 2") {
-    throw ConfigError(file, "metadata.format", "'" + get("format") + "' is not capstan-run-log 2");
+  const std::string format = get("format");
+  if (format != "capstan-run-log 2" && format != "capstan-run-log 3") {
+    throw ConfigError(file, "metadata.format", "'" + format + "' is not capstan-run-log 2 or 3");
   }
   try {
     meta.backend = get("backend");
@@ -129,6 +141,121 @@ void readMeta(const mcap::File& f, const std::string& file, RunLogMeta& meta) {
   if (!(meta.control_rate_hz > 0)) throw ConfigError(file, "metadata.control_rate_hz", "must be > 0");
 }
 
+// Format 3: every tick from the /ticks blocks; the backend's status and the
+// events, which the blocks do not carry, from their channels by time.
+void readTickBlocks(const mcap::File& f, const std::string& file, McapRunLog& log) {
+  using namespace tick_block;
+  const std::size_t truth_n = log.meta.truth.size();
+  std::vector<std::pair<double, std::pair<BackendStatus, std::string>>> statuses;
+  std::vector<std::pair<double, std::string>> events;
+  for (const mcap::Message& m : f.messages) {
+    const std::string& topic = f.channels.at(m.channel_id).topic;
+    const double t_msg = static_cast<double>(m.log_time_ns) * 1e-9;
+    try {
+      if (topic == "/ticks") {
+        const Block b = decode(m.data);
+        if (b.first_tick != log.rows.size()) {
+          throw std::invalid_argument("a block starting at tick " + std::to_string(b.first_tick) + " after " +
+                                      std::to_string(log.rows.size()) + " ticks");
+        }
+        if (b.truth.size() != truth_n) {
+          throw std::invalid_argument("a block with " + std::to_string(b.truth.size()) + " truth elements, the metadata " +
+                                      std::to_string(truth_n));
+        }
+        std::size_t state_i = 0, prim_i = 0;
+        std::string state, primitive;
+        for (std::uint32_t t = 0; t < b.ticks; ++t) {
+          RunLogRow r;
+          Measurement& me = r.measurement;
+          me.t_s = b.top.values[0][t];
+          const Group* groups[2] = {&b.right, &b.left};
+          ArmMeasurement* arms[2] = {&me.right, &me.left};
+          for (int a = 0; a < 2; ++a) {
+            const auto& v = groups[a]->values;
+            ArmMeasurement& am = *arms[a];
+            auto vec = [&](std::size_t s) {
+              const std::size_t w = v[s].size() / b.ticks;
+              return Eigen::Map<const Eigen::VectorXd>(v[s].data() + t * w, static_cast<Eigen::Index>(w));
+            };
+            auto pose = [&](std::size_t sp, std::size_t sq) {
+              Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+              X.translation() = vec(sp);
+              const auto q = vec(sq);
+              X.linear() = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized().toRotationMatrix();
+              return X;
+            };
+            am.wrench_time_s = v[0][t];
+            am.wrench_sequence = std::lround(v[1][t]);
+            am.wrench_S.force_N = vec(2);
+            am.wrench_S.torque_Nm = vec(3);
+            am.q_rad = vec(4);
+            am.qdot_rad_s = vec(5);
+            am.X_BT = pose(6, 7);
+            am.X_BS = am.X_BT * pose(8, 9);
+            am.V_BT = vec(10);
+          }
+          const auto& e = b.engine.values;
+          r.tension_R_N = e[0][2 * t];
+          r.tension_L_N = e[0][2 * t + 1];
+          r.p_hat_B = Eigen::Vector3d(e[2][3 * t], e[2][3 * t + 1], e[2][3 * t + 2]);
+          r.eigenvalues_m2 = Eigen::Vector3d(e[3][3 * t], e[3][3 * t + 1], e[3][3 * t + 2]);
+          if (e[4][t] != 0.0) r.error_mm = Eigen::Vector3d(e[5][3 * t], e[5][3 * t + 1], e[5][3 * t + 2]);
+          me.truth.valid = b.top.values[1][t] != 0.0;
+          if (me.truth.valid) {
+            me.truth.contacts = log.meta.truth;
+            for (std::size_t k = 0; k < truth_n; ++k) {
+              const auto& tv = b.truth[k].values;
+              ContactTruth& c = me.truth.contacts[k];
+              c.in_contact = tv[0][t] != 0.0;
+              c.contact_ticks = std::lround(tv[1][t]);
+              c.contact_mean_B = Eigen::Vector3d(tv[2][3 * t], tv[2][3 * t + 1], tv[2][3 * t + 2]);
+              c.contact_now_B = Eigen::Vector3d(tv[3][3 * t], tv[3][3 * t + 1], tv[3][3 * t + 2]);
+              c.surface_now_B = Eigen::Vector3d(tv[4][3 * t], tv[4][3 * t + 1], tv[4][3 * t + 2]);
+            }
+            me.truth.cable_tension_right_N = b.top.values[2][2 * t];
+            me.truth.cable_tension_left_N = b.top.values[2][2 * t + 1];
+          }
+          while (state_i < b.pipeline_state.size() && b.pipeline_state[state_i].tick <= t) state = b.pipeline_state[state_i++].text;
+          while (prim_i < b.primitive.size() && b.primitive[prim_i].tick <= t) primitive = b.primitive[prim_i++].text;
+          r.pipeline_state = state;
+          r.primitive = primitive;
+          log.rows.push_back(std::move(r));
+        }
+      } else if (topic == "/backend/status" || topic == "/events") {
+        const JsonValue v = JsonValue::parse(m.data);
+        const Msg g{v, topic, t_msg};
+        if (topic == "/events") {
+          events.push_back({g.num("t"), g.text("kind")});
+        } else {
+          const double st = g.num("status");
+          if (st != 0 && st != 1 && st != 2 && st != 3) g.fail("status", "is not a backend status (0..3)");
+          statuses.push_back({g.num("t"), {static_cast<BackendStatus>(static_cast<int>(st)), g.text("text")}});
+        }
+      }
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(file, topic, "message at t = " + std::to_string(t_msg) + " s: " + e.what());
+    }
+  }
+  // Each tick's status is the last one said at or before it; each event goes
+  // to the tick at its time.
+  std::size_t si = 0, ei = 0;
+  BackendStatus status = BackendStatus::kOk;
+  std::string status_text;
+  for (RunLogRow& r : log.rows) {
+    const double t = r.measurement.t_s + 1e-9;
+    while (si < statuses.size() && statuses[si].first <= t) {
+      status = statuses[si].second.first;
+      status_text = statuses[si].second.second;
+      ++si;
+    }
+    r.measurement.status = status;
+    r.measurement.status_text = status_text;
+    while (ei < events.size() && events[ei].first <= t) {
+      r.events += (r.events.empty() ? "" : "; ") + events[ei++].second;
+    }
+  }
+}
+
 }  // namespace
 
 McapRunLog readMcapRunLog(const std::string& file) {
@@ -137,6 +264,11 @@ McapRunLog readMcapRunLog(const std::string& file) {
   log.complete = f.complete;
   log.recovery = f.recovery;
   readMeta(f, file, log.meta);
+  if (f.metadata.size() > 0 && isFormat3(f)) {
+    readTickBlocks(f, file, log);
+    if (log.rows.empty()) throw ConfigError(file, "", "no whole tick in the log" + (f.complete ? "" : " (" + f.recovery + ")"));
+    return log;
+  }
   // Each message to its tick's row: a new row when the log time moves on.
   std::uint64_t row_time = 0;
   bool have_row = false;

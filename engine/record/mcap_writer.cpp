@@ -69,8 +69,8 @@ bool Writer::open(const std::string& path, const Options& options, std::string& 
   channels_.clear();
   sequence_.clear();
   channel_counts_.clear();
-  chunk_.clear();
-  chunk_index_.clear();
+  streams_.assign(1, OpenChunk{});
+  stream_of_.clear();
   chunk_indexes_.clear();
   metadata_index_.clear();
   messages_ = start_ns_ = end_ns_ = 0;
@@ -95,22 +95,28 @@ std::uint16_t Writer::addSchema(const std::string& name, const std::string& enco
 }
 
 std::uint16_t Writer::addChannel(std::uint16_t schema_id, const std::string& topic, const std::string& message_encoding,
-                                 const std::map<std::string, std::string>& metadata) {
+                                 const std::map<std::string, std::string>& metadata, bool own_chunks) {
   Channel c{static_cast<std::uint16_t>(channels_.size() + 1), schema_id, topic, message_encoding, metadata};
   channels_.push_back(c);
+  if (own_chunks) {
+    stream_of_[c.id] = streams_.size();
+    streams_.emplace_back();
+  }
   if (file_) put(channelRecord(c));
   return c.id;
 }
 
 void Writer::write(std::uint16_t channel_id, std::uint64_t t_ns, const std::string& data) {
   if (!file_) return;
-  if (chunk_.empty()) chunk_start_ns_ = chunk_end_ns_ = t_ns;
-  chunk_start_ns_ = std::min(chunk_start_ns_, t_ns);
-  chunk_end_ns_ = std::max(chunk_end_ns_, t_ns);
+  const auto own = stream_of_.find(channel_id);
+  OpenChunk& k = streams_[own == stream_of_.end() ? 0 : own->second];
+  if (k.records.empty()) k.start_ns = k.end_ns = t_ns;
+  k.start_ns = std::min(k.start_ns, t_ns);
+  k.end_ns = std::max(k.end_ns, t_ns);
   if (messages_ == 0) start_ns_ = end_ns_ = t_ns;
   start_ns_ = std::min(start_ns_, t_ns);
   end_ns_ = std::max(end_ns_, t_ns);
-  chunk_index_[channel_id].emplace_back(t_ns, chunk_.size());
+  k.index[channel_id].emplace_back(t_ns, k.records.size());
   std::string c;
   c.reserve(22 + data.size());
   u16(c, channel_id);
@@ -118,10 +124,10 @@ void Writer::write(std::uint16_t channel_id, std::uint64_t t_ns, const std::stri
   u64(c, t_ns);
   u64(c, t_ns);
   c += data;
-  chunk_ += record(Op::kMessage, c);
+  k.records += record(Op::kMessage, c);
   ++messages_;
   ++channel_counts_[channel_id];
-  if (chunk_.size() >= options_.chunk_bytes) flushChunk();
+  if (k.records.size() >= options_.chunk_bytes) flushChunk(k);
 }
 
 void Writer::addMetadata(const std::string& name, const std::map<std::string, std::string>& values) {
@@ -134,35 +140,35 @@ void Writer::addMetadata(const std::string& name, const std::map<std::string, st
   put(r);
 }
 
-void Writer::flushChunk() {
-  if (chunk_.empty() || !file_) return;
-  const std::uint32_t crc = crc32(chunk_.data(), chunk_.size());
+void Writer::flushChunk(OpenChunk& k) {
+  if (k.records.empty() || !file_) return;
+  const std::uint32_t crc = crc32(k.records.data(), k.records.size());
   std::string stored;
   std::string compression;
   if (options_.compress) {
-    zbuf_.resize(ZSTD_compressBound(chunk_.size()));
-    const std::size_t n = ZSTD_compress(zbuf_.data(), zbuf_.size(), chunk_.data(), chunk_.size(), options_.zstd_level);
+    zbuf_.resize(ZSTD_compressBound(k.records.size()));
+    const std::size_t n = ZSTD_compress(zbuf_.data(), zbuf_.size(), k.records.data(), k.records.size(), options_.zstd_level);
     if (!ZSTD_isError(n)) {
       stored.assign(zbuf_.data(), n);
       compression = "zstd";
     }
   }
-  if (compression.empty()) stored = chunk_;
+  if (compression.empty()) stored = k.records;
   std::string c;
-  u64(c, chunk_start_ns_);
-  u64(c, chunk_end_ns_);
-  u64(c, chunk_.size());
+  u64(c, k.start_ns);
+  u64(c, k.end_ns);
+  u64(c, k.records.size());
   u32(c, crc);
   str(c, compression);
   u64(c, stored.size());
   c += stored;
-  ChunkIndexEntry e{chunk_start_ns_, chunk_end_ns_, offset_, 0, 0, stored.size(), chunk_.size(), {}, compression};
+  ChunkIndexEntry e{k.start_ns, k.end_ns, offset_, 0, 0, stored.size(), k.records.size(), {}, compression};
   const std::string chunk_record = record(Op::kChunk, c);
   e.length = chunk_record.size();
   put(chunk_record);
   // Its message indexes, one per channel, right after it.
   const std::uint64_t index_start = offset_;
-  for (const auto& [channel, entries] : chunk_index_) {
+  for (const auto& [channel, entries] : k.index) {
     std::string m;
     u16(m, channel);
     u32(m, static_cast<std::uint32_t>(entries.size() * 16));
@@ -175,14 +181,14 @@ void Writer::flushChunk() {
   }
   e.index_length = offset_ - index_start;
   chunk_indexes_.push_back(e);
-  chunk_.clear();
-  chunk_index_.clear();
+  k.records.clear();
+  k.index.clear();
   std::fflush(file_);
 }
 
 void Writer::close() {
   if (!file_) return;
-  flushChunk();
+  for (OpenChunk& k : streams_) flushChunk(k);
   {
     std::string c;
     u32(c, 0);  // data_section_crc: not computed

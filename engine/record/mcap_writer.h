@@ -36,9 +36,12 @@ class Writer {
   bool open(const std::string& path, const Options& options, std::string& error);
   bool isOpen() const { return file_ != nullptr; }
   /// A schema (encoding "jsonschema", ...) and a channel on it; ids from 1.
+  /// A channel with `own_chunks` has its messages in chunks of their own
+  /// (their time ranges overlap the others'): a stream of like messages
+  /// compresses better alone.
   std::uint16_t addSchema(const std::string& name, const std::string& encoding, const std::string& data);
   std::uint16_t addChannel(std::uint16_t schema_id, const std::string& topic, const std::string& message_encoding,
-                           const std::map<std::string, std::string>& metadata = {});
+                           const std::map<std::string, std::string>& metadata = {}, bool own_chunks = false);
   /// One message at log time t [ns] (publish time the same).
   void write(std::uint16_t channel_id, std::uint64_t log_time_ns, const std::string& data);
   void addMetadata(const std::string& name, const std::map<std::string, std::string>& values);
@@ -50,7 +53,13 @@ class Writer {
 
  private:
   void put(const std::string& bytes);           // to the file, counting the offset
-  void flushChunk();
+  // An open chunk: its records, time range and per channel (time, offset).
+  struct OpenChunk {
+    std::string records;
+    std::uint64_t start_ns = 0, end_ns = 0;
+    std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> index;
+  };
+  void flushChunk(OpenChunk& chunk);
   struct ChunkIndexEntry {
     std::uint64_t start_ns, end_ns, offset, length, index_length, compressed, uncompressed;
     std::map<std::uint16_t, std::uint64_t> index_offsets;
@@ -64,10 +73,8 @@ class Writer {
   std::vector<Channel> channels_;
   std::map<std::uint16_t, std::uint32_t> sequence_;
   std::map<std::uint16_t, std::uint64_t> channel_counts_;
-  // The open chunk: its records, time range and per channel (time, offset).
-  std::string chunk_;
-  std::uint64_t chunk_start_ns_ = 0, chunk_end_ns_ = 0;
-  std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> chunk_index_;
+  std::vector<OpenChunk> streams_ = std::vector<OpenChunk>(1);  // [0]: the channels without chunks of their own
+  std::map<std::uint16_t, std::size_t> stream_of_;
   std::vector<ChunkIndexEntry> chunk_indexes_;
   std::vector<std::pair<std::uint64_t, std::pair<std::uint64_t, std::string>>> metadata_index_;  // offset, (length, name)
   std::uint64_t messages_ = 0, start_ns_ = 0, end_ns_ = 0;

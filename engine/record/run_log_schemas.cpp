@@ -21,7 +21,7 @@ std::string object(const std::string& title, const char* d, const std::vector<st
 const std::string kTime = num("the engine's time since the run started [s]");
 
 std::string wrench() {
-  return object("capstan.WristWrench", "one wrist's force-torque sensor this tick",
+  return object("capstan.WristWrench", "one wrist's force-torque sensor, at 10 Hz (every tick is in /ticks)",
                 {{"t", kTime},
                  {"raw", object("capstan.Wrench", "the sensor's reading in its frame {S}: tool weight and bias in it [N, N m]",
                                 {{"force", array("[N] in {S}", 3)}, {"torque", array("[N m] in {S}", 3)}})},
@@ -31,10 +31,9 @@ std::string wrench() {
                  {"sequence", integer("the sensor's sample counter")}});
 }
 std::string joints() {
-  return object("capstan.ArmJoints", "one arm's joints this tick (URDF order, 7 joints)",
+  return object("capstan.ArmJoints", "one arm's joints, at 10 Hz (URDF order, 7 joints; measured velocities and every tick are in /ticks)",
                 {{"t", kTime},
                  {"position", array("joint positions [rad]")},
-                 {"velocity", array("measured joint velocities [rad/s]")},
                  {"command", array("commanded joint velocities [rad/s] (empty when the command was a Cartesian twist)")}});
 }
 std::string pose(const char* what) {
@@ -42,21 +41,20 @@ std::string pose(const char* what) {
                 {{"position", array("[m] in the base frame {B}", 3)}, {"orientation", array("unit quaternion x y z w, {B} from the frame", 4)}});
 }
 std::string poses() {
-  return object("capstan.ArmPoses", "one arm's frames this tick, in the base frame {B} (z up, x forward)",
+  return object("capstan.ArmPoses", "one arm's TCP, at 10 Hz, in the base frame {B} (z up, x forward; the sensor frame is in /tf, every tick in /ticks)",
                 {{"t", kTime},
                  {"tcp", pose("the tool centre point {T}")},
-                 {"sensor", pose("the force-torque sensor frame {S}")},
                  {"twist", array("the TCP twist in {B}: v [m/s] x y z, w [rad/s] x y z", 6)}});
 }
 std::string command() {
-  return object("capstan.Command", "what the engine wrote to the backend this tick",
+  return object("capstan.Command", "what the engine wrote to the backend, at 10 Hz",
                 {{"t", kTime},
                  {"mode", text("joint_velocity or twist")},
                  {"twist_right", array("right TCP twist command in {B}: v [m/s], w [rad/s]", 6)},
                  {"twist_left", array("left TCP twist command in {B}: v [m/s], w [rad/s]", 6)}});
 }
 std::string estimate() {
-  return object("capstan.Estimate", "the contact being estimated: the Kalman filter's state and the convergence monitor's",
+  return object("capstan.Estimate", "the contact being estimated, at 10 Hz: the Kalman filter's state and the convergence monitor's (p and the eigenvalues every tick in /ticks)",
                 {{"t", kTime},
                  {"valid", boolean("a contact is being estimated")},
                  {"key", integer("the contact's record key")},
@@ -72,7 +70,7 @@ std::string estimate() {
                  {"error_mm", array("p_hat minus the truth [mm] (null without a truth)", 3)}});
 }
 std::string pipeline() {
-  return object("capstan.PipelineState", "the pipeline's and the active primitive's state this tick",
+  return object("capstan.PipelineState", "the pipeline's and the active primitive's state, at 10 Hz",
                 {{"t", kTime},
                  {"state", text("the pipeline's state in words")},
                  {"primitive", text("the active primitive (empty none)")},
@@ -102,7 +100,7 @@ std::string graph() {
                  {"edges", R"({"type":"array","items":{"type":"object"},"description":"edges between consecutive points: length [m], tension [N]"})"}});
 }
 std::string truth() {
-  return object("capstan.Truth", "the simulator's ground truth this tick (posts and clamps in the order of the metadata's truth)",
+  return object("capstan.Truth", "the simulator's ground truth, at 10 Hz (posts and clamps in the order of the metadata's truth; every tick in /ticks)",
                 {{"t", kTime},
                  {"valid", boolean("always true here")},
                  {"contacts", R"({"type":"array","items":{"type":"object","properties":{"in_contact":{"type":"boolean"},"ticks":{"type":"integer","description":"ticks in contact so far"},"mean":{"type":"array","description":"running mean of the DLO's point at the contact in {B} [m]"},"now":{"type":"array","description":"the DLO's point at the contact this tick in {B} [m]"},"surface_now":{"type":"array","description":"the contacted surface this tick in {B} [m]"}}}})"},

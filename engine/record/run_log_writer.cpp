@@ -1,6 +1,7 @@
 #include "engine/record/run_log_writer.h"
 
 #include "engine/io/json.h"
+#include "engine/io/tick_block.h"
 #include "engine/record/graph_writer.h"
 #include "engine/record/run_log_schemas.h"
 
@@ -103,15 +104,17 @@ class Json {
 
 std::uint64_t ns(double t_s) { return t_s <= 0.0 ? 0 : static_cast<std::uint64_t>(std::llround(t_s * 1e9)); }
 
-void pose(Json& j, const Eigen::Isometry3d& X) {  // 0.1 um, 1e-8 rad: replay within a micrometre
+void pose(Json& j, const Eigen::Isometry3d& X) {  // to look at: 1 um, 1e-6 rad (replay reads /ticks)
   const Eigen::Quaterniond q(X.rotation());
-  j.open().key("position").vec(X.translation(), 7).key("orientation").vec(Eigen::Vector4d(q.x(), q.y(), q.z(), q.w()), 8).close();
+  j.open().key("position").vec(X.translation(), 6).key("orientation").vec(Eigen::Vector4d(q.x(), q.y(), q.z(), q.w()), 6).close();
 }
 void time(Json& j, std::uint64_t t_ns) {
   j.open().key("sec").integer(static_cast<long long>(t_ns / 1000000000ULL)).key("nsec").integer(static_cast<long long>(t_ns % 1000000000ULL)).close();
 }
 // The scene's and the frames' numbers: 10 um, enough to look at.
-void xyz(Json& j, const Eigen::Vector3d& v) { j.open().key("x").num(v.x(), 5).key("y").num(v.y(), 5).key("z").num(v.z(), 5).close(); }
+void xyz(Json& j, const Eigen::Vector3d& v, int digits = 5) {
+  j.open().key("x").num(v.x(), digits).key("y").num(v.y(), digits).key("z").num(v.z(), digits).close();
+}
 void quat(Json& j, const Eigen::Quaterniond& q) {
   j.open().key("x").num(q.x(), 5).key("y").num(q.y(), 5).key("z").num(q.z(), 5).key("w").num(q.w(), 5).close();
 }
@@ -162,6 +165,9 @@ YAML::Node truthYaml(const std::vector<ContactTruth>& truth) {
   return out;
 }
 
+void cellEntity(Json& j, const RunLogMeta& meta, std::uint64_t t);
+void graphEntities(Json& j, const Snapshot& s, std::uint64_t t, double max_tension_N);
+
 }  // namespace
 
 bool RunLogWriter::open(const std::string& base, const RunLogMeta& meta, std::string& error) {
@@ -171,17 +177,25 @@ bool RunLogWriter::open(const std::string& base, const RunLogMeta& meta, std::st
   ticks_ = 0;
   last_status_ = -1;
   ch_.clear();
+  block_.ticks = 0;
   mcap::Writer::Options opt;
   opt.profile = "";
   opt.library = "capstan " + meta_.version;
   if (!mcap_.open(path_, opt, error)) return false;
+  const double rate = meta_.control_rate_hz > 0 ? meta_.control_rate_hz : 250.0;
+  block_ticks_ = std::max(1L, std::lround(rate / kBlocksPerSecond));
+  display_every_ = std::max(1L, std::lround(rate / kDisplayHz));
+  block_ = tick_block::emptyBlock(meta.truth.size());
+  const std::uint16_t tick_schema = mcap_.addSchema(tick_block::kSchemaName, "protobuf", tick_block::descriptorSet());
+  ticks_channel_ = mcap_.addChannel(tick_schema, "/ticks", "protobuf",
+                                    {{"layout", tick_block::layoutJson()}, {"block_ticks", std::to_string(block_ticks_)}}, true);
   for (const run_log_schemas::Channel& c : run_log_schemas::channels()) {
     if (c.sim_only && meta.truth.empty() && meta.backend != "sim") continue;
     const std::uint16_t schema = mcap_.addSchema(c.schema_name, "jsonschema", c.schema);
     ch_[c.topic] = mcap_.addChannel(schema, c.topic, "json");
   }
   std::map<std::string, std::string> m;
-  m["format"] = "capstan-run-log 2";
+  m["format"] = "capstan-run-log 3";
   m["backend"] = meta.backend;
   m["control_rate_hz"] = std::to_string(meta.control_rate_hz);
   m["scenario"] = meta.scenario;
@@ -214,42 +228,42 @@ bool RunLogWriter::open(const std::string& base, const RunLogMeta& meta, std::st
 
 void RunLogWriter::write(const Snapshot& s, const Eigen::Vector3d& err) {
   if (!mcap_.isOpen()) return;
+  appendTick(s, err);
   const std::uint64_t t = ns(s.t_s);
   const Measurement& m = s.measurement;
   auto put = [&](const char* topic, Json& j) {
     const auto it = ch_.find(topic);
     if (it != ch_.end()) mcap_.write(it->second, t, j.text());
   };
+  const bool display = ticks_ % display_every_ == 0;
   const ArmMeasurement* arms[2] = {&m.right, &m.left};
   const Eigen::Vector3d* f_B[2] = {&s.f_R_B, &s.f_L_B};
   const Eigen::Vector3d* tau_B[2] = {&s.tau_R_B, &s.tau_L_B};
   const Eigen::VectorXd* qdot_cmd[2] = {&s.command.qdot_right_rad_s, &s.command.qdot_left_rad_s};
-  for (int a = 0; a < 2; ++a) {
+  for (int a = 0; a < 2 && display; ++a) {
     const ArmMeasurement& am = *arms[a];
     Json w;
-    w.open().key("t").num(s.t_s, 12).key("raw").open().key("force").vec(am.wrench_S.force_N, 7).key("torque").vec(am.wrench_S.torque_Nm, 7).close();
+    w.open().key("t").num(s.t_s, 12).key("raw").open().key("force").vec(am.wrench_S.force_N, 6).key("torque").vec(am.wrench_S.torque_Nm, 6).close();
     w.key("compensated").open().key("force").vec(*f_B[a], 6).key("torque").vec(*tau_B[a], 6).close();
     w.key("sample_time").num(am.wrench_time_s, 12).key("sequence").integer(am.wrench_sequence).close();
     put(a == 0 ? "/wrist/right/wrench" : "/wrist/left/wrench", w);
     Json q;
-    q.open().key("t").num(s.t_s, 12).key("position").vec(am.q_rad, 9).key("velocity").vec(am.qdot_rad_s, 6);
+    q.open().key("t").num(s.t_s, 12).key("position").vec(am.q_rad, 6);
     q.key("command").vec(*qdot_cmd[a], 6).close();
     put(a == 0 ? "/arm/right/joints" : "/arm/left/joints", q);
     Json p;
     p.open().key("t").num(s.t_s, 12).key("tcp");
     pose(p, am.X_BT);
-    p.key("sensor");
-    pose(p, am.X_BS);
-    p.key("twist").vec(am.V_BT, 7).close();
+    p.key("twist").vec(am.V_BT, 6).close();
     put(a == 0 ? "/arm/right/poses" : "/arm/left/poses", p);
   }
-  {
+  if (display) {
     Json c;
     c.open().key("t").num(s.t_s, 12).key("mode").str(s.command.mode == Command::Mode::kCartesianTwist ? "twist" : "joint_velocity");
     c.key("twist_right").vec(s.command.V_right, 6).key("twist_left").vec(s.command.V_left, 6).close();
     put("/command", c);
   }
-  {
+  if (display) {
     const ActiveEstimate& e = s.estimate;
     Json j;
     j.open().key("t").num(s.t_s, 12).key("valid").boolean(e.valid).key("key").integer(e.key).key("point").integer(e.point_id);
@@ -259,7 +273,7 @@ void RunLogWriter::write(const Snapshot& s, const Eigen::Vector3d& err) {
     j.key("bound").num(e.bound_m2, 5).key("error_mm").vec(err, 5).close();
     put("/estimate", j);
   }
-  {
+  if (display) {
     const auto& edges = s.graph.edges();
     Json j;
     j.open().key("t").num(s.t_s, 12).key("state").str(s.pipeline_state).key("primitive").str(s.primitive);
@@ -290,7 +304,7 @@ void RunLogWriter::write(const Snapshot& s, const Eigen::Vector3d& err) {
     l.key("file").str("").key("line").integer(0).close();
     put("/log", l);
   }
-  if (m.truth.valid) {
+  if (m.truth.valid && display) {
     Json j;
     j.open().key("t").num(s.t_s, 12).key("valid").boolean(true).key("contacts").openArray();
     for (const ContactTruth& c : m.truth.contacts) {
@@ -304,14 +318,90 @@ void RunLogWriter::write(const Snapshot& s, const Eigen::Vector3d& err) {
   // The graph, the scene and the frames at their rates (and the graph and
   // scene on every tick with events).
   const double rate = meta_.control_rate_hz > 0 ? meta_.control_rate_hz : 250.0;
-  const long every10 = std::max(1L, std::lround(rate / 10.0)), every25 = std::max(1L, std::lround(rate / 25.0));
-  if (ticks_ % every10 == 0 || !s.events.empty()) {
+  const long every10 = std::max(1L, std::lround(rate / 10.0)), every2 = std::max(1L, std::lround(rate / 2.0)),
+             every1 = std::max(1L, std::lround(rate));
+  if (ticks_ % every2 == 0 || !s.events.empty()) {
     const auto it = ch_.find("/graph");
     if (it != ch_.end()) mcap_.write(it->second, t, toJson(graphYaml(s.graph), 0));
-    writeScene(s, t);
   }
-  if (ticks_ % every25 == 0) writeFrames(s, t);
+  if (ticks_ % every10 == 0 || !s.events.empty()) writeScene(s, t, ticks_ % every1 == 0);
+  if (ticks_ % every10 == 0) writeFrames(s, t);
   ++ticks_;
+}
+
+void RunLogWriter::appendTick(const Snapshot& s, const Eigen::Vector3d& err) {
+  const Measurement& m = s.measurement;
+  tick_block::Block& b = block_;
+  if (b.ticks == 0) {
+    b.first_tick = static_cast<std::uint64_t>(ticks_);
+    block_t_ns_ = ns(s.t_s);
+    joints_[0] = m.right.q_rad.size();
+    joints_[1] = m.left.q_rad.size();
+  }
+  auto put = [](tick_block::Group& g, std::size_t series, std::initializer_list<double> v) {
+    g.values[series].insert(g.values[series].end(), v);
+  };
+  auto putVec = [](tick_block::Group& g, std::size_t series, const auto& v, Eigen::Index n) {
+    for (Eigen::Index k = 0; k < n; ++k) g.values[series].push_back(k < v.size() ? v[k] : 0.0);
+  };
+  put(b.top, 0, {s.t_s});
+  put(b.top, 1, {m.truth.valid ? 1.0 : 0.0});
+  put(b.top, 2, {m.truth.cable_tension_right_N, m.truth.cable_tension_left_N});
+  const ArmMeasurement* arms[2] = {&m.right, &m.left};
+  tick_block::Group* groups[2] = {&b.right, &b.left};
+  for (int a = 0; a < 2; ++a) {
+    const ArmMeasurement& am = *arms[a];
+    tick_block::Group& g = *groups[a];
+    const Eigen::Isometry3d X_TS = am.X_BT.inverse() * am.X_BS;
+    const Eigen::Quaterniond qt(am.X_BT.rotation()), qs(X_TS.rotation());
+    put(g, 0, {am.wrench_time_s});
+    put(g, 1, {static_cast<double>(am.wrench_sequence)});
+    putVec(g, 2, am.wrench_S.force_N, 3);
+    putVec(g, 3, am.wrench_S.torque_Nm, 3);
+    putVec(g, 4, am.q_rad, joints_[a]);
+    putVec(g, 5, am.qdot_rad_s, joints_[a]);
+    putVec(g, 6, am.X_BT.translation(), 3);
+    put(g, 7, {qt.x(), qt.y(), qt.z(), qt.w()});
+    putVec(g, 8, X_TS.translation(), 3);
+    put(g, 9, {qs.x(), qs.y(), qs.z(), qs.w()});
+    putVec(g, 10, am.V_BT, 6);
+  }
+  const auto& edges = s.graph.edges();
+  const ActiveEstimate& e = s.estimate;
+  const bool has_error = err.allFinite();
+  put(b.engine, 0, {edges.empty() ? 0.0 : edges.front().tension_N, edges.empty() ? 0.0 : edges.back().tension_N});
+  put(b.engine, 1, {e.valid ? 1.0 : 0.0});
+  putVec(b.engine, 2, e.valid ? e.p_B : Eigen::Vector3d::Zero(), 3);
+  putVec(b.engine, 3, e.valid ? e.eigenvalues_m2 : Eigen::Vector3d::Zero(), 3);
+  put(b.engine, 4, {has_error ? 1.0 : 0.0});
+  putVec(b.engine, 5, has_error ? err : Eigen::Vector3d::Zero(), 3);
+  for (std::size_t k = 0; k < b.truth.size(); ++k) {
+    const bool have = m.truth.valid && k < m.truth.contacts.size();
+    const ContactTruth c = have ? m.truth.contacts[k] : ContactTruth{};
+    put(b.truth[k], 0, {c.in_contact ? 1.0 : 0.0});
+    put(b.truth[k], 1, {static_cast<double>(c.contact_ticks)});
+    putVec(b.truth[k], 2, c.contact_mean_B, 3);
+    putVec(b.truth[k], 3, c.contact_now_B, 3);
+    putVec(b.truth[k], 4, c.surface_now_B, 3);
+  }
+  auto text = [&](std::vector<tick_block::TextChange>& list, const std::string& now) {
+    if (b.ticks == 0 || list.back().text != now) list.push_back({b.ticks, now});
+  };
+  text(b.pipeline_state, s.pipeline_state);
+  text(b.primitive, s.primitive);
+  ++b.ticks;
+  if (static_cast<long>(b.ticks) >= block_ticks_) flushBlock();
+}
+
+void RunLogWriter::flushBlock() {
+  if (block_.ticks == 0) return;
+  mcap_.write(ticks_channel_, block_t_ns_, tick_block::encode(block_));
+  block_ = tick_block::emptyBlock(block_.truth.size());
+}
+
+void RunLogWriter::close() {
+  if (mcap_.isOpen()) flushBlock();
+  mcap_.close();
 }
 
 void RunLogWriter::writeFrames(const Snapshot& s, std::uint64_t t) {
@@ -336,12 +426,22 @@ void RunLogWriter::writeFrames(const Snapshot& s, std::uint64_t t) {
   mcap_.write(it->second, t, j.text());
 }
 
-void RunLogWriter::writeScene(const Snapshot& s, std::uint64_t t) {
+void RunLogWriter::writeScene(const Snapshot& s, std::uint64_t t, bool with_cell) {
   const auto it = ch_.find("/scene");
   if (it == ch_.end()) return;
   Json j;
   j.open().key("deletions").openArray().closeArray().key("entities").openArray();
-  // The table and the obstacles.
+  // The table and the obstacles: once a second (an entity stays until it is
+  // replaced), so a viewer that seeks finds them within a second.
+  if (with_cell) cellEntity(j, meta_, t);
+  graphEntities(j, s, t, max_tension_N_);
+  j.closeArray().close();
+  mcap_.write(it->second, t, j.text());
+}
+
+namespace {
+
+void cellEntity(Json& j, const RunLogMeta& meta, std::uint64_t t) {
   entity(j, "cell", t);
   j.key("cubes").openArray();
   j.open().key("pose");
@@ -351,7 +451,7 @@ void RunLogWriter::writeScene(const Snapshot& s, std::uint64_t t) {
   j.key("color");
   colour(j, 0.82, 0.8, 0.76, 1.0);
   j.close();
-  for (const auto& o : meta_.obstacles) {
+  for (const auto& o : meta.obstacles) {
     if (!o.fixture) continue;
     j.open().key("pose");
     scenePose(j, o.position_B);
@@ -362,7 +462,7 @@ void RunLogWriter::writeScene(const Snapshot& s, std::uint64_t t) {
     j.close();
   }
   j.closeArray().key("cylinders").openArray();
-  for (const auto& o : meta_.obstacles) {
+  for (const auto& o : meta.obstacles) {
     if (o.fixture) continue;
     j.open().key("pose");
     scenePose(j, o.position_B + Eigen::Vector3d(0, 0, 0.5 * o.height_m));
@@ -375,6 +475,9 @@ void RunLogWriter::writeScene(const Snapshot& s, std::uint64_t t) {
   j.closeArray();
   emptyLists(j, {"arrows", "spheres", "lines", "triangles", "texts", "models"});
   j.close();
+}
+
+void graphEntities(Json& j, const Snapshot& s, std::uint64_t t, double max_tension_N) {
   // The cable (simulation: the true one) and the graph's edges by tension.
   entity(j, "cable", t);
   j.key("lines").openArray();
@@ -382,7 +485,7 @@ void RunLogWriter::writeScene(const Snapshot& s, std::uint64_t t) {
     j.open().key("type").integer(0).key("pose");
     scenePose(j, Eigen::Vector3d::Zero());
     j.key("thickness").num(0.004).key("scale_invariant").boolean(false).key("points").openArray();
-    for (const auto& p : s.measurement.truth.cable_B) xyz(j, p);
+    for (const auto& p : s.measurement.truth.cable_B) xyz(j, p, 4);  // 0.1 mm: a line 4 mm thick
     j.closeArray().key("color");
     colour(j, 0.15, 0.15, 0.15, 0.6);
     j.key("colors").openArray().closeArray().key("indices").openArray().closeArray().close();
@@ -392,7 +495,7 @@ void RunLogWriter::writeScene(const Snapshot& s, std::uint64_t t) {
     const FeaturePoint* from = s.graph.find(e.from_id);
     const FeaturePoint* to = s.graph.find(e.to_id);
     if (from == nullptr || to == nullptr) continue;
-    const double u = std::clamp(e.tension_N / max_tension_N_, 0.0, 1.0);  // blue (slack) to red (the limit)
+    const double u = std::clamp(e.tension_N / max_tension_N, 0.0, 1.0);  // blue (slack) to red (the limit)
     j.open().key("type").integer(0).key("pose");
     scenePose(j, Eigen::Vector3d::Zero());
     j.key("thickness").num(0.002).key("scale_invariant").boolean(false).key("points").openArray();
@@ -445,9 +548,9 @@ void RunLogWriter::writeScene(const Snapshot& s, std::uint64_t t) {
   j.closeArray();
   emptyLists(j, {"arrows", "cubes", "cylinders", "lines", "triangles", "models"});
   j.close();
-  j.closeArray().close();
-  mcap_.write(it->second, t, j.text());
 }
+
+}  // namespace
 
 bool exportRunLogCsv(const std::string& mcap_file, const std::string& csv_base, std::string& error) {
   McapRunLog log;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "engine/io/run_log.h"
+#include "engine/io/tick_block.h"
 #include "engine/record/mcap_writer.h"
 #include "engine/snapshot.h"
 
@@ -12,48 +13,63 @@
 
 namespace capstan::engine {
 
-/// The log of one run: `<base>.mcap` (docs/reference.md "Run logs"), one
-/// message per channel and tick, JSON with a JSON Schema each (units and
-/// frames in the fields' descriptions), zstd-compressed chunks:
+/// The log of one run: `<base>.mcap` (docs/reference.md "Run logs"),
+/// zstd-compressed chunks:
 ///
-/// - /wrist/right/wrench, /wrist/left/wrench: the raw sensor wrench in {S}
+/// - /ticks: every tick, in protobuf blocks of 0.2 s (engine/io/tick_block.h,
+///   chunks of their own): the measurement replay needs, the engine's
+///   outputs export-csv writes, the truth; what readMcapRunLog reads;
+/// - at 10 Hz, JSON with a JSON Schema each (units and frames in the
+///   fields' descriptions), for a tool to plot:
+///   /wrist/right/wrench, /wrist/left/wrench: the raw sensor wrench in {S}
 ///   and the compensated DLO force and torque on the gripper in {B};
-/// - /arm/right/joints, /arm/left/joints: positions, measured and commanded
-///   velocities; /arm/right/poses, /arm/left/poses: the TCP and sensor poses
-///   and the TCP twist in {B}; /command: the Cartesian command;
-/// - /estimate: the active estimate (p, P, eigenvalues, the monitor's state,
-///   T_v, its error against the truth where there is one);
-/// - /pipeline: the pipeline's and the primitive's state, the end tensions;
-///   /backend/status (on change); /events and /log (foxglove.Log);
-/// - /graph: the semantic graph (graphJsonString) at 10 Hz and on events;
-/// - /scene (foxglove.SceneUpdate, 10 Hz): the table, the obstacles, the
-///   cable, the feature points by class with labels, their covariance
-///   ellipsoids, the edges coloured by tension; /tf (foxglove.FrameTransforms,
-///   25 Hz): base -> tcp_right, tcp_left, sensor_right, sensor_left;
-/// - /truth (simulation): the ground truth's per-tick part.
+///   /arm/right/joints, /arm/left/joints: positions and commanded
+///   velocities; /arm/right/poses, /arm/left/poses: the TCP pose and twist
+///   in {B}; /command; /estimate: the active estimate (p, P, eigenvalues,
+///   the monitor's state, T_v, its error against the truth); /pipeline: the
+///   pipeline's and the primitive's state, the end tensions; /truth
+///   (simulation);
+/// - /backend/status (on change); /events and /log (foxglove.Log);
+/// - /graph: the semantic graph (graphJsonString) at 2 Hz and on events;
+/// - /scene (foxglove.SceneUpdate, 10 Hz and on events): the table and the
+///   obstacles (once a second), the cable, the feature points by class with
+///   labels, their covariance ellipsoids, the edges coloured by tension;
+///   /tf (foxglove.FrameTransforms, 10 Hz): base -> tcp_right, tcp_left,
+///   sensor_right, sensor_left.
 ///
-/// The run's meta data is the `capstan` metadata record. Everything replay
-/// needs is in it (readMcapRunLog).
+/// The run's meta data is the `capstan` metadata record (format
+/// "capstan-run-log 3").
 class RunLogWriter {
  public:
   /// Opens `<base>.mcap`. False with error set.
   bool open(const std::string& base, const RunLogMeta& meta, std::string& error);
+  ~RunLogWriter() { close(); }
   bool isOpen() const { return mcap_.isOpen(); }
   /// One tick: the snapshot, and the active estimate's error against the
   /// truth [mm] (NaN none: what the evaluation's scorer says).
   void write(const Snapshot& snapshot, const Eigen::Vector3d& error_mm);
-  void close() { mcap_.close(); }
+  /// Writes the last block, the summary and the footer. Idempotent.
+  void close();
   const std::string& path() const { return path_; }
   std::uint64_t bytesWritten() const { return mcap_.bytesWritten(); }
 
  private:
-  void writeScene(const Snapshot& s, std::uint64_t t_ns);
+  static constexpr double kBlocksPerSecond = 5.0;  // /ticks: 50 ticks a block at 250 Hz
+  static constexpr double kDisplayHz = 10.0;       // the JSON channels a tool plots
+  void appendTick(const Snapshot& s, const Eigen::Vector3d& error_mm);
+  void flushBlock();
+  void writeScene(const Snapshot& s, std::uint64_t t_ns, bool with_cell);
   void writeFrames(const Snapshot& s, std::uint64_t t_ns);
   mcap::Writer mcap_;
   std::string path_;
   RunLogMeta meta_;
   std::map<std::string, std::uint16_t> ch_;
   long ticks_ = 0;
+  tick_block::Block block_;
+  std::uint16_t ticks_channel_ = 0;
+  std::uint64_t block_t_ns_ = 0;
+  long block_ticks_ = 50, display_every_ = 25;
+  Eigen::Index joints_[2] = {7, 7};
   int last_status_ = -1;
   std::string last_status_text_;
   double max_tension_N_ = 6.0;

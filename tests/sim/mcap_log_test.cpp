@@ -9,6 +9,7 @@
 #include "engine/io/json_value.h"
 #include "engine/io/mcap.h"
 #include "engine/io/run_log.h"
+#include "engine/io/tick_block.h"
 #include "engine/record/run_log_schemas.h"
 #include "engine/record/run_log_writer.h"
 #include "sim/engine_setup.h"
@@ -17,6 +18,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -76,14 +78,34 @@ TEST(McapLog, APipelineRunWritesEveryChannelWithItsSchema) {
     EXPECT_NO_THROW(engine::JsonValue::parse(schema.data)) << c.topic;
     EXPECT_GT(counts[c.topic], 0) << c.topic << " has no message";
   }
-  const int ticks = counts["/wrist/right/wrench"];
-  EXPECT_GT(ticks, 1000);
-  for (const char* per_tick : {"/wrist/left/wrench", "/arm/right/joints", "/arm/left/poses", "/estimate", "/pipeline", "/truth"}) {
-    EXPECT_EQ(counts[per_tick], ticks) << per_tick;
+  // Every tick is in /ticks: protobuf blocks of 50 ticks (0.2 s), one after
+  // the other, that decode on their own.
+  ASSERT_TRUE(ids.count("/ticks"));
+  const auto& ticks_ch = f.channels.at(ids.at("/ticks"));
+  EXPECT_EQ(ticks_ch.message_encoding, "protobuf");
+  EXPECT_EQ(f.schemas.at(ticks_ch.schema_id).encoding, "protobuf");
+  EXPECT_EQ(f.schemas.at(ticks_ch.schema_id).name, "capstan.TickBlock");
+  EXPECT_EQ(f.schemas.at(ticks_ch.schema_id).data, engine::tick_block::descriptorSet());
+  EXPECT_NO_THROW(engine::JsonValue::parse(ticks_ch.metadata.at("layout")));
+  std::uint64_t ticks = 0;
+  for (const auto& m : f.messages) {
+    if (m.channel_id != ticks_ch.id) continue;
+    const engine::tick_block::Block b = engine::tick_block::decode(m.data);
+    EXPECT_EQ(b.first_tick, ticks);
+    EXPECT_LE(b.ticks, 50u);
+    ticks += b.ticks;
+  }
+  EXPECT_GT(ticks, 25000u);  // configuration 1: 107 s at 250 Hz
+  EXPECT_EQ(counts["/ticks"], static_cast<int>((ticks + 49) / 50));
+  // The channels a tool plots, at 10 Hz (every 25th tick).
+  for (const char* display : {"/wrist/right/wrench", "/wrist/left/wrench", "/arm/right/joints", "/arm/left/poses", "/estimate",
+                              "/pipeline", "/truth", "/command", "/tf"}) {
+    EXPECT_EQ(counts[display], static_cast<int>((ticks + 24) / 25)) << display;
   }
   EXPECT_EQ(counts["/events"], static_cast<int>(r.run.events.size()));
   EXPECT_EQ(counts["/log"], counts["/events"]);
-  EXPECT_NEAR(counts["/scene"], ticks / 25, ticks / 25 / 2 + counts["/events"]);
+  EXPECT_NEAR(counts["/scene"], ticks / 25, counts["/events"]);
+  EXPECT_NEAR(counts["/graph"], ticks / 125, counts["/events"] + 1);
   // The metadata: what replay needs and what a person asks of a log.
   ASSERT_FALSE(f.metadata.empty());
   const auto& md = f.metadata.front().values;
@@ -128,14 +150,11 @@ TEST(McapLog, TheRowsReadBackAreTheTicksAndExportCsvKeepsTheColumns) {
                              "truth1_now_z_m"}) {
     EXPECT_NE(header.find(column), std::string::npos) << column;
   }
-  // The bar is a tenth of the CSV; this JSON log is not there yet
-  // (1.4 times smaller, docs/reference.md "Run logs": the message indexes
-  // alone are 5 MB of it, the sensors' noise digits most of the rest). What
-  // is asserted is what holds: smaller than the CSV it exports.
+  // The bar: at most a tenth of the CSV it exports.
   const auto mcap_bytes = std::filesystem::file_size(r.mcap), csv_bytes = std::filesystem::file_size(base + ".csv");
-  std::printf("MCAP %ju bytes, CSV %ju bytes: %.1f x smaller\n", static_cast<std::uintmax_t>(mcap_bytes),
+  std::printf("MCAP %ju bytes, CSV %ju bytes: %.2f x smaller\n", static_cast<std::uintmax_t>(mcap_bytes),
               static_cast<std::uintmax_t>(csv_bytes), static_cast<double>(csv_bytes) / mcap_bytes);
-  EXPECT_LT(mcap_bytes, csv_bytes);
+  EXPECT_LE(10 * mcap_bytes, csv_bytes);
 }
 
 // The official TypeScript reader finds every channel, its schema, the same
@@ -158,13 +177,20 @@ TEST(McapLog, TheOfficialTypeScriptReaderReadsIt) {
   for (const auto& [topic, n] : counts) {
     const engine::JsonValue* ch = v.get("channels")->get(topic);
     ASSERT_NE(ch, nullptr) << topic;
-    EXPECT_EQ(ch->get("schema_encoding")->string(), "jsonschema") << topic;
+    const std::string encoding = topic == "/ticks" ? "protobuf" : "json";
+    EXPECT_EQ(ch->get("schema_encoding")->string(), topic == "/ticks" ? "protobuf" : "jsonschema") << topic;
     EXPECT_TRUE(ch->get("schema_parses")->boolean()) << topic;
-    EXPECT_EQ(ch->get("message_encoding")->string(), "json") << topic;
+    EXPECT_EQ(ch->get("message_encoding")->string(), encoding) << topic;
     EXPECT_EQ(static_cast<int>(v.get("counts")->get(topic)->number()), n) << topic;
   }
-  EXPECT_EQ(std::stoull(v.get("start_ns")->string()), f.messages.front().log_time_ns);
-  EXPECT_EQ(std::stoull(v.get("end_ns")->string()), f.messages.back().log_time_ns);
+  // /ticks' chunks overlap the others' in time: the range is over all messages.
+  std::uint64_t start = f.messages.front().log_time_ns, end = start;
+  for (const auto& m : f.messages) {
+    start = std::min(start, m.log_time_ns);
+    end = std::max(end, m.log_time_ns);
+  }
+  EXPECT_EQ(std::stoull(v.get("start_ns")->string()), start);
+  EXPECT_EQ(std::stoull(v.get("end_ns")->string()), end);
   EXPECT_EQ(std::stoull(v.get("statistics")->get("message_count")->string()), f.messages.size());
   EXPECT_EQ(static_cast<int>(v.get("chunks")->number()), f.chunks);
   EXPECT_TRUE(v.get("stream_done")->boolean());
@@ -172,6 +198,21 @@ TEST(McapLog, TheOfficialTypeScriptReaderReadsIt) {
   const engine::JsonValue& theirs = *v.get("first")->get("/wrist/right/wrench");
   for (int k = 0; k < 3; ++k) {
     EXPECT_EQ(theirs.get("raw")->get("force")->items()[k].number(), ours.get("raw")->get("force")->items()[k].number());
+  }
+  // protobufjs decodes /ticks from the schema's descriptors, and the layout
+  // metadata rebuilds the same forces, tick by tick, as our reader does.
+  const engine::McapRunLog log = engine::readMcapRunLog(r.mcap);
+
+  ASSERT_NE(v.get("ticks"), nullptr) << out;
+  ASSERT_NE(v.get("first")->get("/ticks"), nullptr) << out;
+  EXPECT_EQ(static_cast<std::size_t>(v.get("ticks")->number()), log.rows.size());
+  const engine::JsonValue& block = *v.get("first")->get("/ticks");
+  ASSERT_NE(block.get("first_tick"), nullptr) << out;
+  EXPECT_EQ(block.get("first_tick")->number(), 0);
+  const auto& forces = block.get("right_force")->items();
+  ASSERT_EQ(forces.size(), static_cast<std::size_t>(block.get("ticks")->number()));
+  for (std::size_t t = 0; t < forces.size(); ++t) {
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(forces[t].items()[k].number(), log.rows[t].measurement.right.wrench_S.force_N[k]) << t;
   }
   EXPECT_EQ(v.get("metadata")->items().front().string(), "capstan");
 }

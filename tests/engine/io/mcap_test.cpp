@@ -50,6 +50,39 @@ std::string writeSample(const std::string& path, int n, std::size_t chunk_bytes,
   return bytesOf(path);
 }
 
+TEST(Mcap, AChannelWithChunksOfItsOwnIsReadBackWholeAndInOrder) {
+  const std::string path = tempFile("own_chunks.mcap");
+  mcap::Writer w;
+  mcap::Writer::Options opt;
+  opt.chunk_bytes = 2048;
+  std::string error;
+  ASSERT_TRUE(w.open(path, opt, error)) << error;
+  const auto s = w.addSchema("test.A", "jsonschema", R"({"type":"object"})");
+  const auto shared = w.addChannel(s, "/shared", "json");
+  const auto own = w.addChannel(s, "/own", "json", {}, true);
+  for (int k = 0; k < 600; ++k) {
+    w.write(shared, 1000000ULL * k, "{\"s\":" + std::to_string(k) + "}");
+    if (k % 10 == 9) w.write(own, 1000000ULL * (k - 9), "{\"o\":" + std::to_string(k / 10) + "}");
+  }
+  w.close();
+  const mcap::File f = mcap::readFile(path);
+  EXPECT_TRUE(f.complete) << f.recovery;
+  const auto ids = mcap::channelIds(f);
+  int o = 0, sh = 0;
+  for (const auto& m : f.messages) {
+    if (m.channel_id == ids.at("/own")) {
+      EXPECT_EQ(m.data, "{\"o\":" + std::to_string(o) + "}");
+      EXPECT_EQ(m.log_time_ns, 10000000ULL * o);
+      ++o;
+    } else {
+      EXPECT_EQ(m.data, "{\"s\":" + std::to_string(sh++) + "}");
+    }
+  }
+  EXPECT_EQ(o, 60);
+  EXPECT_EQ(sh, 600);
+  EXPECT_GE(f.chunks, 2) << "a chunk stream of each";
+}
+
 TEST(Mcap, TheReaderReadsBackWhatTheWriterWrote) {
   std::size_t sizes[2] = {0, 0};
   for (bool compress : {true, false}) {
