@@ -1,8 +1,9 @@
 // What the MCAP run log costs the engine thread per tick (issue 17's bar:
 // under 5 % of the 4 ms tick, 200 us): RunLogWriter::write on the snapshots
-// of a simulated configuration-1 run (its graph, estimate and truth), the
-// chunks' zstd compression included (the mean spreads each chunk's over
-// its ticks; the longest tick is the one that flushes a chunk).
+// of a simulated configuration-1 run (its graph, estimate and truth). The
+// chunks are compressed on the writer's own thread (mcap::Writer's
+// `background`), so no tick waits for zstd: longest_tick_us is the longest
+// write the caller saw.
 #include "engine/config/params.h"
 #include "engine/engine.h"
 #include "engine/record/run_log_writer.h"
@@ -13,6 +14,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <vector>
 
@@ -45,8 +48,18 @@ void BM_RunLogWriteTick(benchmark::State& state) {
   if (!log.open(base, meta, error)) state.SkipWithError(error.c_str());
   const Eigen::Vector3d err(0.1, 0.2, 0.3);
   std::size_t i = 0;
-  for (auto _ : state) log.write(shots[i++ % shots.size()], err);
+  double longest_s = 0.0;
+  long over_1ms = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    log.write(shots[i++ % shots.size()], err);
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    longest_s = std::max(longest_s, dt);
+    over_1ms += dt > 1e-3 ? 1 : 0;
+  }
   state.counters["bytes_per_tick"] = benchmark::Counter(static_cast<double>(log.bytesWritten()) / static_cast<double>(i));
+  state.counters["longest_tick_us"] = benchmark::Counter(1e6 * longest_s);
+  state.counters["ticks_over_1ms"] = benchmark::Counter(static_cast<double>(over_1ms));
   log.close();
 }
 BENCHMARK(BM_RunLogWriteTick)->Unit(benchmark::kMicrosecond);

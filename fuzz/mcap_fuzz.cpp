@@ -23,6 +23,7 @@
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   if (const char* seed = std::getenv("CAPSTAN_MCAP_SEED")) {
     using namespace capstan::engine::mcap;
+    namespace tick_block = capstan::engine::tick_block;
     Writer w;
     Writer::Options opt;
     opt.chunk_bytes = 256;
@@ -30,10 +31,10 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
     if (!w.open(seed, opt, error)) std::exit(1);
     const auto s = w.addSchema("capstan.WristWrench", "jsonschema", R"({"type":"object"})");
     const auto c = w.addChannel(s, "/wrist/right/wrench", "json", {{"frame", "S"}});
-    const auto ts = w.addSchema(tick_block::kSchemaName, "protobuf", tick_block::descriptorSet());
+    const auto ts = w.addSchema(tick_block::kSchemaName, "protobuf", "");  // the seed under -max_len
     const auto tc = w.addChannel(ts, "/ticks", "protobuf", {}, true);
     w.addMetadata("capstan", {{"format", "capstan-run-log 3"}});
-    for (int k = 0; k < 12; ++k) {
+    for (int k = 0; k < 8; ++k) {
       w.write(c, 4000000ULL * k, R"({"t":)" + std::to_string(0.004 * k) + R"(,"raw":{"force":[0.1,-2,3e-3],"torque":[0,0,null]}})");
     }
     for (int b = 0; b < 3; ++b) {

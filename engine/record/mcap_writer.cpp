@@ -84,13 +84,53 @@ bool Writer::open(const std::string& path, const Options& options, std::string& 
   str(h, options_.profile);
   str(h, options_.library);
   put(record(Op::kHeader, h));
+  if (options_.background) {
+    stop_ = false;
+    worker_ = std::thread([this] { run(); });
+  }
   return !failed_;
+}
+
+void Writer::enqueue(Job job) {
+  if (!worker_.joinable()) {
+    process(job);
+    return;
+  }
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    jobs_.push_back(std::move(job));
+  }
+  cv_.notify_one();
+}
+
+void Writer::run() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    cv_.wait(lock, [this] { return stop_ || !jobs_.empty(); });
+    if (jobs_.empty()) return;  // stopped, and every job done
+    Job job = std::move(jobs_.front());
+    jobs_.pop_front();
+    lock.unlock();
+    process(job);
+    lock.lock();
+  }
+}
+
+void Writer::process(Job& job) {
+  switch (job.kind) {
+    case Job::kBytes: put(job.bytes); break;
+    case Job::kMetadata:
+      metadata_index_.push_back({offset_, {job.bytes.size(), job.name}});
+      put(job.bytes);
+      break;
+    case Job::kChunk: writeChunk(job.chunk); break;
+  }
 }
 
 std::uint16_t Writer::addSchema(const std::string& name, const std::string& encoding, const std::string& data) {
   Schema s{static_cast<std::uint16_t>(schemas_.size() + 1), name, encoding, data};
   schemas_.push_back(s);
-  if (file_) put(schemaRecord(s));
+  if (file_) enqueue({Job::kBytes, schemaRecord(s), "", {}});
   return s.id;
 }
 
@@ -102,7 +142,7 @@ std::uint16_t Writer::addChannel(std::uint16_t schema_id, const std::string& top
     stream_of_[c.id] = streams_.size();
     streams_.emplace_back();
   }
-  if (file_) put(channelRecord(c));
+  if (file_) enqueue({Job::kBytes, channelRecord(c), "", {}});
   return c.id;
 }
 
@@ -135,13 +175,17 @@ void Writer::addMetadata(const std::string& name, const std::map<std::string, st
   std::string c;
   str(c, name);
   strMap(c, values);
-  const std::string r = record(Op::kMetadata, c);
-  metadata_index_.push_back({offset_, {r.size(), name}});
-  put(r);
+  enqueue({Job::kMetadata, record(Op::kMetadata, c), name, {}});
 }
 
 void Writer::flushChunk(OpenChunk& k) {
   if (k.records.empty() || !file_) return;
+  Job job{Job::kChunk, "", "", std::move(k)};
+  k = OpenChunk{};
+  enqueue(std::move(job));
+}
+
+void Writer::writeChunk(OpenChunk& k) {
   const std::uint32_t crc = crc32(k.records.data(), k.records.size());
   std::string stored;
   std::string compression;
@@ -181,14 +225,21 @@ void Writer::flushChunk(OpenChunk& k) {
   }
   e.index_length = offset_ - index_start;
   chunk_indexes_.push_back(e);
-  k.records.clear();
-  k.index.clear();
   std::fflush(file_);
 }
 
 void Writer::close() {
   if (!file_) return;
   for (OpenChunk& k : streams_) flushChunk(k);
+  // Every chunk written before the summary that indexes them.
+  if (worker_.joinable()) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    cv_.notify_one();
+    worker_.join();
+  }
   {
     std::string c;
     u32(c, 0);  // data_section_crc: not computed

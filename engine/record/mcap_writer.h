@@ -2,7 +2,12 @@
 
 #include "engine/io/mcap.h"
 
+#include <atomic>
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
+#include <mutex>
+#include <thread>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -17,7 +22,10 @@ namespace capstan::engine::mcap {
 /// channels, statistics, chunk and metadata indexes), its offsets and the
 /// footer. A chunk reaches the file whole when it is full: a run killed
 /// mid-way leaves every chunk but the last readable (readFile recovers them).
-/// Not thread-safe; never throws after open().
+/// With `background` (the default) a thread of its own compresses and writes
+/// the chunks, in order, so the caller (the engine's tick) never waits for
+/// zstd: a 512 kB chunk is 5 to 10 ms of compression on this 2-core VM.
+/// Not thread-safe (one caller); never throws after open().
 class Writer {
  public:
   struct Options {
@@ -26,6 +34,7 @@ class Writer {
     std::size_t chunk_bytes = 512 * 1024;  ///< uncompressed records per chunk.
     int zstd_level = 3;
     bool compress = true;           ///< false: chunks stored as they are.
+    bool background = true;         ///< false: the caller compresses and writes.
   };
   Writer() = default;
   Writer(const Writer&) = delete;
@@ -59,7 +68,18 @@ class Writer {
     std::uint64_t start_ns = 0, end_ns = 0;
     std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> index;
   };
-  void flushChunk(OpenChunk& chunk);
+  // What reaches the file, in order: records as they are, a metadata record
+  // (indexed at its offset), or a chunk to compress with its indexes.
+  struct Job {
+    enum Kind { kBytes, kMetadata, kChunk } kind;
+    std::string bytes, name;
+    OpenChunk chunk;
+  };
+  void flushChunk(OpenChunk& chunk);  // hands a full chunk on (the caller's thread)
+  void enqueue(Job job);
+  void run();                         // the background thread
+  void process(Job& job);             // the file's writer: the thread, or the caller without one
+  void writeChunk(OpenChunk& chunk);
   struct ChunkIndexEntry {
     std::uint64_t start_ns, end_ns, offset, length, index_length, compressed, uncompressed;
     std::map<std::uint16_t, std::uint64_t> index_offsets;
@@ -67,8 +87,13 @@ class Writer {
   };
   Options options_;
   std::FILE* file_ = nullptr;
-  std::uint64_t offset_ = 0;
-  bool failed_ = false;
+  std::atomic<std::uint64_t> offset_{0};
+  std::atomic<bool> failed_{false};
+  std::thread worker_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Job> jobs_;
+  bool stop_ = false;
   std::vector<Schema> schemas_;
   std::vector<Channel> channels_;
   std::map<std::uint16_t, std::uint32_t> sequence_;

@@ -5,6 +5,7 @@
 #include "engine/io/config_error.h"
 #include "engine/io/json_value.h"
 #include "engine/io/mcap.h"
+#include "engine/io/run_log.h"
 #include "engine/record/mcap_writer.h"
 
 #include <gtest/gtest.h>
@@ -12,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -30,11 +32,12 @@ std::string bytesOf(const std::string& path) {
 }
 
 // A file of n messages on two channels, chunks of about chunk_bytes.
-std::string writeSample(const std::string& path, int n, std::size_t chunk_bytes, bool compress) {
+std::string writeSample(const std::string& path, int n, std::size_t chunk_bytes, bool compress, bool background = true) {
   mcap::Writer w;
   mcap::Writer::Options opt;
   opt.chunk_bytes = chunk_bytes;
   opt.compress = compress;
+  opt.background = background;
   std::string error;
   EXPECT_TRUE(w.open(path, opt, error)) << error;
   const auto s1 = w.addSchema("test.A", "jsonschema", R"({"type":"object"})");
@@ -48,6 +51,15 @@ std::string writeSample(const std::string& path, int n, std::size_t chunk_bytes,
   w.close();
   EXPECT_FALSE(w.failed());
   return bytesOf(path);
+}
+
+// The chunks compressed on the writer's own thread make the same file as
+// the caller compressing them.
+TEST(Mcap, TheBackgroundWriterWritesTheSameBytes) {
+  const std::string a = writeSample(tempFile("bg_on.mcap"), 3000, 4096, true, true);
+  const std::string b = writeSample(tempFile("bg_off.mcap"), 3000, 4096, true, false);
+  EXPECT_GT(a.size(), 10000u);
+  EXPECT_EQ(a, b);
 }
 
 TEST(Mcap, AChannelWithChunksOfItsOwnIsReadBackWholeAndInOrder) {
@@ -138,7 +150,9 @@ TEST(Mcap, AFileCutAnywhereGivesBackItsWholeChunks) {
     for (std::size_t i = 0; i < f.messages.size(); ++i) ASSERT_EQ(f.messages[i].data, whole.messages[i].data);
     EXPECT_GE(f.messages.size(), last_count) << "more bytes never give fewer messages";
     last_count = f.messages.size();
-    if (!f.complete) EXPECT_NE(f.recovery.find("recovered"), std::string::npos) << f.recovery;
+    if (!f.complete) {
+      EXPECT_NE(f.recovery.find("recovered"), std::string::npos) << f.recovery;
+    }
   }
   EXPECT_GT(last_count, whole.messages.size() / 2);
   // Half the file: about half the messages, and the reader says so.
@@ -237,6 +251,58 @@ TEST(JsonValue, RefusesBrokenTextNamingTheByte) {
   std::string deep(100, '[');
   EXPECT_THROW(JsonValue::parse(deep), std::invalid_argument);
   EXPECT_THROW(JsonValue::parse("\"x\"").number(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace capstan::engine
+
+namespace capstan::engine {
+namespace {
+
+// A log written before the /ticks blocks (format 2: every channel every tick
+// as JSON) still reads back tick by tick.
+TEST(McapRunLog, AFormatTwoLogStillReadsBack) {
+  const std::string path = tempFile("format2.mcap");
+  {
+    mcap::Writer w;
+    std::string error;
+    ASSERT_TRUE(w.open(path, mcap::Writer::Options{}, error)) << error;
+    const auto s = w.addSchema("any", "jsonschema", R"({"type":"object"})");
+    std::map<std::string, std::uint16_t> ch;
+    for (const char* t : {"/wrist/right/wrench", "/wrist/left/wrench", "/arm/right/joints", "/arm/left/joints", "/arm/right/poses",
+                          "/arm/left/poses", "/estimate", "/pipeline"}) {
+      ch[t] = w.addChannel(s, t, "json");
+    }
+    w.addMetadata("capstan", {{"format", "capstan-run-log 2"}, {"backend", "sim"}, {"control_rate_hz", "250"},
+                              {"scenario", "old"}, {"scenario_file", ""}, {"hw_config_file", ""}, {"seed", "3"},
+                              {"estimator", "two-sensor"}, {"motion", "search"}, {"knowledge", "perfect"}, {"version", "0"},
+                              {"params", ""}, {"expected_obstacles", "[]"}, {"truth", "[]"}, {"obstacles", "[]"}});
+    const std::string pose = R"({"position":[0.4,-0.1,0.2],"orientation":[0,1,0,0]})";
+    for (int k = 0; k < 3; ++k) {
+      const std::uint64_t t = 4000000ULL * k;
+      const std::string ts = std::to_string(0.004 * k);
+      for (const char* arm : {"right", "left"}) {
+        w.write(ch[std::string("/wrist/") + arm + "/wrench"], t,
+                R"({"t":)" + ts + R"(,"raw":{"force":[0.5,)" + std::to_string(k) + R"(,2.5],"torque":[0,0,0.1]},"sample_time":)" + ts +
+                    R"(,"sequence":)" + std::to_string(k) + "}");
+        w.write(ch[std::string("/arm/") + arm + "/joints"], t, R"({"position":[0,1,2,3,4,5,6],"velocity":[0,0,0,0,0,0,0]})");
+        w.write(ch[std::string("/arm/") + arm + "/poses"], t,
+                R"({"tcp":)" + pose + R"(,"sensor":)" + pose + R"(,"twist":[0,0.02,0,0,0,0]})");
+      }
+      w.write(ch["/estimate"], t, R"({"valid":true,"p":[0.1,0.2,0.3],"eigenvalues":[1e-8,2e-8,3e-8],"error_mm":[null,null,null]})");
+      w.write(ch["/pipeline"], t, R"({"state":"search","primitive":"A","tension_right":2,"tension_left":2.1})");
+    }
+    w.close();
+  }
+  const McapRunLog log = readMcapRunLog(path);
+  ASSERT_EQ(log.rows.size(), 3u);
+  EXPECT_EQ(log.meta.seed, 3u);
+  EXPECT_DOUBLE_EQ(log.rows[2].measurement.left.wrench_S.force_N.y(), 2.0);
+  EXPECT_EQ(log.rows[1].measurement.right.q_rad.size(), 7);
+  EXPECT_DOUBLE_EQ(log.rows[1].measurement.right.V_BT[1], 0.02);
+  EXPECT_DOUBLE_EQ(log.rows[0].p_hat_B.z(), 0.3);
+  EXPECT_EQ(log.rows[0].pipeline_state, "search");
+  EXPECT_DOUBLE_EQ(log.rows[0].tension_L_N, 2.1);
 }
 
 }  // namespace
