@@ -57,10 +57,10 @@ void BM_RunLogWriteTick(benchmark::State& state) {
     longest_s = std::max(longest_s, dt);
     over_1ms += dt > 1e-3 ? 1 : 0;
   }
+  log.close();  // the chunks still queued or open counted
   state.counters["bytes_per_tick"] = benchmark::Counter(static_cast<double>(log.bytesWritten()) / static_cast<double>(i));
   state.counters["longest_tick_us"] = benchmark::Counter(1e6 * longest_s);
   state.counters["ticks_over_1ms"] = benchmark::Counter(static_cast<double>(over_1ms));
-  log.close();
 }
 BENCHMARK(BM_RunLogWriteTick)->Unit(benchmark::kMicrosecond);
 

@@ -146,8 +146,9 @@ void readMeta(const mcap::File& f, const std::string& file, RunLogMeta& meta) {
 void readTickBlocks(const mcap::File& f, const std::string& file, McapRunLog& log) {
   using namespace tick_block;
   const std::size_t truth_n = log.meta.truth.size();
-  std::vector<std::pair<double, std::pair<BackendStatus, std::string>>> statuses;
-  std::vector<std::pair<double, std::string>> events;
+  // By log time [ns], which is the tick's (RunLogWriter writes them at it).
+  std::vector<std::pair<std::uint64_t, std::pair<BackendStatus, std::string>>> statuses;
+  std::vector<std::pair<std::uint64_t, std::string>> events;
   for (const mcap::Message& m : f.messages) {
     const std::string& topic = f.channels.at(m.channel_id).topic;
     const double t_msg = static_cast<double>(m.log_time_ns) * 1e-9;
@@ -225,11 +226,11 @@ void readTickBlocks(const mcap::File& f, const std::string& file, McapRunLog& lo
         const JsonValue v = JsonValue::parse(m.data);
         const Msg g{v, topic, t_msg};
         if (topic == "/events") {
-          events.push_back({g.num("t"), g.text("kind")});
+          events.push_back({m.log_time_ns, g.text("kind")});
         } else {
           const double st = g.num("status");
           if (st != 0 && st != 1 && st != 2 && st != 3) g.fail("status", "is not a backend status (0..3)");
-          statuses.push_back({g.num("t"), {static_cast<BackendStatus>(static_cast<int>(st)), g.text("text")}});
+          statuses.push_back({m.log_time_ns, {static_cast<BackendStatus>(static_cast<int>(st)), g.text("text")}});
         }
       }
     } catch (const std::invalid_argument& e) {
@@ -242,7 +243,7 @@ void readTickBlocks(const mcap::File& f, const std::string& file, McapRunLog& lo
   BackendStatus status = BackendStatus::kOk;
   std::string status_text;
   for (RunLogRow& r : log.rows) {
-    const double t = r.measurement.t_s + 1e-9;
+    const std::uint64_t t = r.measurement.t_s <= 0.0 ? 0 : static_cast<std::uint64_t>(std::llround(r.measurement.t_s * 1e9));
     while (si < statuses.size() && statuses[si].first <= t) {
       status = statuses[si].second.first;
       status_text = statuses[si].second.second;

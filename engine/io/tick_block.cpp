@@ -148,6 +148,7 @@ void finishGroup(const std::vector<std::vector<std::int64_t>>& counts, const std
   for (std::size_t s = 0; s < spec.size(); ++s) {
     const std::vector<std::int64_t>& c = counts[s];
     const std::string field = where + "." + spec[s].name;
+    if (c.empty() && spec[s].width == 0) continue;  // an arm without joints yet (no EGM message)
     if (c.empty()) r.fail("series " + field + " is missing");
     if (ticks == 0 || c.size() % ticks != 0 || (spec[s].width > 0 && c.size() != ticks * static_cast<std::size_t>(spec[s].width))) {
       r.fail("series " + field + " has " + std::to_string(c.size()) + " counts for " + std::to_string(ticks) + " ticks" +

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <exception>
 
 namespace capstan::engine::mcap {
 namespace {
@@ -111,7 +112,11 @@ void Writer::run() {
     Job job = std::move(jobs_.front());
     jobs_.pop_front();
     lock.unlock();
-    process(job);
+    try {
+      process(job);
+    } catch (const std::exception&) {  // out of memory: the file stops here, and says so
+      failed_ = true;
+    }
     lock.lock();
   }
 }
@@ -167,7 +172,8 @@ void Writer::write(std::uint16_t channel_id, std::uint64_t t_ns, const std::stri
   k.records += record(Op::kMessage, c);
   ++messages_;
   ++channel_counts_[channel_id];
-  if (k.records.size() >= options_.chunk_bytes) flushChunk(k);
+  const bool old = options_.chunk_seconds > 0 && static_cast<double>(k.end_ns - k.start_ns) * 1e-9 >= options_.chunk_seconds;
+  if (k.records.size() >= options_.chunk_bytes || old) flushChunk(k);
 }
 
 void Writer::addMetadata(const std::string& name, const std::map<std::string, std::string>& values) {

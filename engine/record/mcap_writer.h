@@ -32,6 +32,7 @@ class Writer {
     std::string profile;            ///< the header's profile ("" none).
     std::string library = "capstan";
     std::size_t chunk_bytes = 512 * 1024;  ///< uncompressed records per chunk.
+    double chunk_seconds = 0.0;     ///< also closes a chunk spanning this much log time (0: no limit).
     int zstd_level = 3;
     bool compress = true;           ///< false: chunks stored as they are.
     bool background = true;         ///< false: the caller compresses and writes.

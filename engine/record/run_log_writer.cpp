@@ -171,6 +171,7 @@ void graphEntities(Json& j, const Snapshot& s, std::uint64_t t, double max_tensi
 }  // namespace
 
 bool RunLogWriter::open(const std::string& base, const RunLogMeta& meta, std::string& error) {
+  close();  // a log still open gets its last block
   path_ = base + ".mcap";
   meta_ = meta;
   if (meta_.version.empty()) meta_.version = CAPSTAN_VERSION;
@@ -181,6 +182,8 @@ bool RunLogWriter::open(const std::string& base, const RunLogMeta& meta, std::st
   mcap::Writer::Options opt;
   opt.profile = "";
   opt.library = "capstan " + meta_.version;
+  opt.chunk_seconds = kChunkSeconds;
+  opt.zstd_level = kZstdLevel;
   if (!mcap_.open(path_, opt, error)) return false;
   const double rate = meta_.control_rate_hz > 0 ? meta_.control_rate_hz : 250.0;
   block_ticks_ = std::max(1L, std::lround(rate / kBlocksPerSecond));
@@ -331,6 +334,9 @@ void RunLogWriter::write(const Snapshot& s, const Eigen::Vector3d& err) {
 
 void RunLogWriter::appendTick(const Snapshot& s, const Eigen::Vector3d& err) {
   const Measurement& m = s.measurement;
+  // A block holds one joint count per arm: an arm whose joints appear (the
+  // first EGM message) or change starts the next block.
+  if (block_.ticks > 0 && (m.right.q_rad.size() != joints_[0] || m.left.q_rad.size() != joints_[1])) flushBlock();
   tick_block::Block& b = block_;
   if (b.ticks == 0) {
     b.first_tick = static_cast<std::uint64_t>(ticks_);

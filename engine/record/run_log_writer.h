@@ -56,6 +56,8 @@ class RunLogWriter {
  private:
   static constexpr double kBlocksPerSecond = 5.0;  // /ticks: 50 ticks a block at 250 Hz
   static constexpr double kDisplayHz = 10.0;       // the JSON channels a tool plots
+  static constexpr double kChunkSeconds = 2.0;     // a run killed mid-way loses at most this much
+  static constexpr int kZstdLevel = 6;             // on the writer's thread: 8 % smaller than 3, no tick waits
   void appendTick(const Snapshot& s, const Eigen::Vector3d& error_mm);
   void flushBlock();
   void writeScene(const Snapshot& s, std::uint64_t t_ns, bool with_cell);

@@ -53,6 +53,25 @@ std::string writeSample(const std::string& path, int n, std::size_t chunk_bytes,
   return bytesOf(path);
 }
 
+// A chunk also closes once it spans chunk_seconds of log time: a run killed
+// mid-way loses at most that much of a slow channel.
+TEST(Mcap, AChunkClosesAfterItsTimeLimit) {
+  const std::string path = tempFile("chunk_seconds.mcap");
+  mcap::Writer w;
+  mcap::Writer::Options opt;
+  opt.chunk_seconds = 1.0;
+  std::string error;
+  ASSERT_TRUE(w.open(path, opt, error)) << error;
+  const auto s = w.addSchema("test.A", "jsonschema", R"({"type":"object"})");
+  const auto c = w.addChannel(s, "/slow", "json");
+  for (int k = 0; k <= 100; ++k) w.write(c, 100000000ULL * k, "{}");  // 10 s at 10 Hz, a few kB
+  w.close();
+  const mcap::File f = mcap::readFile(path);
+  EXPECT_EQ(f.messages.size(), 101u);
+  EXPECT_GE(f.chunks, 9);
+  EXPECT_LE(f.chunks, 11);
+}
+
 // The chunks compressed on the writer's own thread make the same file as
 // the caller compressing them.
 TEST(Mcap, TheBackgroundWriterWritesTheSameBytes) {

@@ -72,6 +72,17 @@ TEST(TickBlock, WhatIsWrittenReadsBackWithinHalfAQuantum) {
   }
 }
 
+// On the real cell an arm has no joints until its first EGM message: its
+// blocks carry none, and read back with none.
+TEST(TickBlock, AnArmWithoutJointsYetReadsBackWithNone) {
+  const Block in = sample(0);
+  EXPECT_TRUE(in.right.values[4].empty());
+  const Block out = decode(encode(in));
+  EXPECT_TRUE(out.right.values[4].empty());
+  EXPECT_TRUE(out.left.values[5].empty());
+  expectWithinHalfAQuantum(in.engine, out.engine, engineSeries(), "engine");
+}
+
 TEST(TickBlock, ValuesOnTheGridReadBackExactlyAndSmoothOnesCostLittle) {
   Block b = sample();
   // The time on its grid (4 ms ticks), whatever the delta order does to it.
