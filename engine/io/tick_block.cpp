@@ -1,3 +1,7 @@
+// The /ticks block: its series tables, protobuf's wire format (encode and a
+// bounds-checked decode naming byte offsets), and the FileDescriptorSet that
+// describes it. Over 400 lines because the format, its checks and its schema
+// are written in one place.
 #include "engine/io/tick_block.h"
 
 #include <algorithm>

@@ -1,3 +1,7 @@
+// The run log's two writers: RunLogWriter (the MCAP log: the /ticks blocks,
+// the JSON channels with their Foxglove scene and frames) and the CSV that
+// export-csv makes. Over 400 lines because the scene's entities are written
+// field by field as Foxglove's schema has them; they are one concern.
 #include "engine/record/run_log_writer.h"
 
 #include "engine/io/json.h"
