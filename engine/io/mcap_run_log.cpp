@@ -141,6 +141,9 @@ void readMeta(const mcap::File& f, const std::string& file, RunLogMeta& meta) {
   if (!(meta.control_rate_hz > 0)) throw ConfigError(file, "metadata.control_rate_hz", "must be > 0");
 }
 
+// Tick t's three components of a series of width 3 (tick-major).
+Eigen::Vector3d at3(const std::vector<double>& v, std::size_t t) { return Eigen::Map<const Eigen::Vector3d>(v.data() + 3 * t); }
+
 // Format 3: every tick from the /ticks blocks; the backend's status and the
 // events, which the blocks do not carry, from their channels by time.
 void readTickBlocks(const mcap::File& f, const std::string& file, McapRunLog& log) {
@@ -198,9 +201,9 @@ void readTickBlocks(const mcap::File& f, const std::string& file, McapRunLog& lo
           const auto& e = b.engine.values;
           r.tension_R_N = e[0][2 * t];
           r.tension_L_N = e[0][2 * t + 1];
-          r.p_hat_B = Eigen::Vector3d(e[2][3 * t], e[2][3 * t + 1], e[2][3 * t + 2]);
-          r.eigenvalues_m2 = Eigen::Vector3d(e[3][3 * t], e[3][3 * t + 1], e[3][3 * t + 2]);
-          if (e[4][t] != 0.0) r.error_mm = Eigen::Vector3d(e[5][3 * t], e[5][3 * t + 1], e[5][3 * t + 2]);
+          r.p_hat_B = at3(e[2], t);
+          r.eigenvalues_m2 = at3(e[3], t);
+          if (e[4][t] != 0.0) r.error_mm = at3(e[5], t);
           me.truth.valid = b.top.values[1][t] != 0.0;
           if (me.truth.valid) {
             me.truth.contacts = log.meta.truth;
@@ -209,9 +212,9 @@ void readTickBlocks(const mcap::File& f, const std::string& file, McapRunLog& lo
               ContactTruth& c = me.truth.contacts[k];
               c.in_contact = tv[0][t] != 0.0;
               c.contact_ticks = std::lround(tv[1][t]);
-              c.contact_mean_B = Eigen::Vector3d(tv[2][3 * t], tv[2][3 * t + 1], tv[2][3 * t + 2]);
-              c.contact_now_B = Eigen::Vector3d(tv[3][3 * t], tv[3][3 * t + 1], tv[3][3 * t + 2]);
-              c.surface_now_B = Eigen::Vector3d(tv[4][3 * t], tv[4][3 * t + 1], tv[4][3 * t + 2]);
+              c.contact_mean_B = at3(tv[2], t);
+              c.contact_now_B = at3(tv[3], t);
+              c.surface_now_B = at3(tv[4], t);
             }
             me.truth.cable_tension_right_N = b.top.values[2][2 * t];
             me.truth.cable_tension_left_N = b.top.values[2][2 * t + 1];

@@ -357,8 +357,7 @@ std::string encode(const Block& b) {
 
 Block decode(std::string_view message) {
   Reader r(message, 0, "TickBlock");
-  Block b;
-  bool have_ticks = false;
+  Block b;  // ticks stays 0 until its field is read (0 is refused there)
   // Nested messages are decoded once the tick count is known (it may come last).
   std::vector<std::pair<int, std::pair<std::size_t, std::string_view>>> nested;
   std::vector<std::vector<std::int64_t>> top(topSeries().size());
@@ -373,7 +372,6 @@ Block decode(std::string_view message) {
       } else {
         if (v == 0 || v > kMaxTicks) r.fail("a block of " + std::to_string(v) + " ticks");
         b.ticks = static_cast<std::uint32_t>(v);
-        have_ticks = true;
       }
     } else if (field >= kRight && field <= kPrimitive) {
       if (wire != kLen) r.fail("field " + std::to_string(field) + " has wire type " + std::to_string(wire) + " (a message expected)");
@@ -385,7 +383,7 @@ Block decode(std::string_view message) {
       r.skip(wire);
     }
   }
-  if (!have_ticks) r.fail("field 'ticks' is missing");
+  if (b.ticks == 0) r.fail("field 'ticks' is missing");
   finishGroup(top, topSeries(), b.ticks, r, "TickBlock", b.top);
   bool right = false, left = false, engine = false;
   for (const auto& [field, at] : nested) {

@@ -53,17 +53,26 @@ std::string writeSample(const std::string& path, int n, std::size_t chunk_bytes,
   return bytesOf(path);
 }
 
+// A writer open on a fresh file with one JSON schema, for the tests below.
+struct OpenWriter {
+  mcap::Writer w;
+  std::uint16_t schema = 0;
+  OpenWriter(const std::string& path, const mcap::Writer::Options& opt) {
+    std::string error;
+    EXPECT_TRUE(w.open(path, opt, error)) << error;
+    schema = w.addSchema("test.A", "jsonschema", R"({"type":"object"})");
+  }
+};
+
 // A chunk also closes once it spans chunk_seconds of log time: a run killed
 // mid-way loses at most that much of a slow channel.
 TEST(Mcap, AChunkClosesAfterItsTimeLimit) {
   const std::string path = tempFile("chunk_seconds.mcap");
-  mcap::Writer w;
   mcap::Writer::Options opt;
   opt.chunk_seconds = 1.0;
-  std::string error;
-  ASSERT_TRUE(w.open(path, opt, error)) << error;
-  const auto s = w.addSchema("test.A", "jsonschema", R"({"type":"object"})");
-  const auto c = w.addChannel(s, "/slow", "json");
+  OpenWriter o(path, opt);
+  mcap::Writer& w = o.w;
+  const auto c = w.addChannel(o.schema, "/slow", "json");
   for (int k = 0; k <= 100; ++k) w.write(c, 100000000ULL * k, "{}");  // 10 s at 10 Hz, a few kB
   w.close();
   const mcap::File f = mcap::readFile(path);
@@ -83,14 +92,12 @@ TEST(Mcap, TheBackgroundWriterWritesTheSameBytes) {
 
 TEST(Mcap, AChannelWithChunksOfItsOwnIsReadBackWholeAndInOrder) {
   const std::string path = tempFile("own_chunks.mcap");
-  mcap::Writer w;
   mcap::Writer::Options opt;
   opt.chunk_bytes = 2048;
-  std::string error;
-  ASSERT_TRUE(w.open(path, opt, error)) << error;
-  const auto s = w.addSchema("test.A", "jsonschema", R"({"type":"object"})");
-  const auto shared = w.addChannel(s, "/shared", "json");
-  const auto own = w.addChannel(s, "/own", "json", {}, true);
+  OpenWriter ow(path, opt);
+  mcap::Writer& w = ow.w;
+  const auto shared = w.addChannel(ow.schema, "/shared", "json");
+  const auto own = w.addChannel(ow.schema, "/own", "json", {}, true);
   for (int k = 0; k < 600; ++k) {
     w.write(shared, 1000000ULL * k, "{\"s\":" + std::to_string(k) + "}");
     if (k % 10 == 9) w.write(own, 1000000ULL * (k - 9), "{\"o\":" + std::to_string(k / 10) + "}");
