@@ -4,6 +4,13 @@
 #include "engine/primitives/circle_around.h"
 
 namespace capstan::engine {
+namespace {
+int fixedCount(const ContactBook& book) {
+  int n = 0;
+  for (const ContactRecord& rec : book.contacts) n += rec.fixed ? 1 : 0;
+  return n;
+}
+}  // namespace
 
 std::string TwoPegBehaviour::stateName() const {
   if (index_ >= moves_.size()) return "two pegs";
@@ -39,6 +46,9 @@ void TwoPegBehaviour::start(const TickContext& ctx, ContactTracker& tracker, Con
 TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, ContactTracker& tracker,
                                                    ContactBook& book, MotionPort& port) {
   move_t0_ = ctx.t_s;
+  estimating_ = false;
+  turn_back_armed_ = false;
+  fixed_at_start_ = fixedCount(book);
   if (index_ >= moves_.size()) {
     // Algorithm 3, line 11: the search goes on from the recovery pose; the
     // DLO still lies on the two pegs just estimated.
@@ -76,6 +86,20 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
   if (index_ >= moves_.size()) return Result::kRunning;
   const Move& st = moves_[index_];
   if (st.arm) {
+    // As a search leg does (ours): C stops before the tension limit would
+    // stop it and end the run, and the manoeuvre goes on from there. Armed
+    // once the tension was under the turn-back level in this move (a move
+    // may start near it). Two of 64 tuning runs failed on the limit in the
+    // mirror's C.
+    const bool near_limit = nearTensionLimit(ctx, port, pipeline_.turn_back_fraction);
+    if (!near_limit && !primitiveEnded(port)) turn_back_armed_ = true;
+    if (turn_back_armed_ && near_limit) {
+      port.abort("tension near the limit");
+      book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1,
+                       "two pegs: tension near the limit, C stops there and the manoeuvre goes on");
+      ++index_;
+      return startMove(ctx, tracker, book, port);
+    }
     if (primitiveEnded(port)) {
       ++index_;
       return startMove(ctx, tracker, book, port);
@@ -87,7 +111,20 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
   // is fixed before the arms move on.
   const bool accepted = book.active >= 0 && book.contacts[book.active].converged;
   const bool refined = accepted && ctx.t_s - book.contacts[book.active].converged_s > pipeline_.two_peg_refine_s;
-  if (refined || ctx.t_s - move_t0_ > 2.0 * estimator_.W_s) {
+  // Ours: the peg left converged where a contact of this leg already is (the
+  // tracker said "the same contact again" and dropped it): the DLO lies on a
+  // known contact, and holding still for the rest of 2 W adds nothing. On a
+  // hook's post met as two pegs the mirror leaves the DLO on the same post;
+  // each such hold cost 5 to 6 s of a run's budget (4 of 64 tuning runs
+  // timed out with two of them).
+  // Likewise once the hold fixed its peg and the tracker, seeing the
+  // estimate move on, opened another record (a "new contact" while the arms
+  // hold still): the peg is in the graph, and the new record never
+  // converged in the tuning runs before 2 W.
+  if (book.active >= 0) estimating_ = true;
+  const bool seen_again = estimating_ && book.active < 0 && tracker.inContact();
+  const bool fixed_one = fixedCount(book) > fixed_at_start_;
+  if (refined || seen_again || fixed_one || ctx.t_s - move_t0_ > 2.0 * estimator_.W_s) {
     if (book.active >= 0 && !book.contacts[book.active].converged) book.dropActive(ctx, "two pegs: the next move");
     book.fixActive(ctx, port, "two pegs: the next move");
     book.endChain();

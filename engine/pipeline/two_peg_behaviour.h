@@ -15,7 +15,10 @@ namespace capstan::engine {
 /// propagated force: then the mirror (R backwards, L forwards by theta_d
 /// from where the pegs were met) for the other peg, and back to that
 /// recovery pose, where the search resumes. A peg left is fixed once
-/// refined for two_peg_refine_s after it converged, or given up after 2 W.
+/// refined for two_peg_refine_s after it converged, or given up after 2 W;
+/// a hold whose contact is one this leg already has, or that fixed its peg
+/// and saw the estimate move on, ends at once; a C near the tension limit
+/// stops there and the manoeuvre goes on (ours).
 class TwoPegBehaviour {
  public:
   enum class Result { kRunning, kResume };
@@ -46,6 +49,9 @@ class TwoPegBehaviour {
   std::vector<Move> moves_;
   std::size_t index_ = 0;
   double move_t0_ = 0.0;
+  bool estimating_ = false;  // this hold has had a contact record (it is gone when seen again)
+  int fixed_at_start_ = 0;   // the contacts fixed when this move started
+  bool turn_back_armed_ = false;  // this C was under the turn-back tension once: it may stop near the limit
 };
 
 }  // namespace capstan::engine

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 namespace capstan::engine {
 namespace {
 
@@ -140,6 +142,64 @@ TEST(TwoPegBehaviour, MovesThenEstimatesThePegLeftAndFixesItBeforeTheMirror) {
   EXPECT_FALSE(r.tracker.inContact());
   EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm backwards (C)");
   EXPECT_LT(r.twists.V_R.x(), 0.0);
+}
+
+TEST(TwoPegBehaviour, AHoldOnAPegThisLegAlreadyFixedEndsAtOnce) {
+  // A hook's post met as two pegs: after the mirror the DLO lies on the peg
+  // the first hold fixed. The tracker drops it as the same contact again,
+  // and the hold moves on then, not after 2 W.
+  Rig r;
+  r.meetTwoPegs();
+  r.endMove(r.peg(kPeg2));
+  r.endMove(r.peg(kPeg2));
+  for (int ticks = 0; r.port.countStarted("C") == 2 && ticks < 2000; ++ticks) r.tick(r.peg(kPeg2));
+  ASSERT_EQ(r.book.contacts.size(), 1u);
+  ASSERT_TRUE(r.book.contacts[0].fixed);
+  r.endMove(r.peg(kPeg2));
+  r.endMove(r.peg(kPeg2));
+  ASSERT_EQ(r.two_pegs.stateName(), "two pegs: estimate the peg left (eq. 5)");
+  const double t0 = r.scene.t_s;
+  for (int ticks = 0; r.two_pegs.stateName() == "two pegs: estimate the peg left (eq. 5)" && ticks < 2000; ++ticks) {
+    EXPECT_EQ(r.tick(r.peg(kPeg2)), R::kRunning);
+  }
+  const double held_s = r.scene.t_s - t0;
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm forwards (C)");
+  EXPECT_LT(held_s, r.params.estimator.W_s);
+  bool said = false;
+  for (const PipelineEvent& e : r.book.events.all()) said |= e.text == "the same contact again: not a new point";
+  EXPECT_TRUE(said);
+  EXPECT_EQ(r.book.contacts.size(), 1u);
+  EXPECT_EQ(countEvents(r.book.events, K::kFixed), 1);
+}
+
+TEST(TwoPegBehaviour, ACNearTheTensionLimitStopsThereAndTheManoeuvreGoesOn) {
+  Rig r;
+  r.meetTwoPegs();
+  // A limit the scene's force is 0.94 of: past the turn-back fraction (0.85),
+  // under the limit itself (C would fail there and end the run).
+  const TickContext at_peg = r.scene.peg(kPeg2);
+  SafetyLimits roomy, tight;
+  tight.max_tension_N = std::max(at_peg.f_R_B.norm(), at_peg.f_L_B.norm()) / 0.94;
+  ASSERT_GT(std::max(at_peg.f_R_B.norm(), at_peg.f_L_B.norm()),
+            r.params.pipeline.turn_back_fraction * tight.max_tension_N);
+  auto under = [&r](const SafetyLimits* limits) {
+    return [&r, limits] {
+      TickContext c = r.scene.peg(kPeg2);
+      c.safety = limits;
+      return c;
+    };
+  };
+  EXPECT_EQ(r.tick(under(&roomy)), R::kRunning);
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm forwards (C)");
+  EXPECT_EQ(r.tick(under(&tight)), R::kRunning);
+  EXPECT_TRUE(r.port.wasAborted("tension near the limit"));
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: left arm backwards (C)");
+  EXPECT_EQ(r.port.countStarted("C"), 2);
+  // The next C starts near the limit: it runs until the tension was under it once.
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(r.tick(under(&tight)), R::kRunning);
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: left arm backwards (C)");
+  EXPECT_EQ(r.port.countStarted("C"), 2);
+  EXPECT_EQ(std::count(r.port.aborted.begin(), r.port.aborted.end(), "tension near the limit"), 1);
 }
 
 TEST(TwoPegBehaviour, FullManoeuvreGivesUpPegsNotFoundAndResumesTheSearch) {
