@@ -23,14 +23,20 @@ engine::CellKnowledge operatorKnowledge(const Scenario& sc, unsigned seed, Knowl
   k.safety.max_tension_N = sc.max_tension_N;
   k.safety.workspace_min_B_m = sc.workspace_min_B_m;
   k.safety.workspace_max_B_m = sc.workspace_max_B_m;
-  k.between_grippers_m = sc.grasp_left_s_m - sc.grasp_right_s_m;
+  // Where the simulated grippers hold the cable: the scenario's grasps
+  // snapped to the chain's nodes (up to half a segment, 12.5 mm, each). The
+  // engine was told the scenario's arc lengths until stop 26, up to 25 mm
+  // off the simulated length between the grasps on generated cells; an
+  // operator measures the cable as it is held.
+  const GraspArcs grasp = simulatedGrasps(sc);
+  k.between_grippers_m = grasp.left_s_m - grasp.right_s_m;
   k.diameter_m = sc.cable.diameter_m;
   k.mass_per_length_kg_per_m = sc.cable.mass_per_length_kg_per_m;
   k.bending_stiffness_Nm2 = sc.cable.bending_stiffness_Nm2;
   k.axial_stiffness_N = sc.cable.axial_stiffness_N;
   k.friction_mu = sc.cable.friction_mu;
-  k.hanging_right_m = sc.grasp_right_s_m;
-  k.hanging_left_m = sc.cable.length_m - sc.grasp_left_s_m;
+  k.hanging_right_m = grasp.right_s_m;
+  k.hanging_left_m = sc.cable.length_m - grasp.left_s_m;
   if (knowledge == Knowledge::kPerfect) {
     // As the engine was told before: no hanging cable where a fixture holds the end.
     for (const auto& o : sc.obstacles) {

@@ -2,6 +2,7 @@
 
 #include "engine/io/yaml_reader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <fstream>
@@ -140,6 +141,25 @@ void makeIdealWorld(Scenario& s) {
   s.sensor.force_drift_N_per_sqrt_s = 0.0;
   s.sensor.torque_drift_Nm_per_sqrt_s = 0.0;
   s.arms = ArmResponseSpec{0, 0, 0.0};
+}
+
+CableChain cableChain(const CableSpec& cable) {
+  CableChain c;
+  c.segments = std::max(4, static_cast<int>(std::lround(cable.length_m / cable.segment_length_m)));
+  c.segment_m = cable.length_m / c.segments;
+  return c;
+}
+
+int CableChain::node(double s_m) const {
+  return std::clamp(static_cast<int>(std::lround(s_m / segment_m)), 0, segments);
+}
+
+GraspArcs simulatedGrasps(const Scenario& sc) {
+  const CableChain chain = cableChain(sc.cable);
+  GraspArcs g;
+  g.right_s_m = chain.node(sc.grasp_right_s_m) * chain.segment_m;
+  g.left_s_m = chain.node(sc.grasp_left_s_m) * chain.segment_m;
+  return g;
 }
 
 std::vector<PostSpec> obstaclePosts(const ObstacleSpec& o) {

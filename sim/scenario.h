@@ -140,6 +140,24 @@ struct PostSpec {
 /// when pulled along +across, j = 2 (4) the other.
 std::vector<PostSpec> obstaclePosts(const ObstacleSpec& obstacle);
 
+/// The simulated cable's chain: its segment count and length [m] (the
+/// scenario's segment_length_m, fitted to the cable's length).
+struct CableChain {
+  int segments = 0;
+  double segment_m = 0.0;
+  /// The node a grasp at arc length s holds: the nearest (each grasp snaps
+  /// to a node, within half a segment of the scenario's s).
+  int node(double s_m) const;
+};
+CableChain cableChain(const CableSpec& cable);
+/// Where the simulated grippers really hold the cable [m of arc length]:
+/// the scenario's grasps snapped to their nodes. What an operator of the
+/// simulated cell measures (the world as it is, sim/engine_setup).
+struct GraspArcs {
+  double right_s_m = 0.0, left_s_m = 0.0;
+};
+GraspArcs simulatedGrasps(const Scenario& scenario);
+
 /// A scenario given by name (resources/scenarios/NAME.yaml) or by file
 /// (anything with a '/' or ending in .yaml): the file's path.
 std::string resolveScenario(const std::string& name_or_file);

@@ -259,8 +259,9 @@ SimCell::SimCell(const Scenario& scenario, const Eigen::Isometry3d& X_BT_right, 
   m.space = dHashSpaceCreate(nullptr);
   m.contacts = dJointGroupCreate(0);
 
-  const int n_seg = std::max(4, static_cast<int>(std::lround(sc.cable.length_m / sc.cable.segment_length_m)));
-  const double l = sc.cable.length_m / n_seg;
+  const CableChain chain = cableChain(sc.cable);
+  const int n_seg = chain.segments;
+  const double l = chain.segment_m;
   const double r = 0.5 * sc.cable.diameter_m;
   m.seg_len = l;
   // Tags: table, segments, then truth entries (posts and clamps).
@@ -312,7 +313,7 @@ SimCell::SimCell(const Scenario& scenario, const Eigen::Isometry3d& X_BT_right, 
     const Eigen::Vector3d p = X0[a]->translation();
     dBodySetPosition(gr.body, p.x(), p.y(), p.z());
     setRotation(gr.body, X0[a]->rotation());
-    gr.node = std::clamp(static_cast<int>(std::lround(s_grasp[a] / l)), 0, n_seg);
+    gr.node = chain.node(s_grasp[a]);
   }
   // Layout anchors: clamps and grasps at their node's arc length.
   std::vector<Anchor> anchors;

@@ -83,6 +83,27 @@ void ContactTracker::step(const TickContext& ctx, const Mode& mode, ContactBook&
   }
 }
 
+bool ContactTracker::beyondReach(const TickContext& ctx, const ContactBook& book, const Eigen::Vector3d& p,
+                                 double* path_m, double* reach_m) const {
+  if (dlo_length_m_ <= 0.0) return false;
+  constexpr double kReachMargin_m = 0.01;
+  const Eigen::Vector3d p_R = ctx.X_R.translation(), p_L = ctx.X_L.translation();
+  double path = 0.0;
+  if (!book.last_fixed) {
+    path = (p_R - p).norm() + (p - p_L).norm();
+  } else {
+    const Eigen::Vector3d a = book.chain_end_R.value_or(*book.last_fixed);
+    const Eigen::Vector3d b = book.chain_end_L.value_or(*book.last_fixed);
+    path = book.chain_side == Arm::kLeft ? (p_R - a).norm() + (a - b).norm() + (b - p).norm() + (p - p_L).norm()
+                                         : (p_R - p).norm() + (p - a).norm() + (a - b).norm() + (b - p_L).norm();
+  }
+  const double limit_N = ctx.safety ? ctx.safety->max_tension_N : 2.0 * pipeline_.tension_N;
+  const double reach = stretchedLength(dlo_length_m_, limit_N, dlo_axial_stiffness_N_) + kReachMargin_m;
+  *path_m = path;
+  *reach_m = reach;
+  return path > reach;
+}
+
 void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactBook& book, MotionPort& port) {
   const Eigen::Vector3d p_R = ctx.X_R.translation(), p_L = ctx.X_L.translation();
   ContactRecord& rec = book.contacts[book.active];
@@ -250,9 +271,36 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   // one peg"): the filter starts over and the contact stays unestimated.
   const bool on_fixed = ev == EstimateEvent::kConverged && last_fixed &&
                         (book.est.estimate() - *last_fixed).norm() < estimator_.T_c1_m;
+  // Ours: the reach gate. Any path of the DLO from the right gripper to the
+  // left one through the contacts of the chain and p is at least as long as
+  // the straight legs between them; longer than the DLO can stretch to
+  // (its length between the grasps at the safety tension limit, plus 1 cm
+  // for the length the operator measured, within 2 mm, and the estimate's
+  // own spread of a few mm), p cannot be where the DLO touches anything.
+  // Seen on generated two-slot cells: chained estimates converging 0.3 to
+  // 1 m away, beyond the board, scored as extra points.
+  double path_m = 0.0, reach_m = 0.0;
+  const bool out_of_reach = ev == EstimateEvent::kConverged && !again && !on_fixed &&
+                            beyondReach(ctx, book, book.est.estimate(), &path_m, &reach_m);
   if (again) {
     book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1, "the same contact again: not a new point");
     book.eraseActive();
+  } else if (out_of_reach) {
+    if (rec.key != reach_said_key_) {
+      char buf[192];
+      std::snprintf(buf, sizeof buf,
+                    "the estimate converged at %s, beyond the DLO's reach (a path through it is %.0f mm, the DLO "
+                    "%.0f mm): estimated again",
+                    mmText(book.est.estimate()).c_str(), 1e3 * path_m, 1e3 * reach_m);
+      book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
+      reach_said_key_ = rec.key;
+    }
+    book.est.reset();
+    book.mon.reset();
+    if (last_fixed && !one_sensor) {
+      startSideTest();
+      (book.chain_side == Arm::kRight ? side_.tri_R : side_.tri_L) = tri_;
+    }
   } else if (on_fixed) {
     char buf[128];
     std::snprintf(buf, sizeof buf, "the chained estimate converged %.0f mm from the contact just fixed: estimated again",

@@ -71,6 +71,11 @@ class ContactTracker {
   /// span and the chain's end it is estimated from).
   bool sideDecided(const TickContext& ctx, const SpanLines& lines, ContactBook& book);
   void startSideTest();
+  /// The reach gate (ours): the shortest path of the DLO between the
+  /// grippers through the chain and `p` is longer than the DLO can stretch
+  /// to (false while its length is unknown).
+  bool beyondReach(const TickContext& ctx, const ContactBook& book, const Eigen::Vector3d& p, double* path_m,
+                   double* reach_m) const;
 
   ModelParams model_;
   EstimatorParams estimator_;
@@ -103,6 +108,7 @@ class ContactTracker {
   SideTest side_;
   Eigen::Vector3d run_start_B_ = Eigen::Vector3d::Zero();  // the estimate at the monitor's first good step
   double run_start_s_ = 0.0;
+  int reach_said_key_ = -1;  // the record the reach gate last spoke of (once per record)
 };
 
 }  // namespace capstan::engine

@@ -69,6 +69,35 @@ TEST(Knowledge, PerfectKnowledgeIsTheWorld) {
   EXPECT_GT(op.hanging_left_m, 0.2);
 }
 
+TEST(Knowledge, TheCableBetweenTheGraspsIsTheOneTheSimulatedGrippersHold) {
+  // A generated cell's grasps fall between the chain's nodes; the simulated
+  // grippers hold the nearest node, and that is the length an operator measures.
+  Scenario sc = loadScenario(scenarioPath("config1"));
+  sc.cable.length_m = 0.54;
+  sc.cable.segment_length_m = 0.025;  // 22 segments of 24.5 mm
+  sc.grasp_right_s_m = 0.0958;        // node 4: 98.2 mm
+  sc.grasp_left_s_m = 0.4624;         // node 19: 466.4 mm
+  const CableChain chain = cableChain(sc.cable);
+  ASSERT_EQ(chain.segments, 22);
+  EXPECT_EQ(chain.node(sc.grasp_right_s_m), 4);
+  EXPECT_EQ(chain.node(sc.grasp_left_s_m), 19);
+  const GraspArcs g = simulatedGrasps(sc);
+  EXPECT_NEAR(g.right_s_m, 4 * 0.54 / 22, 1e-12);
+  EXPECT_NEAR(g.left_s_m, 19 * 0.54 / 22, 1e-12);
+  const auto perfect = operatorKnowledge(sc, 1, Knowledge::kPerfect);
+  EXPECT_NEAR(perfect.between_grippers_m, 15 * 0.54 / 22, 1e-12);  // 368.2 mm, not the scenario's 366.6
+  EXPECT_NEAR(perfect.hanging_right_m, g.right_s_m, 1e-12);
+  EXPECT_NEAR(perfect.hanging_left_m, 0.54 - g.left_s_m, 1e-12);
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    const auto op = operatorKnowledge(sc, seed, Knowledge::kOperator);
+    EXPECT_LE(std::abs(op.between_grippers_m - perfect.between_grippers_m), sc.knowledge.length_m + 1e-12);
+  }
+  // The paper's configurations grasp at nodes: told what the scenario says.
+  const Scenario c2 = loadScenario(scenarioPath("config2"));
+  EXPECT_NEAR(operatorKnowledge(c2, 1, Knowledge::kPerfect).between_grippers_m,
+              c2.grasp_left_s_m - c2.grasp_right_s_m, 1e-12);
+}
+
 TEST(Knowledge, AKnowledgeSectionWithABadValueNamesTheField) {
   std::string text = "knowledge:\n  force_bias_residual_N: -1\n";
   try {

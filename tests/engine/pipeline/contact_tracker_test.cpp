@@ -122,6 +122,24 @@ TEST(ContactTracker, StaticPegConvergesToAUnilateralPointAtThePeg) {
   EXPECT_EQ(countEvents(r.book.events, K::kNewContact), 0);
 }
 
+TEST(ContactTracker, AnEstimateBeyondTheDlosReachIsNotAPoint) {
+  // The DLO from the right gripper over kPeg1 to the left one is 306 mm.
+  Rig short_dlo;
+  short_dlo.tracker.setDloLength(0.28, 0.0);  // reaches 290 mm with the gate's 1 cm
+  EXPECT_EQ(short_dlo.runUntil(K::kConverged, 400, short_dlo.peg(kPeg1)), -1);
+  EXPECT_TRUE(test::contactPoints(short_dlo.port.graph()).empty());
+  ASSERT_EQ(short_dlo.book.active, 0);
+  EXPECT_FALSE(short_dlo.book.contacts[0].converged);
+  int said = 0;
+  for (const PipelineEvent& e : short_dlo.book.events.all()) {
+    said += e.text.find("beyond the DLO's reach (a path through it is 306 mm, the DLO 290 mm)") != std::string::npos;
+  }
+  EXPECT_EQ(said, 1);  // once per contact, however often it converges there again
+  Rig long_enough;
+  long_enough.tracker.setDloLength(0.30, 0.0);
+  EXPECT_GT(convergeOnPeg1(long_enough), 0);
+}
+
 TEST(ContactTracker, LeftForceTurningOffTheAcceptedPointIsANewContact) {
   Rig r;
   ASSERT_GT(convergeOnPeg1(r), 0);
