@@ -100,10 +100,15 @@ bool ContactTracker::beyondReach(const TickContext& ctx, const ContactBook& book
   } else {
     const Eigen::Vector3d a = book.chain_end_R.value_or(*book.last_fixed);
     const Eigen::Vector3d b = book.chain_end_L.value_or(*book.last_fixed);
-    path = book.chain_side == Arm::kLeft ? (p_R - a).norm() + (a - b).norm() + (b - p).norm() + (p - p_L).norm()
-                                         : (p_R - p).norm() + (p - a).norm() + (a - b).norm() + (b - p_L).norm();
+    const double on_left = (p_R - a).norm() + (a - b).norm() + (b - p).norm() + (p - p_L).norm();
+    const double on_right = (p_R - p).norm() + (p - a).norm() + (a - b).norm() + (b - p_L).norm();
+    // The one-sensor baseline makes no span test (chain_side is not its
+    // choice): the shorter of the two stays a lower bound.
+    path = kind_ == EstimatorKind::kOneSensor ? std::min(on_left, on_right)
+                                              : book.chain_side == Arm::kLeft ? on_left : on_right;
   }
-  const double limit_N = ctx.safety ? ctx.safety->max_tension_N : 2.0 * pipeline_.tension_N;
+  const double limit_N =
+      ctx.safety && ctx.safety->max_tension_N > 0.0 ? ctx.safety->max_tension_N : 2.0 * pipeline_.tension_N;
   const double reach = stretchedLength(dlo_length_m_, limit_N, dlo_axial_stiffness_N_) + kReachMargin_m;
   *path_m = path;
   *reach_m = reach;
@@ -296,7 +301,7 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
       char buf[192];
       std::snprintf(buf, sizeof buf,
                     "the estimate converged at %s, beyond the DLO's reach (a path through it is %.0f mm, the DLO "
-                    "%.0f mm): estimated again",
+                    "reaches %.0f mm): estimated again",
                     mmText(book.est.estimate()).c_str(), 1e3 * path_m, 1e3 * reach_m);
       book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
       reach_said_key_ = rec.key;

@@ -59,7 +59,11 @@ TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, Conta
   }
   const Move& st = moves_[index_];
   if (!st.arm) {
-    // Estimate again from here, holding still (Algorithm 3, line 11).
+    // Estimate again from here, holding still (Algorithm 3, line 11). A C
+    // stopped near the tension limit (step) is left failed, which the
+    // pipeline would take for a failure of the run; holding still needs no
+    // primitive.
+    if (const Primitive* p = port.active(); p && p->status().state == PrimitiveState::kFailed) port.run(nullptr);
     book.est.reset();
     book.mon.reset();
     tracker.leaveContact();

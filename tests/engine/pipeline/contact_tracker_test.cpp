@@ -132,7 +132,7 @@ TEST(ContactTracker, AnEstimateBeyondTheDlosReachIsNotAPoint) {
   EXPECT_FALSE(short_dlo.book.contacts[0].converged);
   int said = 0;
   for (const PipelineEvent& e : short_dlo.book.events.all()) {
-    said += e.text.find("beyond the DLO's reach (a path through it is 306 mm, the DLO 290 mm)") != std::string::npos;
+    said += e.text.find("beyond the DLO's reach (a path through it is 306 mm, the DLO reaches 290 mm)") != std::string::npos;
   }
   EXPECT_EQ(said, 1);  // once per contact, however often it converges there again
   Rig long_enough;

@@ -200,6 +200,13 @@ TEST(TwoPegBehaviour, ACNearTheTensionLimitStopsThereAndTheManoeuvreGoesOn) {
   EXPECT_EQ(r.two_pegs.stateName(), "two pegs: left arm backwards (C)");
   EXPECT_EQ(r.port.countStarted("C"), 2);
   EXPECT_EQ(std::count(r.port.aborted.begin(), r.port.aborted.end(), "tension near the limit"), 1);
+  // Once under it, this C stops too, and the hold that follows leaves no
+  // failed primitive for the pipeline to end the run on.
+  EXPECT_EQ(r.tick(under(&roomy)), R::kRunning);
+  EXPECT_EQ(r.tick(under(&tight)), R::kRunning);
+  EXPECT_EQ(std::count(r.port.aborted.begin(), r.port.aborted.end(), "tension near the limit"), 2);
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: estimate the peg left (eq. 5)");
+  EXPECT_TRUE(r.port.active() == nullptr || r.port.active()->status().state != PrimitiveState::kFailed);
 }
 
 TEST(TwoPegBehaviour, FullManoeuvreGivesUpPegsNotFoundAndResumesTheSearch) {
