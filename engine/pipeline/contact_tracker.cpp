@@ -89,6 +89,15 @@ void ContactTracker::step(const TickContext& ctx, const Mode& mode, ContactBook&
   }
 }
 
+void ContactTracker::estimateAgain(ContactBook& book, bool retest_span) {
+  book.est.reset();
+  book.mon.reset();
+  if (!retest_span) return;
+  // The lines this contact gave so far carry on if its span is chosen again.
+  startSideTest();
+  (book.chain_side == Arm::kRight ? side_.tri_R : side_.tri_L) = tri_;
+}
+
 bool ContactTracker::beyondReach(const TickContext& ctx, const ContactBook& book, const Eigen::Vector3d& p,
                                  double* path_m, double* reach_m) const {
   if (dlo_length_m_ <= 0.0) return false;
@@ -306,25 +315,14 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
       book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
       reach_said_key_ = rec.key;
     }
-    book.est.reset();
-    book.mon.reset();
-    if (last_fixed && !one_sensor) {
-      startSideTest();
-      (book.chain_side == Arm::kRight ? side_.tri_R : side_.tri_L) = tri_;
-    }
+    estimateAgain(book, last_fixed.has_value() && !one_sensor);
   } else if (on_fixed) {
     char buf[128];
     std::snprintf(buf, sizeof buf, "the chained estimate converged %.0f mm from the contact just fixed: estimated again",
                   1e3 * (book.est.estimate() - *last_fixed).norm());
     book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
-    book.est.reset();
-    book.mon.reset();
-    // Its lines pass beside the chain's end: the span may be the other one
-    // (the lines this one gave so far carry on if it is chosen again).
-    if (!one_sensor) {
-      startSideTest();
-      (book.chain_side == Arm::kRight ? side_.tri_R : side_.tri_L) = tri_;
-    }
+    // Its lines pass beside the chain's end: the span may be the other one.
+    estimateAgain(book, !one_sensor);
   } else if (ev == EstimateEvent::kConverged) {
     rec.converged = true;
     rec.converged_s = ctx.t_s;

@@ -71,6 +71,9 @@ class ContactTracker {
   /// span and the chain's end it is estimated from).
   bool sideDecided(const TickContext& ctx, const SpanLines& lines, ContactBook& book);
   void startSideTest();
+  /// The filter and monitor start over on the active contact; a chained one
+  /// also repeats the span test (`retest_span`).
+  void estimateAgain(ContactBook& book, bool retest_span);
   /// The reach gate (ours): the shortest path of the DLO between the
   /// grippers through the chain and `p` is longer than the DLO can stretch
   /// to (false while its length is unknown).

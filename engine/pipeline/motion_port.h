@@ -44,4 +44,24 @@ inline bool nearTensionLimit(const TickContext& ctx, const MotionPort& port, dou
   return limit_N > 0.0 && p && p->running() && std::max(ctx.f_R_B.norm(), ctx.f_L_B.norm()) > fraction * limit_N;
 }
 
+/// A move's turn-back before the tension limit (ours: a search leg, the
+/// two-peg manoeuvre's C). Armed once the tension was under the turn-back
+/// level while the primitive ran (a move may start near it); due() says,
+/// once, that the caller should stop the move now.
+class TurnBack {
+ public:
+  explicit TurnBack(bool armed) : armed_(armed) {}
+  void disarm() { armed_ = false; }
+  bool due(const TickContext& ctx, const MotionPort& port, double fraction) {
+    const bool near_limit = nearTensionLimit(ctx, port, fraction);
+    if (!near_limit && !primitiveEnded(port)) armed_ = true;
+    if (!armed_ || !near_limit) return false;
+    armed_ = false;
+    return true;
+  }
+
+ private:
+  bool armed_;
+};
+
 }  // namespace capstan::engine

@@ -122,12 +122,9 @@ SearchBehaviour::Result SearchBehaviour::step(const TickContext& ctx, ContactTra
   // The leg that turned back starts with the tension still near the limit:
   // it is let go until the tension has fallen under it once (configuration
   // 3 lost its two remaining legs in the tick after the first turned back).
-  const bool near_limit = nearTensionLimit(ctx, port, pipeline_.turn_back_fraction);
-  if (!turn_back_armed_ && !near_limit && !primitiveEnded(port)) turn_back_armed_ = true;
-  if (turn_back_armed_ && near_limit) {
+  if (turn_back_.due(ctx, port, pipeline_.turn_back_fraction)) {
     port.abort("tension near the limit");
     book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, "tension near the limit: the search leg turns back");
-    turn_back_armed_ = false;
   }
   if (!primitiveEnded(port)) return Result::kRunning;
   if (sweep_index_ < 2) {

@@ -46,8 +46,7 @@ void TwoPegBehaviour::start(const TickContext& ctx, ContactTracker& tracker, Con
 TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, ContactTracker& tracker,
                                                    ContactBook& book, MotionPort& port) {
   move_t0_ = ctx.t_s;
-  estimating_ = false;
-  turn_back_armed_ = false;
+  turn_back_.disarm();
   fixed_at_start_ = fixedCount(book);
   if (index_ >= moves_.size()) {
     // Algorithm 3, line 11: the search goes on from the recovery pose; the
@@ -59,11 +58,7 @@ TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, Conta
   }
   const Move& st = moves_[index_];
   if (!st.arm) {
-    // Estimate again from here, holding still (Algorithm 3, line 11). A C
-    // stopped near the tension limit (step) is left failed, which the
-    // pipeline would take for a failure of the run; holding still needs no
-    // primitive.
-    if (const Primitive* p = port.active(); p && p->status().state == PrimitiveState::kFailed) port.run(nullptr);
+    // Estimate again from here, holding still (Algorithm 3, line 11).
     book.est.reset();
     book.mon.reset();
     tracker.leaveContact();
@@ -91,14 +86,13 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
   const Move& st = moves_[index_];
   if (st.arm) {
     // As a search leg does (ours): C stops before the tension limit would
-    // stop it and end the run, and the manoeuvre goes on from there. Armed
-    // once the tension was under the turn-back level in this move (a move
-    // may start near it). Two of 64 tuning runs failed on the limit in the
-    // mirror's C.
-    const bool near_limit = nearTensionLimit(ctx, port, pipeline_.turn_back_fraction);
-    if (!near_limit && !primitiveEnded(port)) turn_back_armed_ = true;
-    if (turn_back_armed_ && near_limit) {
+    // stop it and end the run, and the manoeuvre goes on from there. Two of
+    // 64 tuning runs failed on the limit in the mirror's C. The stopped C
+    // is dropped with it: left as the active primitive, failed, through a
+    // hold (which runs none) the pipeline would end the run on it.
+    if (turn_back_.due(ctx, port, pipeline_.turn_back_fraction)) {
       port.abort("tension near the limit");
+      port.run(nullptr);
       book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1,
                        "two pegs: tension near the limit, C stops there and the manoeuvre goes on");
       ++index_;
@@ -116,7 +110,8 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
   const bool accepted = book.active >= 0 && book.contacts[book.active].converged;
   const bool refined = accepted && ctx.t_s - book.contacts[book.active].converged_s > pipeline_.two_peg_refine_s;
   // Ours: the peg left converged where a contact of this leg already is (the
-  // tracker said "the same contact again" and dropped it): the DLO lies on a
+  // tracker said "the same contact again" and dropped it; in contact with
+  // no record is only that, as a contact is met with its record): the DLO lies on a
   // known contact, and holding still for the rest of 2 W adds nothing. On a
   // hook's post met as two pegs the mirror leaves the DLO on the same post;
   // each such hold cost 5 to 6 s of a run's budget (4 of 64 tuning runs
@@ -125,8 +120,7 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
   // estimate move on, opened another record (a "new contact" while the arms
   // hold still): the peg is in the graph, and the new record never
   // converged in the tuning runs before 2 W.
-  if (book.active >= 0) estimating_ = true;
-  const bool seen_again = estimating_ && book.active < 0 && tracker.inContact();
+  const bool seen_again = book.active < 0 && tracker.inContact();
   const bool fixed_one = fixedCount(book) > fixed_at_start_;
   if (refined || seen_again || fixed_one || ctx.t_s - move_t0_ > 2.0 * estimator_.W_s) {
     if (book.active >= 0 && !book.contacts[book.active].converged) book.dropActive(ctx, "two pegs: the next move");

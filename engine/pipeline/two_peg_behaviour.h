@@ -49,9 +49,8 @@ class TwoPegBehaviour {
   std::vector<Move> moves_;
   std::size_t index_ = 0;
   double move_t0_ = 0.0;
-  bool estimating_ = false;  // this hold has had a contact record (it is gone when seen again)
-  int fixed_at_start_ = 0;   // the contacts fixed when this move started
-  bool turn_back_armed_ = false;  // this C was under the turn-back tension once: it may stop near the limit
+  int fixed_at_start_ = 0;     // the contacts fixed when this move started
+  TurnBack turn_back_{false};  // this C may stop near the tension limit once it was under it
 };
 
 }  // namespace capstan::engine
