@@ -64,6 +64,7 @@ Params readParams(YamlMap& root) {
     p.pipeline.chain_min_crossing_rad = m.numberIn("chain_min_crossing_deg", 0.0, 89.0) * kDeg;
     p.pipeline.triangulation_spread_rad = m.numberIn("triangulation_spread_deg", 0.0, 90.0) * kDeg;
     p.pipeline.turn_back_fraction = m.numberIn("turn_back_fraction", 0.1, 1.0);
+    p.pipeline.probe_turn_rad = m.numberIn("probe_turn_deg", 0.0, 60.0) * kDeg;
     p.pipeline.two_peg_refine_s = m.nonNegative("two_peg_refine_s");
     p.pipeline.slot_pairing_m = m.positive("slot_pairing_m");
     p.pipeline.release_ticks = m.integer("release_ticks", 1);
@@ -159,6 +160,7 @@ std::string toYamlString(const Params& p) {
   out << YAML::Key << "chain_min_crossing_deg" << YAML::Value << p.pipeline.chain_min_crossing_rad / kDeg;
   out << YAML::Key << "triangulation_spread_deg" << YAML::Value << p.pipeline.triangulation_spread_rad / kDeg;
   out << YAML::Key << "turn_back_fraction" << YAML::Value << p.pipeline.turn_back_fraction;
+  out << YAML::Key << "probe_turn_deg" << YAML::Value << p.pipeline.probe_turn_rad / kDeg;
   out << YAML::Key << "two_peg_refine_s" << YAML::Value << p.pipeline.two_peg_refine_s;
   out << YAML::Key << "slot_pairing_m" << YAML::Value << p.pipeline.slot_pairing_m;
   out << YAML::Key << "release_ticks" << YAML::Value << p.pipeline.release_ticks;

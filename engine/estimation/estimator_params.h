@@ -89,6 +89,12 @@ struct PipelineParams {
   /// A search leg (or route's C) turns back when a wrist's force reaches this
   /// fraction of the safety tension limit (configuration 1 peaks at 0.72) [-].
   double turn_back_fraction = 0.85;
+  /// Active sensing (ours, ProbeBehaviour): a leg that ends with a chained
+  /// contact in hand and its estimate not converged first turns the near
+  /// span about where the contact would be by this much (C on the near arm),
+  /// twice triangulation_spread so the near lines turn far enough to cross;
+  /// 0: no probe, the leg ends what it found [rad].
+  double probe_turn_rad = 0.35;
   /// How long the peg left by the two-peg manoeuvre is refined after it
   /// converged before the arms move on [s].
   double two_peg_refine_s = 1.0;

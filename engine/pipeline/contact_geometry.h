@@ -3,6 +3,7 @@
 #include "engine/primitives/primitive.h"
 
 #include <Eigen/Core>
+#include <Eigen/Dense>
 
 #include <optional>
 
@@ -86,6 +87,10 @@ class NearLineTriangulation {
   int lines() const { return n_; }
   /// The crossing (nullopt if not finite).
   std::optional<Eigen::Vector3d> crossing() const;
+  /// The information the lines hold on the crossing in the board's plane:
+  /// the x-y block of sum(I - u u^T), one line a tick [1]. Its smallest
+  /// eigenvalue grows with the turn of the lines (0 while they are parallel).
+  Eigen::Matrix2d planarInformation() const { return A_.topLeftCorner<2, 2>(); }
 
  private:
   Eigen::Matrix3d A_ = Eigen::Matrix3d::Zero();

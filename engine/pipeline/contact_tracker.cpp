@@ -67,6 +67,7 @@ void ContactTracker::step(const TickContext& ctx, const Mode& mode, ContactBook&
   // angle) for a while, not on a dip of tension.
   quiet_ticks_ = taut && a_R < 0.5 * on && a_L < 0.5 * on ? quiet_ticks_ + 1 : 0;
   const bool released = quiet_ticks_ > pipeline_.release_ticks;
+  if (released) watch_allowed_ = false;
   if (await_release_ && released) await_release_ = false;
   if (!in_contact_ && contact && !await_release_) {
     in_contact_ = true;
@@ -79,6 +80,12 @@ void ContactTracker::step(const TickContext& ctx, const Mode& mode, ContactBook&
     if (book.active >= 0 && !book.contacts[book.active].converged) book.dropActive(ctx, "the DLO left it");
     book.fixActive(ctx, port, "contact released");
     book.endChain();
+  }
+  if (mode.searching && book.active < 0 && watch_allowed_ && (in_contact_ || await_release_) && taut &&
+      kind_ != EstimatorKind::kOneSensor) {
+    watchKnown(ctx, mode, book);
+  } else {
+    watch_.active = false;
   }
   // While both wrists line up again (the cable left the contact, or is
   // about to) their lines say nothing of it: no update then, or the filter
@@ -276,10 +283,12 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   }
   // The same contact met again (the same side, within T_c1 of one already
   // estimated): not a new feature point; drop it until the contact ends.
+  // A chained one met off known contacts (the watch) likewise, against
+  // every contact in the graph: one already there is never estimated twice.
   bool again = false;
-  if (ev == EstimateEvent::kConverged && !last_fixed) {
+  if (ev == EstimateEvent::kConverged && (!last_fixed || rec.off_known)) {
     for (const auto& other : book.contacts) {
-      if (&other != &rec && other.converged && other.sweep_leg == rec.sweep_leg &&
+      if (&other != &rec && other.converged && (other.sweep_leg == rec.sweep_leg || rec.off_known) &&
           (other.estimate_B - book.est.estimate()).norm() < estimator_.T_c1_m) {
         again = true;
       }
@@ -289,8 +298,11 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   // that contact seen again through the near line (its lines cross beside
   // it before the DLO has bent at the new one; the issue's "two points on
   // one peg"): the filter starts over and the contact stays unestimated.
+  // One met off known contacts (the watch) converges at its chain's end
+  // within 2 T_c1 when it is that contact round its wrap (ProbeBehaviour).
+  const double on_fixed_m = (rec.off_known ? 2.0 : 1.0) * estimator_.T_c1_m;
   const bool on_fixed = ev == EstimateEvent::kConverged && last_fixed &&
-                        (book.est.estimate() - *last_fixed).norm() < estimator_.T_c1_m;
+                        (book.est.estimate() - *last_fixed).norm() < on_fixed_m;
   // Ours: the reach gate. Any path of the DLO from the right gripper to the
   // left one through the contacts of the chain and p is at least as long as
   // the straight legs between them; longer than the DLO can stretch to
@@ -305,6 +317,7 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   if (again) {
     book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1, "the same contact again: not a new point");
     book.eraseActive();
+    watch_allowed_ = true;
   } else if (out_of_reach) {
     if (rec.key != reach_said_key_) {
       char buf[192];
@@ -403,6 +416,114 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   }
 }
 
+bool ContactTracker::chainedPending(const ContactBook& book) const {
+  const ContactRecord* rec = book.activeRecord();
+  return in_contact_ && rec && !rec->converged && book.chain_end_R && book.chain_end_L &&
+         kind_ != EstimatorKind::kOneSensor;
+}
+
+std::optional<Arm> ContactTracker::pendingSpan(const ContactBook& book) const {
+  if (!chainedPending(book) || side_.pending) return std::nullopt;
+  return book.chain_side;
+}
+
+std::optional<Eigen::Vector3d> ContactTracker::chainedGuess(const TickContext& ctx, const ContactBook& book,
+                                                            Arm span) const {
+  if (dlo_length_m_ <= 0.0 || !book.chain_end_R || !book.chain_end_L) return std::nullopt;
+  const Eigen::Vector3d& f_n = span == Arm::kRight ? ctx.f_R_B : ctx.f_L_B;
+  if (f_n.norm() < 1e-6) return std::nullopt;
+  const Eigen::Vector3d p_n = ctx.pose(span).translation();
+  const Eigen::Vector3d p_far = ctx.pose(span == Arm::kRight ? Arm::kLeft : Arm::kRight).translation();
+  const Eigen::Vector3d& end_near = *book.chainEnd(span);
+  const Eigen::Vector3d& end_far = *book.chainEnd(span == Arm::kRight ? Arm::kLeft : Arm::kRight);
+  // The DLO from the far gripper to the chain's near end runs straight
+  // between the points it knows: what is left of its length reaches the
+  // new contact and the near gripper.
+  const double tension = 0.5 * (ctx.f_R_B.norm() + ctx.f_L_B.norm());
+  const double left_m = stretchedLength(dlo_length_m_, tension, dlo_axial_stiffness_N_) - (p_far - end_far).norm() -
+                        (end_far - end_near).norm();
+  return lengthConstrainedPoint(p_n, f_n.normalized(), end_near, end_near, left_m);
+}
+
+Eigen::Matrix2d ContactTracker::nearInformation(const ContactBook& book, Arm span) const {
+  if (!chainedPending(book)) return Eigen::Matrix2d::Zero();
+  if (side_.pending) return (span == Arm::kRight ? side_.tri_R : side_.tri_L).planarInformation();
+  return span == book.chain_side ? tri_.planarInformation() : Eigen::Matrix2d::Zero();
+}
+
+void ContactTracker::watchKnown(const TickContext& ctx, const Mode& mode, ContactBook& book) {
+  const Eigen::Vector3d p_R = ctx.X_R.translation(), p_L = ctx.X_L.translation();
+  if (!watch_.active) {
+    // The known contact each span runs to: of those its wrist's pull points
+    // at within the contact angle, the nearest (the DLO leaving the gripper
+    // meets it first; two pegs stand nearly in line from a gripper).
+    const Eigen::Vector3d* end_R = nullptr;
+    const Eigen::Vector3d* end_L = nullptr;
+    double near_R = 0.0, near_L = 0.0;
+    const double on = pipeline_.contact_angle_rad;
+    for (const ContactRecord& c : book.contacts) {
+      if (!c.converged || c.cls != FeatureClass::kUnilateral) continue;
+      const double d_R = (c.estimate_B - p_R).norm(), d_L = (c.estimate_B - p_L).norm();
+      if (planarAngle(ctx.f_R_B, c.estimate_B - p_R) < on && (!end_R || d_R < near_R)) end_R = &c.estimate_B, near_R = d_R;
+      if (planarAngle(ctx.f_L_B, c.estimate_B - p_L) < on && (!end_L || d_L < near_L)) end_L = &c.estimate_B, near_L = d_L;
+    }
+    if (!end_R || !end_L) return;
+    watch_ = Watch{};
+    watch_.active = true;
+    watch_.end_R = *end_R;
+    watch_.end_L = *end_L;
+  }
+  const double a_R = signedPlanarAngle(ctx.f_R_B, watch_.end_R - p_R);
+  const double a_L = signedPlanarAngle(ctx.f_L_B, watch_.end_L - p_L);
+  double d_R = 0.0, d_L = 0.0;
+  if (!watch_.turns.step(a_R, a_L, ctx.dt_s, &d_R, &d_L)) return;
+  // Twice the span test's angle: a line tangent to a wrapped post turns off
+  // the post's estimate by up to 1.5 deg as the DLO is pulled round it (the
+  // span test's spurious decisions on hooks, tuning seed 1).
+  const double turned = std::max(d_R, d_L);
+  if (turned < 2.0 * pipeline_.new_contact_angle_rad || std::min(d_R, d_L) > 0.5 * turned) return;
+  const Arm side = d_R > d_L ? Arm::kRight : Arm::kLeft;
+  const Watch w = watch_;
+  watch_.active = false;
+  watch_allowed_ = false;
+  in_contact_ = true;
+  await_release_ = false;
+  begin(ctx, book, mode.leg);
+  book.contacts[book.active].off_known = true;
+  book.chain_end_R = w.end_R;
+  book.chain_end_L = w.end_L;
+  book.chain_side = side;
+  book.last_fixed = book.chainEnd(side);
+  char buf[192];
+  std::snprintf(buf, sizeof buf,
+                "a new contact bent the %s span off the known contact at %s: its wrist's line turned %.1f deg, the "
+                "other's %.1f deg",
+                side == Arm::kRight ? "right" : "left", mmText(*book.last_fixed).c_str(), turned * 180.0 / kPi,
+                std::min(d_R, d_L) * 180.0 / kPi);
+  book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1, buf);
+}
+
+bool ContactTracker::LineTurns::step(double a_R, double a_L, double dt_s, double* d_R, double* d_L) {
+  const double dt = dt_s > 0.0 ? dt_s : 0.004;
+  const double alpha = std::min(1.0, dt / kSideSmoothing_s);
+  if (ticks == 0) {
+    smooth_R = a_R;
+    smooth_L = a_L;
+  } else {
+    smooth_R += alpha * (a_R - smooth_R);
+    smooth_L += alpha * (a_L - smooth_L);
+  }
+  ++ticks;
+  if (ticks <= std::lround(kSideSmoothing_s / dt)) {
+    base_R = smooth_R;
+    base_L = smooth_L;
+    return false;
+  }
+  *d_R = std::abs(smooth_R - base_R);
+  *d_L = std::abs(smooth_L - base_L);
+  return true;
+}
+
 void ContactTracker::startSideTest() {
   side_ = SideTest{};
   side_.pending = true;
@@ -430,22 +551,8 @@ bool ContactTracker::sideDecided(const TickContext& ctx, const SpanLines& lines,
   if (lines.f_L.norm() > 1e-6) side_.tri_L.add(lines.f_L.normalized(), lines.o_L);
   const double a_R = signedPlanarAngle(lines.f_R, *book.chain_end_R - lines.o_R);
   const double a_L = signedPlanarAngle(lines.f_L, *book.chain_end_L - lines.o_L);
-  const double dt = ctx.dt_s > 0.0 ? ctx.dt_s : 0.004;
-  const double alpha = std::min(1.0, dt / kSideSmoothing_s);
-  if (side_.ticks == 0) {
-    side_.smooth_R = a_R;
-    side_.smooth_L = a_L;
-  } else {
-    side_.smooth_R += alpha * (a_R - side_.smooth_R);
-    side_.smooth_L += alpha * (a_L - side_.smooth_L);
-  }
-  ++side_.ticks;
-  if (side_.ticks <= std::lround(kSideSmoothing_s / dt)) {
-    side_.base_R = side_.smooth_R;
-    side_.base_L = side_.smooth_L;
-    return false;
-  }
-  const double d_R = std::abs(side_.smooth_R - side_.base_R), d_L = std::abs(side_.smooth_L - side_.base_L);
+  double d_R = 0.0, d_L = 0.0;
+  if (!side_.turns.step(a_R, a_L, ctx.dt_s, &d_R, &d_L)) return false;
   const double turned = std::max(d_R, d_L);
   if (turned < pipeline_.new_contact_angle_rad || std::min(d_R, d_L) > 0.5 * turned) return false;
   const Arm side = d_R > d_L ? Arm::kRight : Arm::kLeft;

@@ -49,7 +49,14 @@ class ContactTracker {
   bool inContact() const { return in_contact_; }
   /// The DLO is taken as off every contact (a sweep reversed, the two-peg
   /// manoeuvre moved it).
-  void leaveContact() { in_contact_ = false; }
+  void leaveContact() {
+    in_contact_ = false;
+    watch_allowed_ = false;
+  }
+  /// The DLO lies on the contacts just fixed (the two-peg manoeuvre's
+  /// recovery pose): the next search leg watches them for a new contact
+  /// (watchKnown) until the DLO leaves them.
+  void watchKnownContacts() { watch_allowed_ = true; }
   /// While on, no new contact before the DLO has left the ones it lies on
   /// (Algorithm 3, line 11; after a sweep reverses).
   void awaitRelease(bool on) { await_release_ = on; }
@@ -63,6 +70,22 @@ class ContactTracker {
   bool newContactWhileRouting() const { return new_contact_routing_; }
   void clearNewContactWhileRouting() { new_contact_routing_ = false; }
 
+  /// A chained contact is in hand and its estimate has not converged: the
+  /// DLO lies on it and on the chain (what the probe acts on).
+  bool chainedPending(const ContactBook& book) const;
+  /// The span the pending chained contact bent, once the span test decided
+  /// it (nullopt before).
+  std::optional<Arm> pendingSpan(const ContactBook& book) const;
+  /// Where the pending chained contact would lie were it on `span`: on that
+  /// wrist's line this tick, where the DLO's length puts it past the chain's
+  /// end on that span (lengthConstrainedPoint); nullopt without a length or
+  /// a point that fits.
+  std::optional<Eigen::Vector3d> chainedGuess(const TickContext& ctx, const ContactBook& book, Arm span) const;
+  /// The information the near lines on `span` hold so far on the pending
+  /// contact (NearLineTriangulation::planarInformation; zero for a span the
+  /// test ruled out).
+  Eigen::Matrix2d nearInformation(const ContactBook& book, Arm span) const;
+
  private:
   void estimate(const TickContext& ctx, const Mode& mode, ContactBook& book, MotionPort& port);
   void insertContactPoint(const TickContext& ctx, ContactBook& book, MotionPort& port, ContactRecord& rec);
@@ -71,6 +94,12 @@ class ContactTracker {
   /// span and the chain's end it is estimated from).
   bool sideDecided(const TickContext& ctx, const SpanLines& lines, ContactBook& book);
   void startSideTest();
+  /// While the DLO lies on known contacts with no record in hand (after
+  /// "the same contact again", or as the search resumes on the contacts
+  /// the two-peg manoeuvre fixed): each wrist's line against the known
+  /// contact it runs to; one turning off it is a new contact on that span,
+  /// chained from the known ones (ours).
+  void watchKnown(const TickContext& ctx, const Mode& mode, ContactBook& book);
   /// The filter and monitor start over on the active contact; a chained one
   /// also repeats the span test (`retest_span`).
   void estimateAgain(ContactBook& book, bool retest_span);
@@ -101,14 +130,30 @@ class ContactTracker {
   NearLineTriangulation tri_;
   // The side test: each wrist's line against the chain's end on its span,
   // smoothed, and its value once the smoothing settled (the baseline).
-  struct SideTest {
-    bool pending = false;
+  // Each wrist's line angle to a point, smoothed over kSideSmoothing_s, and
+  // its value once the smoothing settled (the baseline): the span test's
+  // and the watch's measure of a line turning off a contact.
+  struct LineTurns {
     int ticks = 0;
     double smooth_R = 0.0, smooth_L = 0.0;
     double base_R = 0.0, base_L = 0.0;
+    /// This tick's angles [rad]: false while the smoothing settles, then
+    /// true with each line's turn since the baseline in d_R, d_L [rad].
+    bool step(double a_R, double a_L, double dt_s, double* d_R, double* d_L);
+  };
+  struct SideTest {
+    bool pending = false;
+    LineTurns turns;
     NearLineTriangulation tri_R, tri_L;  // each wrist's lines meanwhile: the chosen span's carry on in tri_
   };
   SideTest side_;
+  struct Watch {
+    bool active = false;
+    Eigen::Vector3d end_R = Eigen::Vector3d::Zero(), end_L = Eigen::Vector3d::Zero();
+    LineTurns turns;
+  };
+  Watch watch_;
+  bool watch_allowed_ = false;  // the DLO lies on known contacts with none in hand
   Eigen::Vector3d run_start_B_ = Eigen::Vector3d::Zero();  // the estimate at the monitor's first good step
   double run_start_s_ = 0.0;
   int reach_said_key_ = -1;  // the record the reach gate last spoke of (once per record)

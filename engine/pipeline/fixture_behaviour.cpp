@@ -95,6 +95,10 @@ FixtureBehaviour::Result FixtureBehaviour::step(const TickContext& ctx, ContactB
 }
 
 FixtureBehaviour::Result FixtureBehaviour::stepCircle(const TickContext& ctx, ContactBook& book, MotionPort& port) {
+  // Done already (the record is closed): a caller stepping on gets kDone,
+  // not a read past the book (the slack test ticked on after both circles
+  // ended and read contacts[-1]).
+  if (book.active < 0) return Result::kDone;
   const Arm follower = leader_ == Arm::kLeft ? Arm::kRight : Arm::kLeft;
   ContactRecord& rec = book.contacts[book.active];
   // eq. (1) with both sensors, span by span: what the gripper-gripper span

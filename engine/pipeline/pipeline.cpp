@@ -53,7 +53,8 @@ Pipeline::Pipeline(const ModelParams& model, const EstimatorParams& estimator, c
       fixture_(model, pipeline),
       search_(estimator, pipeline),
       two_pegs_(estimator, pipeline),
-      route_(pipeline) {}
+      route_(pipeline),
+      probe_(estimator, pipeline) {}
 
 std::string Pipeline::stateName() const {
   switch (state_) {
@@ -64,6 +65,7 @@ std::string Pipeline::stateName() const {
     case State::kSearch: return search_.stateName();
     case State::kTwoPegs: return two_pegs_.stateName();
     case State::kRoute: return route_.stateName();
+    case State::kProbe: return probe_.stateName();
     case State::kDone: return "done";
     case State::kFailed: return "failed";
   }
@@ -110,6 +112,7 @@ PipelineProgress Pipeline::progress() const {
     case State::kSearch: inSearch(P::kSearch); break;
     case State::kTwoPegs: inSearch(P::kTwoPegs); break;
     case State::kRoute: inSearch(P::kRoute); break;
+    case State::kProbe: inSearch(P::kSearch); break;
     case State::kDone: g.phase = P::kDone; g.fraction = 1.0; break;
     case State::kFailed: g.phase = P::kFailed; g.fraction = 1.0; break;
   }
@@ -215,8 +218,17 @@ void Pipeline::step(const TickContext& ctx, MotionPort& port) {
           state_ = State::kRoute;
           route_.start(ctx, search_, tracker_, book_, port);
           break;
+        case SearchBehaviour::Result::kProbe:
+          state_ = State::kProbe;
+          probe_.start(ctx, tracker_, book_, port);
+          break;
         case SearchBehaviour::Result::kDone: finish(ctx); break;
       }
+      break;
+    case State::kProbe:
+      // Back to the search with the leg's motion ended: its next step
+      // reverses the sweep (or ends the search) as it would have.
+      if (probe_.step(ctx, search_, tracker_, book_, port) == ProbeBehaviour::Result::kDone) state_ = State::kSearch;
       break;
     case State::kTwoPegs:
       if (two_pegs_.step(ctx, search_, tracker_, book_, port) == TwoPegBehaviour::Result::kResume) {

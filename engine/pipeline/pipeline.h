@@ -4,6 +4,7 @@
 #include "engine/pipeline/contact_book.h"
 #include "engine/pipeline/contact_tracker.h"
 #include "engine/pipeline/fixture_behaviour.h"
+#include "engine/pipeline/probe_behaviour.h"
 #include "engine/pipeline/route_behaviour.h"
 #include "engine/pipeline/search_behaviour.h"
 #include "engine/pipeline/two_peg_behaviour.h"
@@ -25,7 +26,8 @@ namespace capstan::engine {
 /// by the ContactTracker), which hands over to Algorithm 3's two-peg
 /// manoeuvre (TwoPegBehaviour) and, with pipeline.motion: route, to the
 /// route about each converged contact (RouteBehaviour); both resume the
-/// search. docs/method.md says where we read the paper and what we leave
+/// search. A leg ending on a chained contact not yet estimated probes it
+/// first (ProbeBehaviour, ours: the active sensing). docs/method.md says where we read the paper and what we leave
 /// out. The pipeline knows nothing of ground truth: it publishes each tick's
 /// converged estimate, which the evaluation scores.
 class Pipeline {
@@ -69,7 +71,7 @@ class Pipeline {
   std::vector<PipelineEvent> takeNewEvents() { return book_.events.takeNew(); }
 
  private:
-  enum class State { kIdle, kTension, kTare, kFixture, kSearch, kTwoPegs, kRoute, kDone, kFailed };
+  enum class State { kIdle, kTension, kTare, kFixture, kSearch, kTwoPegs, kRoute, kProbe, kDone, kFailed };
 
   void fail(const TickContext& ctx, const std::string& why);
   void finish(const TickContext& ctx);
@@ -85,6 +87,7 @@ class Pipeline {
   SearchBehaviour search_;
   TwoPegBehaviour two_pegs_;
   RouteBehaviour route_;
+  ProbeBehaviour probe_;
 };
 
 }  // namespace capstan::engine

@@ -127,6 +127,14 @@ SearchBehaviour::Result SearchBehaviour::step(const TickContext& ctx, ContactTra
     book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, "tension near the limit: the search leg turns back");
   }
   if (!primitiveEnded(port)) return Result::kRunning;
+  // Ours: a leg ending on a chained contact its motion did not locate (met
+  // near the leg's end, or the leg turned back on the tension) probes it
+  // before reversing, which would unwrap it.
+  const ContactRecord* pending = book.activeRecord();
+  if (pipeline_.probe_turn_rad > 0.0 && pending && tracker.chainedPending(book) && pending->key != probed_key_) {
+    probed_key_ = pending->key;
+    return Result::kProbe;
+  }
   if (sweep_index_ < 2) {
     ++sweep_index_;
     const int previous_leg = leg_;

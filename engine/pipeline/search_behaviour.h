@@ -19,9 +19,12 @@ namespace capstan::engine {
 /// (its contacts unwrap). After the last leg the contacts are classified
 /// (classifyContacts). It hands over to the two-peg manoeuvre and, with
 /// motion: route, to Algorithm 3's route; both resume it with startLeg().
+/// A leg that ends with a chained contact unestimated hands over to the
+/// probe first (kProbe, once per contact; ProbeBehaviour), which hands back
+/// with the leg's primitive ended: the next step goes on to the next leg.
 class SearchBehaviour {
  public:
-  enum class Result { kRunning, kTwoPegs, kRoute, kDone };
+  enum class Result { kRunning, kTwoPegs, kRoute, kProbe, kDone };
 
   SearchBehaviour(const EstimatorParams& estimator, const PipelineParams& pipeline)
       : estimator_(estimator), pipeline_(pipeline) {}
@@ -67,6 +70,7 @@ class SearchBehaviour {
   int sweep_index_ = 0;                   // 0, 1, 2
   double sweep_origin_x_m_ = 0.0;         // x of the absolute TCP pose at the start [m]
   int two_pegs_done_leg_ = 0;             // the leg the manoeuvre was last made on (sweep_index + 1)
+  int probed_key_ = -1;                   // the contact last handed to the probe
 };
 
 }  // namespace capstan::engine

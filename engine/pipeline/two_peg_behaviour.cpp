@@ -54,6 +54,7 @@ TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, Conta
     tracker.leaveContact();
     tracker.awaitRelease(true);
     tracker.resetQuiet();
+    tracker.watchKnownContacts();
     return Result::kResume;
   }
   const Move& st = moves_[index_];

@@ -55,6 +55,8 @@ pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
                                     # the chained contact along the near line (0.175 rad)
   turn_back_fraction: 0.85          # a search leg / route's C turns back at this fraction of the
                                     # tension limit (configuration 1 peaks at 0.72) [-]
+  probe_turn_deg: 20.05352282957881  # a leg ending on an unestimated chained contact first turns the
+                                    # near span this far about it (2x triangulation_spread; 0: no probe)
   two_peg_refine_s: 1.0             # the peg left by the two-peg manoeuvre is refined this long [s]
   slot_pairing_m: 0.05              # forward and backward contacts this close are one slot (B) [m]
   release_ticks: 50                 # ticks both wrists line up again before a contact is released

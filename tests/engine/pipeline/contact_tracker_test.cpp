@@ -354,5 +354,47 @@ TEST(ContactTracker, SameContactMetAgainIsNotANewPoint) {
   EXPECT_EQ(test::contactPoints(r.port.graph()).size(), 1u);
 }
 
+// The DLO back on peg 1 after "the same contact again", searching: no
+// record in hand, each wrist's line watched against peg 1.
+void backOnPeg1(Rig& r) {
+  r.mode.searching = true;
+  ASSERT_GT(convergeOnPeg1(r), 0);
+  r.run(r.params.pipeline.release_ticks + 1, r.straight());
+  ASSERT_GT(r.runUntil(K::kContactDetected, 5, r.peg(kPeg1)), 0);
+  r.run(100, r.peg(kPeg1));
+  ASSERT_EQ(r.book.active, -1);
+  ASSERT_TRUE(r.tracker.inContact());
+}
+
+TEST(ContactTracker, AContactOnASpanOffAKnownOneIsChainedFromIt) {
+  Rig r;
+  backOnPeg1(r);
+  const V peg1_estimate = r.book.contacts[0].estimate_B;
+  // The left span now runs to peg 2 (5 deg off peg 1 from the left
+  // gripper), the right one still to peg 1.
+  ASSERT_GT(r.runUntil(K::kContactDetected, 200, r.pegs(kPeg1, kPeg2)), 0);
+  ASSERT_GE(r.book.active, 0);
+  const ContactRecord& rec = r.book.contacts[r.book.active];
+  EXPECT_TRUE(rec.off_known);
+  EXPECT_EQ(r.book.chain_side, Arm::kLeft);
+  ASSERT_TRUE(r.book.last_fixed);
+  EXPECT_TRUE(r.book.last_fixed->isApprox(peg1_estimate));
+  EXPECT_NE(r.book.events.all().back().text.find("bent the left span off the known contact"), std::string::npos);
+}
+
+TEST(ContactTracker, ALineTurningUnderTwiceTheNewContactAngleOffAKnownOneIsNoContact) {
+  Rig r;
+  backOnPeg1(r);
+  // The left line turns 1.6 new-contact angles about the left gripper (the
+  // most a wrapped post's tangent turns, and then some): no contact.
+  const double a = 1.6 * r.params.pipeline.new_contact_angle_rad;
+  const V to1 = kPeg1 - r.scene.p_L;
+  const V turned = Eigen::AngleAxisd(a, V::UnitZ()) * to1;
+  const int before = countEvents(r.book.events, K::kContactDetected);
+  r.run(300, [&] { return r.scene.pegs(kPeg1, r.scene.p_L + turned); });
+  EXPECT_EQ(countEvents(r.book.events, K::kContactDetected), before);
+  EXPECT_EQ(r.book.active, -1);
+}
+
 }  // namespace
 }  // namespace capstan::engine

@@ -167,20 +167,44 @@ TEST(SearchBehaviour, TensionNearTheLimitTurnsTheLegBack) {
   EXPECT_TRUE(r.port.active()->running());
 }
 
-TEST(SearchBehaviour, TwoPegsAtOnceHandOverToTheManoeuvreOncePerLeg) {
-  Rig r;
+const V kTwoPeg1(0.37, -0.03, 0.03), kTwoPeg2(0.395, 0.08, 0.03);
+
+// Peg 1 converges on the first leg, the DLO moves on to both pegs at once
+// (two pegs), and the manoeuvre is taken as made.
+void twoPegsMet(Rig& r) {
   r.startLegs();
   EXPECT_TRUE(r.search.trackerMode(true, false).two_pegs_allowed);
-  const V peg1(0.37, -0.03, 0.03), peg2(0.395, 0.08, 0.03);
-  r.run(60, r.peg(peg1));
+  r.run(60, r.peg(kTwoPeg1));
   ASSERT_TRUE(r.converged());
   r.scene.moveBy(V(0.06, 0, 0));
-  EXPECT_EQ(r.run(3, [&] { return r.scene.pegs(peg1, peg2); }), R::kTwoPegs);
+  EXPECT_EQ(r.run(3, [&] { return r.scene.pegs(kTwoPeg1, kTwoPeg2); }), R::kTwoPegs);
   r.tracker.clearTwoPegs();
   r.search.markTwoPegsDone();
+}
+
+TEST(SearchBehaviour, TwoPegsAtOnceHandOverToTheManoeuvreOncePerLeg) {
+  Rig r;
+  twoPegsMet(r);
+  const V peg1 = kTwoPeg1, peg2 = kTwoPeg2;
   EXPECT_FALSE(r.search.trackerMode(true, false).two_pegs_allowed);
-  r.endLeg([&] { return r.scene.pegs(peg1, peg2); });  // the next leg may have its own
+  // The leg ends on the contact after peg 1 not yet estimated: the probe
+  // has it first, once (ProbeBehaviour), and hands back with its motion
+  // ended; then the next leg, which may have its own two pegs.
+  EXPECT_EQ(r.endLeg([&] { return r.scene.pegs(peg1, peg2); }), R::kProbe);
+  EXPECT_TRUE(r.tracker.chainedPending(r.book));
+  EXPECT_FALSE(r.search.trackerMode(true, false).two_pegs_allowed);
+  EXPECT_EQ(r.tick([&] { return r.scene.pegs(peg1, peg2); }), R::kRunning);
   EXPECT_TRUE(r.search.trackerMode(true, false).two_pegs_allowed);
+}
+
+TEST(SearchBehaviour, WithNoProbeALegEndsWhatItFound) {
+  Params p = test::defaultParams();
+  p.pipeline.probe_turn_rad = 0.0;
+  Rig r(p);
+  twoPegsMet(r);
+  EXPECT_EQ(r.endLeg([&] { return r.scene.pegs(kTwoPeg1, kTwoPeg2); }), R::kRunning);
+  EXPECT_TRUE(r.search.trackerMode(true, false).two_pegs_allowed);
+  EXPECT_FALSE(r.tracker.chainedPending(r.book));  // the reversal ended it
 }
 
 TEST(SearchBehaviour, RouteMotionHandsOverOnceWPassedAfterConvergence) {
