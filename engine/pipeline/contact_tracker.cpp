@@ -1,9 +1,11 @@
-// Algorithm 2's contact step, one file of about 490 lines: detection,
+// Algorithm 2's contact step, one file of about 600 lines: detection,
 // eq. (5) and the chained update, the monitor's acceptance with its three
 // refusals (on the contact just fixed, creeping, beyond the cable's reach),
-// the hold, the new-contact and two-peg tests and the span test share the
-// record, the filter and the lines of one tick; split, each part would take
-// most of the others' state as arguments.
+// the hold, the new-contact and two-peg tests, the span test and the watch
+// of known contacts share the record, the filter and the lines of one tick;
+// split, each part would take most of the others' state as arguments. The
+// probe's queries (chainedPending, chainedGuess, nearInformation) read
+// that state and change none of it.
 #include "engine/pipeline/contact_tracker.h"
 
 #include "engine/model/dlo_graph.h"
