@@ -138,8 +138,7 @@ void ProbeBehaviour::stopTurn(const TickContext& ctx, MotionPort& port) {
   port.run(nullptr);  // an aborted C reports failed: it must not stay the active primitive
 }
 
-ProbeBehaviour::Result ProbeBehaviour::startReturn(const TickContext& ctx, MotionPort& port) {
-  (void)ctx;
+ProbeBehaviour::Result ProbeBehaviour::startReturn(MotionPort& port) {
   phase_ = Phase::kReturn;
   while (!turns_.empty()) {
     const Turn t = turns_.back();
@@ -166,7 +165,7 @@ ProbeBehaviour::Result ProbeBehaviour::step(const TickContext& ctx, const Search
       port.abort("probe: tension near the limit");
       port.run(nullptr);
     }
-    return primitiveEnded(port) ? startReturn(ctx, port) : Result::kRunning;
+    return primitiveEnded(port) ? startReturn(port) : Result::kRunning;
   }
   const ContactRecord* rec = book.activeRecord();
   const bool same = rec && rec->key == key_;
@@ -189,7 +188,7 @@ ProbeBehaviour::Result ProbeBehaviour::step(const TickContext& ctx, const Search
       book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
       port.graph().remove(rec->point_id);  // inserted as it converged
       book.eraseActive();
-      return startReturn(ctx, port);
+      return startReturn(port);
     }
   }
   if (same && rec->converged) {
@@ -198,14 +197,14 @@ ProbeBehaviour::Result ProbeBehaviour::step(const TickContext& ctx, const Search
                   ctx.t_s - start_s_);
     book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
     book.fixActive(ctx, port, "probe: converged");
-    return startReturn(ctx, port);
+    return startReturn(port);
   }
   if (!same || !tracker.inContact()) {
     stopTurn(ctx, port);
     std::snprintf(buf, sizeof buf, "probe: the contact met at %.2f s ended before it converged (%s)", detected_s_,
                   tracker.inContact() ? "another contact" : "the DLO left it");
     book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
-    return startReturn(ctx, port);
+    return startReturn(port);
   }
   const std::optional<Arm> span = tracker.pendingSpan(book);
   const bool ruled_out = span && !turns_.empty() && *span != turns_.back().arm;
@@ -217,7 +216,7 @@ ProbeBehaviour::Result ProbeBehaviour::step(const TickContext& ctx, const Search
                 turns_.size(), turns_.size() == 1 ? "" : "s",
                 near_limit ? "tension near the limit" : ruled_out ? "the other span, no turn left" : "turned in full");
   book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
-  return startReturn(ctx, port);
+  return startReturn(port);
 }
 
 }  // namespace capstan::engine

@@ -75,7 +75,7 @@ class ProbeBehaviour {
   /// Stops the running turn (its angle is kept for the way back).
   void stopTurn(const TickContext& ctx, MotionPort& port);
   /// The next way back (the last turn first); kDone when none is left.
-  Result startReturn(const TickContext& ctx, MotionPort& port);
+  Result startReturn(MotionPort& port);
 
   struct Turn {
     Arm arm = Arm::kLeft;
