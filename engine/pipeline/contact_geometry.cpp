@@ -25,6 +25,24 @@ double signedPlanarAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(cross, dot);
 }
 
+TwoBends twoBends(const Eigen::Vector3d& p_R, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                  const Eigen::Vector3d& p_L) {
+  const bool a_first = (a - p_R).head<2>().norm() <= (b - p_R).head<2>().norm();
+  const Eigen::Vector3d& n = a_first ? a : b;  // nearer the right gripper
+  const Eigen::Vector3d& f = a_first ? b : a;
+  TwoBends t;
+  t.at_right = signedPlanarAngle(f - n, n - p_R);
+  t.at_left = signedPlanarAngle(p_L - f, f - n);
+  t.chord_m = (a - b).head<2>().norm();
+  return t;
+}
+
+bool oneWrap(const TwoBends& t, double max_chord_m, double s_bend_rad) {
+  const bool s_bend =
+      t.at_right * t.at_left < 0.0 && std::abs(t.at_right) >= s_bend_rad && std::abs(t.at_left) >= s_bend_rad;
+  return t.chord_m <= max_chord_m && !s_bend;
+}
+
 SpanLines spanLines(const TickContext& ctx, const Eigen::Vector3d& p_mid, double rho_g, double EI) {
   return spanLines(ctx.X_R.translation(), ctx.X_L.translation(), ctx.f_R_B, ctx.f_L_B, ctx.tau_R_B, ctx.tau_L_B, p_mid,
                    rho_g, EI);

@@ -72,6 +72,26 @@ std::optional<Eigen::Vector3d> lengthConstrainedPoint(const Eigen::Vector3d& p_n
                                                       const Eigen::Vector3d& p_far, const Eigen::Vector3d& p_prev,
                                                       double length_m);
 
+/// The DLO's signed turns at two contacts a and b it lies on between the
+/// grippers p_R and p_L, in the board's plane [rad]: `at_right` at the one
+/// nearer p_R along the DLO, `at_left` at the other (+ counterclockwise
+/// about z_B, walking from p_R to p_L).
+struct TwoBends {
+  double at_right = 0.0;
+  double at_left = 0.0;
+  double chord_m = 0.0;  ///< |a - b| in the board's plane [m].
+};
+TwoBends twoBends(const Eigen::Vector3d& p_R, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                  const Eigen::Vector3d& p_L);
+/// Whether two points the two-peg manoeuvre fixed are one post seen from
+/// its two sides (ours, docs/method.md "One post met as two pegs"): they
+/// lie within `max_chord_m` of each other and the DLO does not bend in an S
+/// through them (the turns opposite, each at least `s_bend_rad`: the two
+/// posts of a slot). A wrap on one convex post turns the DLO one way all
+/// along it, but over a chord of 2 cm the turns at the two points carry 5
+/// deg of error each (2 mm across the chord): only a clear S tells.
+bool oneWrap(const TwoBends& bends, double max_chord_m, double s_bend_rad);
+
 /// The least-squares crossing of the near wrist's lines of eq. (4) since a
 /// chained contact was detected (ours): the span from the contact just
 /// fixed to the new one keeps its direction while the near span pivots

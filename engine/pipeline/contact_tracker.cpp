@@ -457,17 +457,27 @@ void ContactTracker::watchKnown(const TickContext& ctx, const Mode& mode, Contac
   const Eigen::Vector3d p_R = ctx.X_R.translation(), p_L = ctx.X_L.translation();
   if (!watch_.active) {
     // The known contact each span runs to: of those its wrist's pull points
-    // at within the contact angle, the nearest (the DLO leaving the gripper
-    // meets it first; two pegs stand nearly in line from a gripper).
+    // at, the nearest (the DLO leaving the gripper meets it first; two pegs
+    // stand nearly in line from a gripper). Pointed at: within the contact
+    // angle, or its line passing within T_c1 / 2 of it (a near contact the
+    // DLO wraps: its line, tangent to the post, passes the estimate by up
+    // to a few mm, which is more than the contact angle within 10 cm; pegs
+    // cell 7 of the tuning seed watched the far peg and took the near one
+    // for a new contact).
     const Eigen::Vector3d* end_R = nullptr;
     const Eigen::Vector3d* end_L = nullptr;
     double near_R = 0.0, near_L = 0.0;
     const double on = pipeline_.contact_angle_rad;
+    const auto pointsAt = [&](const Eigen::Vector3d& f, const Eigen::Vector3d& to) {
+      const Eigen::Vector2d u = f.head<2>().normalized(), v = to.head<2>();
+      const double along = u.dot(v), across = std::abs(u.x() * v.y() - u.y() * v.x());
+      return along > 0.0 && (planarAngle(f, to) < on || across < 0.5 * estimator_.T_c1_m);
+    };
     for (const ContactRecord& c : book.contacts) {
       if (!c.converged || c.cls != FeatureClass::kUnilateral) continue;
       const double d_R = (c.estimate_B - p_R).norm(), d_L = (c.estimate_B - p_L).norm();
-      if (planarAngle(ctx.f_R_B, c.estimate_B - p_R) < on && (!end_R || d_R < near_R)) end_R = &c.estimate_B, near_R = d_R;
-      if (planarAngle(ctx.f_L_B, c.estimate_B - p_L) < on && (!end_L || d_L < near_L)) end_L = &c.estimate_B, near_L = d_L;
+      if (pointsAt(ctx.f_R_B, c.estimate_B - p_R) && (!end_R || d_R < near_R)) end_R = &c.estimate_B, near_R = d_R;
+      if (pointsAt(ctx.f_L_B, c.estimate_B - p_L) && (!end_L || d_L < near_L)) end_L = &c.estimate_B, near_L = d_L;
     }
     if (!end_R || !end_L) return;
     watch_ = Watch{};

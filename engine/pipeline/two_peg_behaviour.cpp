@@ -1,10 +1,15 @@
 #include "engine/pipeline/two_peg_behaviour.h"
 
 #include "engine/model/dlo_graph.h"
+#include "engine/pipeline/contact_geometry.h"
 #include "engine/primitives/circle_around.h"
+
+#include <numbers>
 
 namespace capstan::engine {
 namespace {
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+
 int fixedCount(const ContactBook& book) {
   int n = 0;
   for (const ContactRecord& rec : book.contacts) n += rec.fixed ? 1 : 0;
@@ -31,6 +36,7 @@ void TwoPegBehaviour::start(const TickContext& ctx, ContactTracker& tracker, Con
     book.eraseActive();
   }
   tracker.leaveContact();
+  first_record_ = book.contacts.size();
   using M = Move;
   moves_ = {M{Arm::kRight, +1.0}, M{Arm::kLeft, -1.0}, M{std::nullopt, 0.0},
             M{Arm::kRight, -2.0}, M{Arm::kLeft, +2.0}, M{std::nullopt, 0.0},
@@ -49,6 +55,7 @@ TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, Conta
   turn_back_.disarm();
   fixed_at_start_ = fixedCount(book);
   if (index_ >= moves_.size()) {
+    mergeOneWrap(ctx, book, port);
     // Algorithm 3, line 11: the search goes on from the recovery pose; the
     // DLO still lies on the two pegs just estimated.
     tracker.leaveContact();
@@ -79,6 +86,50 @@ TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, Conta
   c.tension_N = pipeline_.tension_N;
   port.run(std::make_unique<CircleAround>(c));
   return Result::kRunning;
+}
+
+void TwoPegBehaviour::mergeOneWrap(const TickContext& ctx, ContactBook& book, MotionPort& port) const {
+  if (book.active >= 0) return;
+  std::vector<std::size_t> fixed;
+  for (std::size_t i = first_record_; i < book.contacts.size(); ++i) {
+    if (book.contacts[i].fixed) fixed.push_back(i);
+  }
+  if (fixed.size() != 2) return;
+  ContactRecord& keep = book.contacts[fixed[0]];
+  const ContactRecord& other = book.contacts[fixed[1]];
+  // A post thicker than the DLO's bend at first contact wraps it over an
+  // arc: each hold of the manoeuvre then leaves the DLO on the same post,
+  // and eq. (5)'s lines, tangent to it on either side, cross at two points
+  // up to about two radii (the post's and the DLO's) apart, as the probe's
+  // do round a wrapped post: within 2 T_c1. Two posts that close, met at
+  // once, are a hook's slot, and the DLO bends through it in an S (its
+  // turns opposite, each beyond the contact angle). On the tuning cells
+  // (generator seed 1) pegs of 11 to 15 mm met as two pegs gave two points
+  // 21 to 23 mm apart.
+  const TwoBends t = twoBends(ctx.X_R.translation(), keep.estimate_B, other.estimate_B, ctx.X_L.translation());
+  char buf[256];
+  if (!oneWrap(t, 2.0 * estimator_.T_c1_m, pipeline_.contact_angle_rad)) {
+    std::snprintf(buf, sizeof buf, "two pegs: %s and %s, %.0f mm apart, the DLO turning %.1f and %.1f deg: two posts",
+                  mmText(keep.estimate_B).c_str(), mmText(other.estimate_B).c_str(), 1e3 * t.chord_m,
+                  t.at_right * kRadToDeg, t.at_left * kRadToDeg);
+    book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
+    return;
+  }
+  std::snprintf(buf, sizeof buf,
+                "two pegs: %s and %s, %.0f mm apart, the DLO turning %.1f and %.1f deg (no S): one post seen from its "
+                "two sides, one point at their midpoint",
+                mmText(keep.estimate_B).c_str(), mmText(other.estimate_B).c_str(), 1e3 * t.chord_m,
+                t.at_right * kRadToDeg, t.at_left * kRadToDeg);
+  const Eigen::Vector3d surface = 0.5 * (keep.surfaceB() + other.surfaceB());
+  keep.estimate_B = 0.5 * (keep.estimate_B + other.estimate_B);
+  keep.surface_offset_B = surface - keep.estimate_B;
+  if (FeaturePoint* fp = port.graph().find(keep.point_id)) {
+    fp->p_B = keep.estimate_B;
+    fp->surface_B = surface;
+  }
+  port.graph().remove(other.point_id);
+  book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, keep.point_id, buf);
+  book.contacts.erase(book.contacts.begin() + static_cast<std::ptrdiff_t>(fixed[1]));
 }
 
 TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const SearchBehaviour& search,

@@ -42,6 +42,9 @@ class TwoPegBehaviour {
   };
   /// Starts moves_[index_]; kResume past the last.
   Result startMove(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port);
+  /// The two points this manoeuvre fixed, when they are one post seen from
+  /// its two sides (oneWrap), become one at their midpoint (ours).
+  void mergeOneWrap(const TickContext& ctx, ContactBook& book, MotionPort& port) const;
 
   EstimatorParams estimator_;
   PipelineParams pipeline_;
@@ -50,6 +53,7 @@ class TwoPegBehaviour {
   std::size_t index_ = 0;
   double move_t0_ = 0.0;
   int fixed_at_start_ = 0;     // the contacts fixed when this move started
+  std::size_t first_record_ = 0;  // book.contacts' size as the manoeuvre started
   TurnBack turn_back_{false};  // this C may stop near the tension limit once it was under it
 };
 

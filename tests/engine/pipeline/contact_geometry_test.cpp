@@ -178,5 +178,36 @@ TEST(ContactGeometry, TheContactedSurfaceLiesACableRadiusAlongTheSpansPull) {
   EXPECT_EQ(contactSurfacePoint(p, p, b, 0.002), p);
 }
 
+// The DLO's turns at two contacts between the grippers, walking from the
+// right gripper: one post wrapped turns it one way at both ends of its arc,
+// a slot's two posts in an S.
+TEST(ContactGeometry, TwoBendsWalkFromTheRightGripperWhicheverPointComesFirst) {
+  const V p_R(0.40, -0.20, 0.03), p_L(0.40, 0.20, 0.03);
+  // Round a post ahead of the grippers, walking +y: the DLO turns
+  // counterclockwise (+) at both ends of its arc.
+  const V a(0.46, -0.01, 0.03), b(0.46, 0.01, 0.03);
+  const TwoBends t = twoBends(p_R, a, b, p_L);
+  const double in = std::atan2(0.06, 0.19);  // from R to a, against the y axis
+  EXPECT_NEAR(t.at_right, in, 1e-12);
+  EXPECT_NEAR(t.at_left, in, 1e-12);
+  EXPECT_NEAR(t.chord_m, 0.02, 1e-12);
+  // Given in the other order, the same walk.
+  const TwoBends u = twoBends(p_R, b, a, p_L);
+  EXPECT_NEAR(u.at_right, t.at_right, 1e-12);
+  EXPECT_NEAR(u.at_left, t.at_left, 1e-12);
+}
+
+TEST(ContactGeometry, OneWrapIsTwoPointsWithinTheChordAndNoClearS) {
+  const double s_bend = 4.0 * kPi / 180.0;
+  // One post: same sense, near.
+  EXPECT_TRUE(oneWrap(TwoBends{-0.3, -0.3, 0.022}, 0.04, s_bend));
+  // Turns under the S angle carry the estimates' error: no S is told.
+  EXPECT_TRUE(oneWrap(TwoBends{0.02, -0.3, 0.022}, 0.04, s_bend));
+  // A slot's two posts: a clear S.
+  EXPECT_FALSE(oneWrap(TwoBends{0.3, -0.3, 0.022}, 0.04, s_bend));
+  // Two pegs farther apart than the chord, whatever their turns.
+  EXPECT_FALSE(oneWrap(TwoBends{-0.3, -0.3, 0.06}, 0.04, s_bend));
+}
+
 }  // namespace
 }  // namespace capstan::engine

@@ -254,5 +254,62 @@ TEST(TwoPegBehaviour, FullManoeuvreGivesUpPegsNotFoundAndResumesTheSearch) {
   EXPECT_FALSE(r.tracker.inContact());
 }
 
+// Two points fixed by one manoeuvre within 2 T_c1 of each other, with no S
+// between them, are one thick post seen from its two sides: one point at
+// their midpoint. Two pegs farther apart stay two.
+void runToResumeWithTwoFixed(Rig& r, const V& a, const V& b) {
+  r.meetTwoPegs();
+  for (const V& p : {a, b}) {
+    const auto& pts = r.port.graph().points();
+    FeaturePoint fp;
+    fp.cls = FeatureClass::kUnilateral;
+    fp.p_B = fp.surface_B = p;
+    fp.converged = fp.fixed = true;
+    ContactRecord rec;
+    rec.key = static_cast<int>(r.book.contacts.size()) + 100;
+    rec.point_id = *r.port.graph().insertBetween(pts[pts.size() - 2].id, pts.back().id, fp);
+    rec.estimate_B = p;
+    rec.converged = rec.fixed = true;
+    r.book.contacts.push_back(rec);
+  }
+  R res = R::kRunning;
+  for (int guard = 0; guard < 20 && res == R::kRunning; ++guard) {
+    if (r.two_pegs.stateName() == "two pegs: estimate the peg left (eq. 5)") {
+      const std::string s = r.two_pegs.stateName();
+      while (res == R::kRunning && r.two_pegs.stateName() == s) res = r.tick(r.straight());
+    } else {
+      res = r.endMove(r.straight());
+    }
+  }
+  ASSERT_EQ(res, R::kResume);
+}
+
+TEST(TwoPegBehaviour, TwoPointsOfOneManoeuvreWithinTwoTc1AreOnePostSeenFromItsTwoSides) {
+  Rig r;
+  const V a(0.45, -0.011, 0.03), b(0.45, 0.011, 0.03);  // 22 mm apart, across the DLO's path
+  runToResumeWithTwoFixed(r, a, b);
+  ASSERT_EQ(r.book.contacts.size(), 1u);
+  EXPECT_TRUE(r.book.contacts[0].estimate_B.isApprox(0.5 * (a + b), 1e-12));
+  int contacts_in_graph = 0;
+  for (const FeaturePoint& p : r.port.graph().points()) contacts_in_graph += p.cls == FeatureClass::kUnilateral;
+  EXPECT_EQ(contacts_in_graph, 1);
+  const FeaturePoint* kept = r.port.graph().find(r.book.contacts[0].point_id);
+  ASSERT_NE(kept, nullptr);
+  EXPECT_TRUE(kept->p_B.isApprox(0.5 * (a + b), 1e-12));
+  bool said = false;
+  for (const PipelineEvent& e : r.book.events.all()) said = said || e.text.find("one post") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
+TEST(TwoPegBehaviour, TwoPointsOfOneManoeuvreFartherThanTwoTc1StayTwo) {
+  Rig r;
+  const V a(0.45, -0.03, 0.03), b(0.45, 0.03, 0.03);  // 60 mm: configuration 3's front posts
+  runToResumeWithTwoFixed(r, a, b);
+  EXPECT_EQ(r.book.contacts.size(), 2u);
+  int contacts_in_graph = 0;
+  for (const FeaturePoint& p : r.port.graph().points()) contacts_in_graph += p.cls == FeatureClass::kUnilateral;
+  EXPECT_EQ(contacts_in_graph, 2);
+}
+
 }  // namespace
 }  // namespace capstan::engine
