@@ -19,6 +19,16 @@
 namespace capstan::engine {
 namespace {
 constexpr double kPi = std::numbers::pi;
+
+// A wrist's pull f runs to a point `to` away (in the board's plane) when
+// the point lies ahead on its line within `angle_rad`, or within
+// `across_m` of the line.
+bool lineRunsTo(const Eigen::Vector3d& f, const Eigen::Vector3d& to, double angle_rad, double across_m) {
+  if (f.head<2>().norm() < 1e-9) return false;
+  const Eigen::Vector2d u = f.head<2>().normalized(), v = to.head<2>();
+  const double along = u.dot(v), across = std::abs(u.x() * v.y() - u.y() * v.x());
+  return along > 0.0 && (planarAngle(f, to) < angle_rad || across < across_m);
+}
 // The side test's smoothing of each wrist's line angle [s]: 0.4 deg of
 // noise a tick at 2 N and 0.03 N (the noisiest sensor the benchmark draws)
 // falls under 0.1 deg, a fifteenth of the angle it decides at.
@@ -287,10 +297,14 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   // estimated): not a new feature point; drop it until the contact ends.
   // A chained one met off known contacts (the watch) likewise, against
   // every contact in the graph: one already there is never estimated twice.
+  // A chained one too, against the contacts of its leg but its chain's end
+  // (that is on_fixed below): pegs cell 6 of the tuning seed fixed a peg in
+  // the two-peg manoeuvre and again, 19.6 mm from it, as a chained contact.
   bool again = false;
-  if (ev == EstimateEvent::kConverged && (!last_fixed || rec.off_known)) {
+  if (ev == EstimateEvent::kConverged) {
     for (const auto& other : book.contacts) {
-      if (&other != &rec && other.converged && (other.sweep_leg == rec.sweep_leg || rec.off_known) &&
+      const bool chain_end = last_fixed && !rec.off_known && other.estimate_B == *last_fixed;
+      if (&other != &rec && other.converged && !chain_end && (other.sweep_leg == rec.sweep_leg || rec.off_known) &&
           (other.estimate_B - book.est.estimate()).norm() < estimator_.T_c1_m) {
         again = true;
       }
@@ -418,6 +432,61 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   }
 }
 
+bool ContactTracker::openBentSpan(const TickContext& ctx, ContactBook& book, int leg) {
+  if (book.active >= 0 || !in_contact_ || !book.chain_end_R || !book.chain_end_L || dlo_length_m_ <= 0.0 ||
+      kind_ == EstimatorKind::kOneSensor) {
+    return false;
+  }
+  struct Off {
+    double angle_rad = 0.0, across_m = 0.0;
+    bool bent = false;
+  };
+  const auto off = [&](Arm arm) {
+    const Eigen::Vector3d& f = arm == Arm::kRight ? ctx.f_R_B : ctx.f_L_B;
+    const Eigen::Vector2d v = (*book.chainEnd(arm) - ctx.pose(arm).translation()).head<2>();
+    Off o;
+    if (f.head<2>().norm() < 1e-9) return o;
+    const Eigen::Vector2d u = f.head<2>().normalized();
+    o.angle_rad = planarAngle(f, *book.chainEnd(arm) - ctx.pose(arm).translation());
+    o.across_m = std::abs(u.x() * v.y() - u.y() * v.x());
+    // The line tangent to a wrapped post passes its estimate by a few mm
+    // and turns off it by up to 1.5 deg (the watch): a contact angle and
+    // half T_c1 say the DLO bends somewhere else.
+    o.bent = !lineRunsTo(f, *book.chainEnd(arm) - ctx.pose(arm).translation(), pipeline_.contact_angle_rad,
+                         0.5 * estimator_.T_c1_m);
+    // Nor when it runs to another contact in the graph: the DLO lies on it
+    // (pegs cell 6 of the tuning seed: a peg estimated, then met again as
+    // the same contact, was opened once more here and gained a second point).
+    for (const ContactRecord& c : book.contacts) {
+      if (o.bent && c.converged &&
+          lineRunsTo(f, c.estimate_B - ctx.pose(arm).translation(), pipeline_.contact_angle_rad,
+                     0.5 * estimator_.T_c1_m)) {
+        o.bent = false;
+      }
+    }
+    return o;
+  };
+  const Off r = off(Arm::kRight), l = off(Arm::kLeft);
+  if (r.bent == l.bent) return false;
+  const Arm side = r.bent ? Arm::kRight : Arm::kLeft;
+  const Off& o = r.bent ? r : l;
+  const Eigen::Vector3d end = *book.chainEnd(side);
+  watch_.active = false;
+  await_release_ = false;
+  begin(ctx, book, leg);
+  book.contacts[book.active].off_known = true;
+  book.chain_side = side;
+  book.last_fixed = end;
+  char buf[224];
+  std::snprintf(buf, sizeof buf,
+                "as the leg ends the %s wrist's line passes the chain's end at %s by %.1f deg (%.0f mm): a contact "
+                "met on that span while another was in hand",
+                side == Arm::kRight ? "right" : "left", mmText(end).c_str(), o.angle_rad * 180.0 / kPi,
+                1e3 * o.across_m);
+  book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1, buf);
+  return true;
+}
+
 bool ContactTracker::chainedPending(const ContactBook& book) const {
   const ContactRecord* rec = book.activeRecord();
   return in_contact_ && rec && !rec->converged && book.chain_end_R && book.chain_end_L &&
@@ -444,7 +513,16 @@ std::optional<Eigen::Vector3d> ContactTracker::chainedGuess(const TickContext& c
   const double tension = 0.5 * (ctx.f_R_B.norm() + ctx.f_L_B.norm());
   const double left_m = stretchedLength(dlo_length_m_, tension, dlo_axial_stiffness_N_) - (p_far - end_far).norm() -
                         (end_far - end_near).norm();
-  return lengthConstrainedPoint(p_n, f_n.normalized(), end_near, end_near, left_m);
+  if (auto p = lengthConstrainedPoint(p_n, f_n.normalized(), end_near, end_near, left_m)) return p;
+  // The known points' straight legs already use up the length (their
+  // estimates' errors, the DLO wrapped on them): halfway along the near
+  // span, the gripper circling some cm off the contact. C holds the span's
+  // tension radially, so its line still pivots about the contact (mixed cell
+  // 24 of the tuning seed: its chain's straight legs were 11 mm longer than
+  // the DLO).
+  const double along = f_n.normalized().dot(end_near - p_n);
+  if (along <= 0.0) return std::nullopt;
+  return Eigen::Vector3d(p_n + 0.5 * along * f_n.normalized());
 }
 
 Eigen::Matrix2d ContactTracker::nearInformation(const ContactBook& book, Arm span) const {
@@ -467,11 +545,8 @@ void ContactTracker::watchKnown(const TickContext& ctx, const Mode& mode, Contac
     const Eigen::Vector3d* end_R = nullptr;
     const Eigen::Vector3d* end_L = nullptr;
     double near_R = 0.0, near_L = 0.0;
-    const double on = pipeline_.contact_angle_rad;
     const auto pointsAt = [&](const Eigen::Vector3d& f, const Eigen::Vector3d& to) {
-      const Eigen::Vector2d u = f.head<2>().normalized(), v = to.head<2>();
-      const double along = u.dot(v), across = std::abs(u.x() * v.y() - u.y() * v.x());
-      return along > 0.0 && (planarAngle(f, to) < on || across < 0.5 * estimator_.T_c1_m);
+      return lineRunsTo(f, to, pipeline_.contact_angle_rad, 0.5 * estimator_.T_c1_m);
     };
     for (const ContactRecord& c : book.contacts) {
       if (!c.converged || c.cls != FeatureClass::kUnilateral) continue;

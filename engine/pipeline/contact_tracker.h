@@ -70,6 +70,13 @@ class ContactTracker {
   bool newContactWhileRouting() const { return new_contact_routing_; }
   void clearNewContactWhileRouting() { new_contact_routing_ = false; }
 
+  /// At a leg's end with no contact in hand but a chain (ours): a span whose
+  /// wrist's line passes its chain's end by more than the contact angle and
+  /// by more than T_c1 / 2 is bent by a contact the leg met while it held
+  /// another (the tracker holds one record at a time). It is opened as a
+  /// chained contact on that span, met off the known ones, for the probe;
+  /// true when one was. Not when both spans are bent (no span to tell).
+  bool openBentSpan(const TickContext& ctx, ContactBook& book, int leg);
   /// A chained contact is in hand and its estimate has not converged: the
   /// DLO lies on it and on the chain (what the probe acts on).
   bool chainedPending(const ContactBook& book) const;

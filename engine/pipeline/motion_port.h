@@ -47,21 +47,30 @@ inline bool nearTensionLimit(const TickContext& ctx, const MotionPort& port, dou
 /// A move's turn-back before the tension limit (ours: a search leg, the
 /// two-peg manoeuvre's C). Armed once the tension was under the turn-back
 /// level while the primitive ran (a move may start near it); due() says,
-/// once, that the caller should stop the move now.
+/// once, that the caller should stop the move now. After it fired it is
+/// armed again only once the tension fell kRearmBand of the limit under the
+/// level: the leg that follows starts at it, and one tick of noise under it
+/// turned that leg back too (two-slot cell 11 of the tuning seed lost its
+/// backward leg, and the back posts, 8 ms after the forward one turned back).
 class TurnBack {
  public:
+  static constexpr double kRearmBand = 0.1;  // of the safety tension limit
+
   explicit TurnBack(bool armed) : armed_(armed) {}
   void disarm() { armed_ = false; }
   bool due(const TickContext& ctx, const MotionPort& port, double fraction) {
     const bool near_limit = nearTensionLimit(ctx, port, fraction);
-    if (!near_limit && !primitiveEnded(port)) armed_ = true;
+    const double rearm = fired_ ? fraction - kRearmBand : fraction;
+    if (!nearTensionLimit(ctx, port, rearm) && !primitiveEnded(port)) armed_ = true;
     if (!armed_ || !near_limit) return false;
     armed_ = false;
+    fired_ = true;
     return true;
   }
 
  private:
   bool armed_;
+  bool fired_ = false;
 };
 
 }  // namespace capstan::engine

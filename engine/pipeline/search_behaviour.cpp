@@ -135,6 +135,22 @@ SearchBehaviour::Result SearchBehaviour::step(const TickContext& ctx, ContactTra
     probed_key_ = pending->key;
     return Result::kProbe;
   }
+  // Ours: a span bent off its chain's end by a contact met while another
+  // was in hand (the tracker holds one at a time), once per leg: the
+  // contact in hand, converged, is fixed (its span's end), and the bent
+  // span is probed before the reversal unwraps it. Mixed cell 24 of the
+  // tuning seed met its second peg on the left span while the right one's
+  // was estimated, 2 s before the forward leg ended, and never again.
+  if (pipeline_.probe_turn_rad > 0.0 && sweep_index_ < 2 && bent_checked_leg_ != sweep_index_ &&
+      tracker.inContact() && (!pending || pending->converged)) {
+    bent_checked_leg_ = sweep_index_;
+    book.fixActive(ctx, port, "sweep reversed");
+    const ContactRecord* bent = tracker.openBentSpan(ctx, book, leg_) ? book.activeRecord() : nullptr;
+    if (bent) {
+      probed_key_ = bent->key;
+      return Result::kProbe;
+    }
+  }
   if (sweep_index_ < 2) {
     ++sweep_index_;
     const int previous_leg = leg_;

@@ -66,6 +66,7 @@ class SearchBehaviour {
   double fz_R0_ = 0.0, fz_L0_ = 0.0;      // the wrists' vertical pulls as the descent started [N]
   double hanging_R_m_ = 0.0, hanging_L_m_ = 0.0;  // the free ends beyond the grasps [m]
   int leg_ = 1;
+  int bent_checked_leg_ = -1;             // the sweep index whose end looked for a bent span
   TurnBack turn_back_{true};              // a leg may turn back at the tension limit (re-armed under it)
   int sweep_index_ = 0;                   // 0, 1, 2
   double sweep_origin_x_m_ = 0.0;         // x of the absolute TCP pose at the start [m]

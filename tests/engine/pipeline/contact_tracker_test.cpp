@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include <cmath>
 
 namespace capstan::engine {
@@ -394,6 +396,59 @@ TEST(ContactTracker, ALineTurningUnderTwiceTheNewContactAngleOffAKnownOneIsNoCon
   r.run(300, [&] { return r.scene.pegs(kPeg1, r.scene.p_L + turned); });
   EXPECT_EQ(countEvents(r.book.events, K::kContactDetected), before);
   EXPECT_EQ(r.book.active, -1);
+}
+
+// At a leg's end, a span whose line passes its chain's end by more than the
+// contact angle and T_c1 / 2 holds a contact met while another was in hand:
+// opened as a chained contact on that span, for the probe.
+void fixedOnPeg1(Rig& r) {
+  r.tracker.setDloLength(0.40, 0.0);  // the probe's guess needs it
+  r.mode.searching = true;
+  ASSERT_GT(convergeOnPeg1(r), 0);
+  r.run(20, r.peg(kPeg1));
+  TickContext c = r.scene.peg(kPeg1);
+  c.graph = &r.port.graph();
+  r.book.fixActive(c, r.port, "test");
+  ASSERT_EQ(r.book.active, -1);
+  ASSERT_TRUE(r.book.chain_end_L && r.book.chain_end_R);
+  ASSERT_TRUE(r.tracker.inContact());
+}
+
+TickContext turnedOff(const Rig& r, const V& end, double left_rad, double right_rad) {
+  const V to_L = Eigen::AngleAxisd(left_rad, V::UnitZ()) * (end - r.scene.p_L);
+  const V to_R = Eigen::AngleAxisd(right_rad, V::UnitZ()) * (end - r.scene.p_R);
+  return r.scene.ctx(r.scene.p_R + to_R, r.scene.p_L + to_L);
+}
+
+TEST(ContactTracker, ALineOffItsChainsEndAsTheLegEndsOpensAChainedContactOnThatSpan) {
+  Rig r;
+  fixedOnPeg1(r);
+  const V end = *r.book.chain_end_L;
+  // The left line 8 deg off peg 1 (more than 1 cm across at 25 cm), the right on it.
+  const double a = 8.0 * std::numbers::pi / 180.0;
+  EXPECT_TRUE(r.tracker.openBentSpan(turnedOff(r, end, a, 0.0), r.book, +1));
+  ASSERT_GE(r.book.active, 0);
+  const ContactRecord& rec = r.book.contacts[r.book.active];
+  EXPECT_TRUE(rec.off_known);
+  EXPECT_FALSE(rec.converged);
+  EXPECT_EQ(r.book.chain_side, Arm::kLeft);
+  ASSERT_TRUE(r.book.last_fixed);
+  EXPECT_TRUE(r.book.last_fixed->isApprox(end));
+  EXPECT_TRUE(r.tracker.chainedPending(r.book));
+  EXPECT_EQ(r.tracker.pendingSpan(r.book), Arm::kLeft);
+  EXPECT_NE(r.book.events.all().back().text.find("left wrist's line passes the chain's end"), std::string::npos);
+}
+
+TEST(ContactTracker, NoSpanOffItsChainsEndOrBothIsNoContactAtTheLegsEnd) {
+  const double a = 8.0 * std::numbers::pi / 180.0;
+  for (const auto& [left, right] : {std::pair{0.0, 0.0}, std::pair{a, -a}, std::pair{0.03, 0.0}}) {
+    Rig r;
+    fixedOnPeg1(r);
+    const V end = *r.book.chain_end_L;
+    // On it, both off (no span to tell), or under the contact angle.
+    EXPECT_FALSE(r.tracker.openBentSpan(turnedOff(r, end, left, right), r.book, +1)) << left << " " << right;
+    EXPECT_EQ(r.book.active, -1);
+  }
 }
 
 }  // namespace

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 namespace capstan::engine {
 namespace {
 
@@ -205,6 +207,45 @@ TEST(SearchBehaviour, WithNoProbeALegEndsWhatItFound) {
   EXPECT_EQ(r.endLeg([&] { return r.scene.pegs(kTwoPeg1, kTwoPeg2); }), R::kRunning);
   EXPECT_TRUE(r.search.trackerMode(true, false).two_pegs_allowed);
   EXPECT_FALSE(r.tracker.chainedPending(r.book));  // the reversal ended it
+}
+
+// A leg ends on the chain with the other span bent off it by a contact the
+// tracker did not open (it holds one record at a time): the bent span goes
+// to the probe before the reversal, once per leg.
+void fixedOnPegAtLegEnd(Rig& r) {
+  r.tracker.setDloLength(0.40, 0.0);
+  r.startLegs();
+  r.run(60, r.peg(kTwoPeg1));
+  ASSERT_TRUE(r.converged());
+  // As a chained contact's record ends while the DLO stays on it: fixed, in contact.
+  r.book.fixActive(r.ctx(r.scene.peg(kTwoPeg1)), r.port, "test");
+  ASSERT_TRUE(r.tracker.inContact());
+}
+
+TickContext leftBentOff(const Rig& r, const V& end) {
+  const V to_L = Eigen::AngleAxisd(8.0 * std::numbers::pi / 180.0, V::UnitZ()) * (end - r.scene.p_L);
+  return r.scene.ctx(end, r.scene.p_L + to_L);
+}
+
+TEST(SearchBehaviour, ALegEndingWithASpanBentOffTheChainProbesIt) {
+  Rig r;
+  fixedOnPegAtLegEnd(r);
+  const V end = *r.book.chain_end_L;
+  EXPECT_EQ(r.endLeg([&] { return leftBentOff(r, end); }), R::kProbe);
+  EXPECT_TRUE(r.tracker.chainedPending(r.book));
+  EXPECT_EQ(r.tracker.pendingSpan(r.book), Arm::kLeft);
+  EXPECT_EQ(r.search.leg(), +1);  // not reversed yet
+}
+
+TEST(SearchBehaviour, WithNoProbeALegEndingWithABentSpanReverses) {
+  Params p = test::defaultParams();
+  p.pipeline.probe_turn_rad = 0.0;
+  Rig r(p);
+  fixedOnPegAtLegEnd(r);
+  const V end = *r.book.chain_end_L;
+  EXPECT_EQ(r.endLeg([&] { return leftBentOff(r, end); }), R::kRunning);
+  EXPECT_EQ(r.search.leg(), -1);
+  EXPECT_EQ(r.book.active, -1);
 }
 
 TEST(SearchBehaviour, RouteMotionHandsOverOnceWPassedAfterConvergence) {
