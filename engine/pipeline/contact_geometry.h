@@ -23,6 +23,12 @@ double planarAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 /// either horizontal part is (nearly) zero.
 double signedPlanarAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 
+/// Whether a wrist's pull f runs to a point `to` away from the wrist (in
+/// the board's plane): the point lies ahead on the pull's line, within
+/// `angle_rad` of it or within `across_m` of the line (a near contact the
+/// DLO wraps: the line, tangent to the post, passes its estimate by a few mm).
+bool lineRunsTo(const Eigen::Vector3d& f, const Eigen::Vector3d& to, double angle_rad, double across_m);
+
 /// The contacted surface under the DLO at a contact whose centre-line point
 /// is p [m]: a cable radius [m] towards the obstacle, which lies along the
 /// pull of the two spans (the bisector of the directions from p to the

@@ -1,11 +1,11 @@
-// Algorithm 2's contact step, one file of about 600 lines: detection,
-// eq. (5) and the chained update, the monitor's acceptance with its three
-// refusals (on the contact just fixed, creeping, beyond the cable's reach),
-// the hold, the new-contact and two-peg tests, the span test and the watch
-// of known contacts share the record, the filter and the lines of one tick;
-// split, each part would take most of the others' state as arguments. The
-// probe's queries (chainedPending, chainedGuess, nearInformation) read
-// that state and change none of it.
+// Algorithm 2's contact step: detection, eq. (5) and the chained update,
+// the monitor's acceptance with its three refusals (on the contact just
+// fixed, creeping, beyond the cable's reach), the hold, the new-contact and
+// two-peg tests and the span test share the record, the filter and the
+// lines of one tick; split, each part would take most of the others' state
+// as arguments. What the tracker does against the contacts it already
+// knows (the watch, the leg's-end check of the spans, the probe's queries)
+// is in contact_tracker_known.cpp.
 #include "engine/pipeline/contact_tracker.h"
 
 #include "engine/model/dlo_graph.h"
@@ -20,15 +20,6 @@ namespace capstan::engine {
 namespace {
 constexpr double kPi = std::numbers::pi;
 
-// A wrist's pull f runs to a point `to` away (in the board's plane) when
-// the point lies ahead on its line within `angle_rad`, or within
-// `across_m` of the line.
-bool lineRunsTo(const Eigen::Vector3d& f, const Eigen::Vector3d& to, double angle_rad, double across_m) {
-  if (f.head<2>().norm() < 1e-9) return false;
-  const Eigen::Vector2d u = f.head<2>().normalized(), v = to.head<2>();
-  const double along = u.dot(v), across = std::abs(u.x() * v.y() - u.y() * v.x());
-  return along > 0.0 && (planarAngle(f, to) < angle_rad || across < across_m);
-}
 // The side test's smoothing of each wrist's line angle [s]: 0.4 deg of
 // noise a tick at 2 N and 0.03 N (the noisiest sensor the benchmark draws)
 // falls under 0.1 deg, a fifteenth of the angle it decides at.
@@ -430,164 +421,6 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
       f->covariance_m2 = r->covariance_m2;
     }
   }
-}
-
-bool ContactTracker::openBentSpan(const TickContext& ctx, ContactBook& book, int leg) {
-  if (book.active >= 0 || !in_contact_ || !book.chain_end_R || !book.chain_end_L || dlo_length_m_ <= 0.0 ||
-      kind_ == EstimatorKind::kOneSensor) {
-    return false;
-  }
-  struct Off {
-    double angle_rad = 0.0, across_m = 0.0;
-    bool bent = false;
-  };
-  const auto off = [&](Arm arm) {
-    const Eigen::Vector3d& f = arm == Arm::kRight ? ctx.f_R_B : ctx.f_L_B;
-    const Eigen::Vector2d v = (*book.chainEnd(arm) - ctx.pose(arm).translation()).head<2>();
-    Off o;
-    if (f.head<2>().norm() < 1e-9) return o;
-    const Eigen::Vector2d u = f.head<2>().normalized();
-    o.angle_rad = planarAngle(f, *book.chainEnd(arm) - ctx.pose(arm).translation());
-    o.across_m = std::abs(u.x() * v.y() - u.y() * v.x());
-    // The line tangent to a wrapped post passes its estimate by a few mm
-    // and turns off it by up to 1.5 deg (the watch): a contact angle and
-    // half T_c1 say the DLO bends somewhere else.
-    o.bent = !lineRunsTo(f, *book.chainEnd(arm) - ctx.pose(arm).translation(), pipeline_.contact_angle_rad,
-                         0.5 * estimator_.T_c1_m);
-    // Nor when it runs to another contact in the graph: the DLO lies on it
-    // (pegs cell 6 of the tuning seed: a peg estimated, then met again as
-    // the same contact, was opened once more here and gained a second point).
-    for (const ContactRecord& c : book.contacts) {
-      if (o.bent && c.converged &&
-          lineRunsTo(f, c.estimate_B - ctx.pose(arm).translation(), pipeline_.contact_angle_rad,
-                     0.5 * estimator_.T_c1_m)) {
-        o.bent = false;
-      }
-    }
-    return o;
-  };
-  const Off r = off(Arm::kRight), l = off(Arm::kLeft);
-  if (r.bent == l.bent) return false;
-  const Arm side = r.bent ? Arm::kRight : Arm::kLeft;
-  const Off& o = r.bent ? r : l;
-  const Eigen::Vector3d end = *book.chainEnd(side);
-  watch_.active = false;
-  await_release_ = false;
-  begin(ctx, book, leg);
-  book.contacts[book.active].off_known = true;
-  book.chain_side = side;
-  book.last_fixed = end;
-  char buf[224];
-  std::snprintf(buf, sizeof buf,
-                "as the leg ends the %s wrist's line passes the chain's end at %s by %.1f deg (%.0f mm): a contact "
-                "met on that span while another was in hand",
-                side == Arm::kRight ? "right" : "left", mmText(end).c_str(), o.angle_rad * 180.0 / kPi,
-                1e3 * o.across_m);
-  book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1, buf);
-  return true;
-}
-
-bool ContactTracker::chainedPending(const ContactBook& book) const {
-  const ContactRecord* rec = book.activeRecord();
-  return in_contact_ && rec && !rec->converged && book.chain_end_R && book.chain_end_L &&
-         kind_ != EstimatorKind::kOneSensor;
-}
-
-std::optional<Arm> ContactTracker::pendingSpan(const ContactBook& book) const {
-  if (!chainedPending(book) || side_.pending) return std::nullopt;
-  return book.chain_side;
-}
-
-std::optional<Eigen::Vector3d> ContactTracker::chainedGuess(const TickContext& ctx, const ContactBook& book,
-                                                            Arm span) const {
-  if (dlo_length_m_ <= 0.0 || !book.chain_end_R || !book.chain_end_L) return std::nullopt;
-  const Eigen::Vector3d& f_n = span == Arm::kRight ? ctx.f_R_B : ctx.f_L_B;
-  if (f_n.norm() < 1e-6) return std::nullopt;
-  const Eigen::Vector3d p_n = ctx.pose(span).translation();
-  const Eigen::Vector3d p_far = ctx.pose(span == Arm::kRight ? Arm::kLeft : Arm::kRight).translation();
-  const Eigen::Vector3d& end_near = *book.chainEnd(span);
-  const Eigen::Vector3d& end_far = *book.chainEnd(span == Arm::kRight ? Arm::kLeft : Arm::kRight);
-  // The DLO from the far gripper to the chain's near end runs straight
-  // between the points it knows: what is left of its length reaches the
-  // new contact and the near gripper.
-  const double tension = 0.5 * (ctx.f_R_B.norm() + ctx.f_L_B.norm());
-  const double left_m = stretchedLength(dlo_length_m_, tension, dlo_axial_stiffness_N_) - (p_far - end_far).norm() -
-                        (end_far - end_near).norm();
-  if (auto p = lengthConstrainedPoint(p_n, f_n.normalized(), end_near, end_near, left_m)) return p;
-  // The known points' straight legs already use up the length (their
-  // estimates' errors, the DLO wrapped on them): halfway along the near
-  // span, the gripper circling some cm off the contact. C holds the span's
-  // tension radially, so its line still pivots about the contact (mixed cell
-  // 24 of the tuning seed: its chain's straight legs were 11 mm longer than
-  // the DLO).
-  const double along = f_n.normalized().dot(end_near - p_n);
-  if (along <= 0.0) return std::nullopt;
-  return Eigen::Vector3d(p_n + 0.5 * along * f_n.normalized());
-}
-
-Eigen::Matrix2d ContactTracker::nearInformation(const ContactBook& book, Arm span) const {
-  if (!chainedPending(book)) return Eigen::Matrix2d::Zero();
-  if (side_.pending) return (span == Arm::kRight ? side_.tri_R : side_.tri_L).planarInformation();
-  return span == book.chain_side ? tri_.planarInformation() : Eigen::Matrix2d::Zero();
-}
-
-void ContactTracker::watchKnown(const TickContext& ctx, const Mode& mode, ContactBook& book) {
-  const Eigen::Vector3d p_R = ctx.X_R.translation(), p_L = ctx.X_L.translation();
-  if (!watch_.active) {
-    // The known contact each span runs to: of those its wrist's pull points
-    // at, the nearest (the DLO leaving the gripper meets it first; two pegs
-    // stand nearly in line from a gripper). Pointed at: within the contact
-    // angle, or its line passing within T_c1 / 2 of it (a near contact the
-    // DLO wraps: its line, tangent to the post, passes the estimate by up
-    // to a few mm, which is more than the contact angle within 10 cm; pegs
-    // cell 7 of the tuning seed watched the far peg and took the near one
-    // for a new contact).
-    const Eigen::Vector3d* end_R = nullptr;
-    const Eigen::Vector3d* end_L = nullptr;
-    double near_R = 0.0, near_L = 0.0;
-    const auto pointsAt = [&](const Eigen::Vector3d& f, const Eigen::Vector3d& to) {
-      return lineRunsTo(f, to, pipeline_.contact_angle_rad, 0.5 * estimator_.T_c1_m);
-    };
-    for (const ContactRecord& c : book.contacts) {
-      if (!c.converged || c.cls != FeatureClass::kUnilateral) continue;
-      const double d_R = (c.estimate_B - p_R).norm(), d_L = (c.estimate_B - p_L).norm();
-      if (pointsAt(ctx.f_R_B, c.estimate_B - p_R) && (!end_R || d_R < near_R)) end_R = &c.estimate_B, near_R = d_R;
-      if (pointsAt(ctx.f_L_B, c.estimate_B - p_L) && (!end_L || d_L < near_L)) end_L = &c.estimate_B, near_L = d_L;
-    }
-    if (!end_R || !end_L) return;
-    watch_ = Watch{};
-    watch_.active = true;
-    watch_.end_R = *end_R;
-    watch_.end_L = *end_L;
-  }
-  const double a_R = signedPlanarAngle(ctx.f_R_B, watch_.end_R - p_R);
-  const double a_L = signedPlanarAngle(ctx.f_L_B, watch_.end_L - p_L);
-  double d_R = 0.0, d_L = 0.0;
-  if (!watch_.turns.step(a_R, a_L, ctx.dt_s, &d_R, &d_L)) return;
-  // Twice the span test's angle: a line tangent to a wrapped post turns off
-  // the post's estimate by up to 1.5 deg as the DLO is pulled round it (the
-  // span test's spurious decisions on hooks, tuning seed 1).
-  const double turned = std::max(d_R, d_L);
-  if (turned < 2.0 * pipeline_.new_contact_angle_rad || std::min(d_R, d_L) > 0.5 * turned) return;
-  const Arm side = d_R > d_L ? Arm::kRight : Arm::kLeft;
-  const Watch w = watch_;
-  watch_.active = false;
-  watch_allowed_ = false;
-  in_contact_ = true;
-  await_release_ = false;
-  begin(ctx, book, mode.leg);
-  book.contacts[book.active].off_known = true;
-  book.chain_end_R = w.end_R;
-  book.chain_end_L = w.end_L;
-  book.chain_side = side;
-  book.last_fixed = book.chainEnd(side);
-  char buf[192];
-  std::snprintf(buf, sizeof buf,
-                "a new contact bent the %s span off the known contact at %s: its wrist's line turned %.1f deg, the "
-                "other's %.1f deg",
-                side == Arm::kRight ? "right" : "left", mmText(*book.last_fixed).c_str(), turned * 180.0 / kPi,
-                std::min(d_R, d_L) * 180.0 / kPi);
-  book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1, buf);
 }
 
 bool ContactTracker::LineTurns::step(double a_R, double a_L, double dt_s, double* d_R, double* d_L) {
