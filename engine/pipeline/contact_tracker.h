@@ -71,8 +71,8 @@ class ContactTracker {
   void clearNewContactWhileRouting() { new_contact_routing_ = false; }
 
   /// At a leg's end with no contact in hand but a chain (ours): a span whose
-  /// wrist's line passes its chain's end by more than the contact angle and
-  /// by more than T_c1 / 2 is bent by a contact the leg met while it held
+  /// wrist's line passes its chain's end by more than twice
+  /// new_contact_angle (the watch's angle) and by more than T_c1 / 2 is bent by a contact the leg met while it held
   /// another (the tracker holds one record at a time). It is opened as a
   /// chained contact on that span, met off the known ones, for the probe;
   /// true when one was. Not when both spans are bent (no span to tell).

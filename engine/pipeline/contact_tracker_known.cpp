@@ -35,15 +35,17 @@ bool ContactTracker::openBentSpan(const TickContext& ctx, ContactBook& book, int
     o.angle_rad = planarAngle(f, *book.chainEnd(arm) - ctx.pose(arm).translation());
     o.across_m = std::abs(u.x() * v.y() - u.y() * v.x());
     // The line tangent to a wrapped post passes its estimate by a few mm
-    // and turns off it by up to 1.5 deg (the watch): a contact angle and
-    // half T_c1 say the DLO bends somewhere else.
-    o.bent = !lineRunsTo(f, *book.chainEnd(arm) - ctx.pose(arm).translation(), pipeline_.contact_angle_rad,
-                         0.5 * estimator_.T_c1_m);
+    // and turns off it by up to 1.5 deg (the watch): the watch's twice
+    // new_contact_angle (3 deg) and half T_c1 say the DLO bends somewhere
+    // else (mixed cell 18 of tuning seed 4: a peg bent the right span 3.8
+    // deg, 12 mm, off the hook's post, the left line 1.4 deg, 4 mm).
+    o.bent = !lineRunsTo(f, *book.chainEnd(arm) - ctx.pose(arm).translation(),
+                         2.0 * pipeline_.new_contact_angle_rad, 0.5 * estimator_.T_c1_m);
     // Nor when it runs to another contact in the graph: the DLO lies on it
     // (pegs cell 6 of the tuning seed: a peg estimated, then met again as
     // the same contact, was opened once more here and gained a second point).
     for (const ContactRecord& c : book.contacts) {
-      if (o.bent && c.converged &&
+      if (o.bent && c.converged && c.estimate_B != *book.chainEnd(arm) &&
           lineRunsTo(f, c.estimate_B - ctx.pose(arm).translation(), pipeline_.contact_angle_rad,
                      0.5 * estimator_.T_c1_m)) {
         o.bent = false;

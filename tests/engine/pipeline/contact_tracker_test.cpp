@@ -398,6 +398,31 @@ TEST(ContactTracker, ALineTurningUnderTwiceTheNewContactAngleOffAKnownOneIsNoCon
   EXPECT_EQ(r.book.active, -1);
 }
 
+// A contact met off the known ones that converges within 2 T_c1 of its
+// chain's end is that contact round its wrap: dropped as the same contact,
+// not estimated again and again, and the watch goes on.
+TEST(ContactTracker, AContactMetOffAKnownOneConvergingWithinTwoTc1OfItIsTheSameContact) {
+  Rig r;
+  const V near = kPeg1 + V(0.025, 0.02, 0.0);  // 32 mm from peg 1, its line 7.7 deg off it
+  // The DLO's length as it lies: the chained estimate (the length's point) lands on `near`.
+  r.tracker.setDloLength((kPeg1 - r.scene.p_R).norm() + (near - kPeg1).norm() + (r.scene.p_L - near).norm(), 0.0);
+  backOnPeg1(r);
+  ASSERT_GT(r.runUntil(K::kContactDetected, 200, r.pegs(kPeg1, near)), 0);
+  ASSERT_GE(r.book.active, 0);
+  ASSERT_TRUE(r.book.contacts[r.book.active].off_known);
+  bool dropped = false;
+  for (int k = 0; k < 600 && !dropped; ++k) {
+    r.tick(r.pegs(kPeg1, near));
+    for (const PipelineEvent& e : r.book.events.all()) dropped = dropped || e.text.find("round its wrap") != std::string::npos;
+  }
+  ASSERT_TRUE(dropped);
+  EXPECT_EQ(r.book.active, -1);
+  EXPECT_EQ(countEvents(r.book.events, K::kConverged), 1);  // peg 1's only
+  int again = 0;
+  for (const PipelineEvent& e : r.book.events.all()) again += e.text.find("estimated again") != std::string::npos;
+  EXPECT_EQ(again, 0);
+}
+
 // At a leg's end, a span whose line passes its chain's end by more than the
 // contact angle and T_c1 / 2 holds a contact met while another was in hand:
 // opened as a chained contact on that span, for the probe.
