@@ -51,8 +51,9 @@ struct ContactRecord {
   bool converged = false;
   bool fixed = false;
   bool routed = false;                     ///< Algorithm 3's E, B, C made about it (motion: route).
-  /// Met while the DLO lay on known contacts with none in hand (ContactTracker's
-  /// watch): its estimate must converge 2 T_c1 off the chain's end.
+  /// Met off the known contacts (ContactTracker's watch, or a span found bent
+  /// at a leg's end): converging within 2 T_c1 of the chain's end it is that
+  /// contact round its wrap, and the record is dropped.
   bool off_known = false;
   /// The DLO's bend at the contact at convergence, and whether p_i now holds
   /// because it bends more (EstimatorParams::hold_bend_rad) [rad].

@@ -305,8 +305,9 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   // that contact seen again through the near line (its lines cross beside
   // it before the DLO has bent at the new one; the issue's "two points on
   // one peg"): the filter starts over and the contact stays unestimated.
-  // One met off known contacts (the watch) converges at its chain's end
-  // within 2 T_c1 when it is that contact round its wrap (ProbeBehaviour).
+  // One met off known contacts (the watch, a leg's end) converges at its
+  // chain's end within 2 T_c1 when it is that contact round its wrap: it is
+  // dropped below.
   const double on_fixed_m = (rec.off_known ? 2.0 : 1.0) * estimator_.T_c1_m;
   const bool on_fixed = ev == EstimateEvent::kConverged && last_fixed &&
                         (book.est.estimate() - *last_fixed).norm() < on_fixed_m;

@@ -2,6 +2,7 @@
 
 #include "engine/primitives/primitive.h"
 
+#include <algorithm>
 #include <memory>
 #include <string>
 
@@ -52,6 +53,11 @@ inline bool nearTensionLimit(const TickContext& ctx, const MotionPort& port, dou
 /// level: the leg that follows starts at it, and one tick of noise under it
 /// turned that leg back too (two-slot cell 11 of the tuning seed lost its
 /// backward leg, and the back posts, 8 ms after the forward one turned back).
+/// The band is kept through disarm() (the two-peg manoeuvre's next C); a
+/// new TurnBack (the probe's turns) has none. The re-arm level never falls
+/// under half the turn-back level: with a turn_back_fraction under 0.2 the
+/// band would put it near zero, and the move would never turn back again
+/// (at the default 0.85 it is 0.75).
 class TurnBack {
  public:
   static constexpr double kRearmBand = 0.1;  // of the safety tension limit
@@ -60,7 +66,7 @@ class TurnBack {
   void disarm() { armed_ = false; }
   bool due(const TickContext& ctx, const MotionPort& port, double fraction) {
     const bool near_limit = nearTensionLimit(ctx, port, fraction);
-    const double rearm = fired_ ? fraction - kRearmBand : fraction;
+    const double rearm = fired_ ? std::max(fraction - kRearmBand, 0.5 * fraction) : fraction;
     if (!nearTensionLimit(ctx, port, rearm) && !primitiveEnded(port)) armed_ = true;
     if (!armed_ || !near_limit) return false;
     armed_ = false;

@@ -202,7 +202,9 @@ ProbeBehaviour::Result ProbeBehaviour::step(const TickContext& ctx, const Search
   if (!same || !tracker.inContact()) {
     stopTurn(ctx, port);
     std::snprintf(buf, sizeof buf, "probe: the contact met at %.2f s ended before it converged (%s)", detected_s_,
-                  tracker.inContact() ? "another contact" : "the DLO left it");
+                  !tracker.inContact() ? "the DLO left it"
+                  : book.active < 0    ? "the tracker dropped it: the same contact, or one round its wrap"
+                                       : "another contact");
     book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
     return startReturn(port);
   }

@@ -423,8 +423,8 @@ TEST(ContactTracker, AContactMetOffAKnownOneConvergingWithinTwoTc1OfItIsTheSameC
   EXPECT_EQ(again, 0);
 }
 
-// At a leg's end, a span whose line passes its chain's end by more than the
-// contact angle and T_c1 / 2 holds a contact met while another was in hand:
+// At a leg's end, a span whose line passes its chain's end by more than
+// twice new_contact_angle and T_c1 / 2 holds a contact met while another was in hand:
 // opened as a chained contact on that span, for the probe.
 void fixedOnPeg1(Rig& r) {
   r.tracker.setDloLength(0.40, 0.0);  // the probe's guess needs it
@@ -470,7 +470,7 @@ TEST(ContactTracker, NoSpanOffItsChainsEndOrBothIsNoContactAtTheLegsEnd) {
     Rig r;
     fixedOnPeg1(r);
     const V end = *r.book.chain_end_L;
-    // On it, both off (no span to tell), or under the contact angle.
+    // On it, both off (no span to tell), or passing it within T_c1 / 2.
     EXPECT_FALSE(r.tracker.openBentSpan(turnedOff(r, end, left, right), r.book, +1)) << left << " " << right;
     EXPECT_EQ(r.book.active, -1);
   }

@@ -61,5 +61,16 @@ TEST(TurnBack, AFreshOneArmsUnderTheLevelItself) {
   EXPECT_TRUE(tb.due(r.at(0.90), r.port, kLevel));
 }
 
+TEST(TurnBack, ALowTurnBackLevelStillRearmsAtHalfOfIt) {
+  Rig r;
+  TurnBack tb(true);
+  const double level = 0.15;  // the band alone would put the re-arm level at 0.05, half of it is 0.075
+  EXPECT_TRUE(tb.due(r.at(0.18), r.port, level));
+  EXPECT_FALSE(tb.due(r.at(0.10), r.port, level));  // under the level, over half of it
+  EXPECT_FALSE(tb.due(r.at(0.18), r.port, level));
+  EXPECT_FALSE(tb.due(r.at(0.06), r.port, level));  // under half of it (over the band's 0.05): armed
+  EXPECT_TRUE(tb.due(r.at(0.18), r.port, level));
+}
+
 }  // namespace
 }  // namespace capstan::engine
