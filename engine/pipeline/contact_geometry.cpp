@@ -25,11 +25,18 @@ double signedPlanarAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(cross, dot);
 }
 
-bool lineRunsTo(const Eigen::Vector3d& f, const Eigen::Vector3d& to, double angle_rad, double across_m) {
-  if (f.head<2>().norm() < 1e-9) return false;
+LineOffset lineOffset(const Eigen::Vector3d& f, const Eigen::Vector3d& to) {
+  LineOffset o;
+  if (f.head<2>().norm() < 1e-9) return o;
   const Eigen::Vector2d u = f.head<2>().normalized(), v = to.head<2>();
-  const double along = u.dot(v), across = std::abs(u.x() * v.y() - u.y() * v.x());
-  return along > 0.0 && (planarAngle(f, to) < angle_rad || across < across_m);
+  o.along_m = u.dot(v);
+  o.across_m = std::abs(u.x() * v.y() - u.y() * v.x());
+  o.angle_rad = planarAngle(f, to);
+  return o;
+}
+
+bool lineRunsTo(const Eigen::Vector3d& f, const Eigen::Vector3d& to, double angle_rad, double across_m) {
+  return lineOffset(f, to).runsTo(angle_rad, across_m);
 }
 
 TwoBends twoBends(const Eigen::Vector3d& p_R, const Eigen::Vector3d& a, const Eigen::Vector3d& b,

@@ -23,10 +23,22 @@ double planarAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 /// either horizontal part is (nearly) zero.
 double signedPlanarAngle(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 
-/// Whether a wrist's pull f runs to a point `to` away from the wrist (in
-/// the board's plane): the point lies ahead on the pull's line, within
-/// `angle_rad` of it or within `across_m` of the line (a near contact the
-/// DLO wraps: the line, tangent to the post, passes its estimate by a few mm).
+/// Where a point `to` away from a wrist lies against the wrist's pull f, in
+/// the board's plane: along the pull's line [m], across it [m], and the
+/// angle between them [rad]; all zero when f has no horizontal part.
+struct LineOffset {
+  double along_m = 0.0;
+  double across_m = 0.0;
+  double angle_rad = 0.0;
+  /// The pull runs to the point: it lies ahead on the line, within
+  /// `angle_rad` of it or within `across_m` of the line (a near contact the
+  /// DLO wraps: the line, tangent to the post, passes its estimate by a few mm).
+  bool runsTo(double max_angle_rad, double max_across_m) const {
+    return along_m > 0.0 && (angle_rad < max_angle_rad || across_m < max_across_m);
+  }
+};
+LineOffset lineOffset(const Eigen::Vector3d& f, const Eigen::Vector3d& to);
+/// lineOffset(f, to).runsTo(angle_rad, across_m).
 bool lineRunsTo(const Eigen::Vector3d& f, const Eigen::Vector3d& to, double angle_rad, double across_m);
 
 /// The contacted surface under the DLO at a contact whose centre-line point

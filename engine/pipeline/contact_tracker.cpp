@@ -322,8 +322,22 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   double path_m = 0.0, reach_m = 0.0;
   const bool out_of_reach = ev == EstimateEvent::kConverged && !again && !on_fixed &&
                             beyondReach(ctx, book, book.est.estimate(), &path_m, &reach_m);
-  if (again) {
-    book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1, "the same contact again: not a new point");
+  // Met off the known contacts (the watch, a leg's end): converging within
+  // 2 T_c1 of the chain's end, it is that contact round its wrap. Estimated
+  // again, it converged there again and again while the DLO was pulled
+  // round a hook's post (hook cell 0 of tuning seed 4: four times and two
+  // probe turns, then out of time). Dropped as the same contact; the watch
+  // goes on.
+  const bool wrapped = on_fixed && rec.off_known;
+  if (again || wrapped) {
+    char buf[160] = "the same contact again: not a new point";
+    if (!again) {
+      std::snprintf(buf, sizeof buf,
+                    "the contact met off the known ones converged %.0f mm from the chain's end, within 2 T_c1: that "
+                    "contact round its wrap, not a new point",
+                    1e3 * (book.est.estimate() - *last_fixed).norm());
+    }
+    book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1, buf);
     book.eraseActive();
     watch_allowed_ = true;
   } else if (out_of_reach) {
@@ -337,21 +351,6 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
       reach_said_key_ = rec.key;
     }
     estimateAgain(book, last_fixed.has_value() && !one_sensor);
-  } else if (on_fixed && rec.off_known) {
-    // Met off the known contacts (the watch, a leg's end): converging
-    // within 2 T_c1 of the chain's end, it is that contact round its wrap.
-    // Estimated again, it converged there again and again while the DLO was
-    // pulled round a hook's post (hook cell 0 of tuning seed 4: four times
-    // and two probe turns, then out of time). Dropped as the same contact;
-    // the watch goes on.
-    char buf[160];
-    std::snprintf(buf, sizeof buf,
-                  "the contact met off the known ones converged %.0f mm from the chain's end, within 2 T_c1: that "
-                  "contact round its wrap, not a new point",
-                  1e3 * (book.est.estimate() - *last_fixed).norm());
-    book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1, buf);
-    book.eraseActive();
-    watch_allowed_ = true;
   } else if (on_fixed) {
     char buf[128];
     std::snprintf(buf, sizeof buf, "the chained estimate converged %.0f mm from the contact just fixed: estimated again",

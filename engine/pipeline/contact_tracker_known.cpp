@@ -23,31 +23,27 @@ bool ContactTracker::openBentSpan(const TickContext& ctx, ContactBook& book, int
     return false;
   }
   struct Off {
-    double angle_rad = 0.0, across_m = 0.0;
+    LineOffset line;
     bool bent = false;
   };
   const auto off = [&](Arm arm) {
     const Eigen::Vector3d& f = arm == Arm::kRight ? ctx.f_R_B : ctx.f_L_B;
-    const Eigen::Vector2d v = (*book.chainEnd(arm) - ctx.pose(arm).translation()).head<2>();
+    const Eigen::Vector3d p = ctx.pose(arm).translation();
     Off o;
     if (f.head<2>().norm() < 1e-9) return o;
-    const Eigen::Vector2d u = f.head<2>().normalized();
-    o.angle_rad = planarAngle(f, *book.chainEnd(arm) - ctx.pose(arm).translation());
-    o.across_m = std::abs(u.x() * v.y() - u.y() * v.x());
+    o.line = lineOffset(f, *book.chainEnd(arm) - p);
     // The line tangent to a wrapped post passes its estimate by a few mm
     // and turns off it by up to 1.5 deg (the watch): the watch's twice
     // new_contact_angle (3 deg) and half T_c1 say the DLO bends somewhere
     // else (mixed cell 18 of tuning seed 4: a peg bent the right span 3.8
     // deg, 12 mm, off the hook's post, the left line 1.4 deg, 4 mm).
-    o.bent = !lineRunsTo(f, *book.chainEnd(arm) - ctx.pose(arm).translation(),
-                         2.0 * pipeline_.new_contact_angle_rad, 0.5 * estimator_.T_c1_m);
+    o.bent = !o.line.runsTo(2.0 * pipeline_.new_contact_angle_rad, 0.5 * estimator_.T_c1_m);
     // Nor when it runs to another contact in the graph: the DLO lies on it
     // (pegs cell 6 of the tuning seed: a peg estimated, then met again as
     // the same contact, was opened once more here and gained a second point).
     for (const ContactRecord& c : book.contacts) {
       if (o.bent && c.converged && c.estimate_B != *book.chainEnd(arm) &&
-          lineRunsTo(f, c.estimate_B - ctx.pose(arm).translation(), pipeline_.contact_angle_rad,
-                     0.5 * estimator_.T_c1_m)) {
+          lineRunsTo(f, c.estimate_B - p, pipeline_.contact_angle_rad, 0.5 * estimator_.T_c1_m)) {
         o.bent = false;
       }
     }
@@ -68,8 +64,8 @@ bool ContactTracker::openBentSpan(const TickContext& ctx, ContactBook& book, int
   std::snprintf(buf, sizeof buf,
                 "as the leg ends the %s wrist's line passes the chain's end at %s by %.1f deg (%.0f mm): a contact "
                 "met on that span while another was in hand",
-                side == Arm::kRight ? "right" : "left", mmText(end).c_str(), o.angle_rad * 180.0 / kPi,
-                1e3 * o.across_m);
+                side == Arm::kRight ? "right" : "left", mmText(end).c_str(), o.line.angle_rad * 180.0 / kPi,
+                1e3 * o.line.across_m);
   book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1, buf);
   return true;
 }

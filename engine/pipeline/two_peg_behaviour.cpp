@@ -107,19 +107,16 @@ void TwoPegBehaviour::mergeOneWrap(const TickContext& ctx, ContactBook& book, Mo
   // (generator seed 1) pegs of 11 to 15 mm met as two pegs gave two points
   // 21 to 23 mm apart.
   const TwoBends t = twoBends(ctx.X_R.translation(), keep.estimate_B, other.estimate_B, ctx.X_L.translation());
+  const bool one = oneWrap(t, 2.0 * estimator_.T_c1_m, pipeline_.contact_angle_rad);
   char buf[256];
-  if (!oneWrap(t, 2.0 * estimator_.T_c1_m, pipeline_.contact_angle_rad)) {
-    std::snprintf(buf, sizeof buf, "two pegs: %s and %s, %.0f mm apart, the DLO turning %.1f and %.1f deg: two posts",
-                  mmText(keep.estimate_B).c_str(), mmText(other.estimate_B).c_str(), 1e3 * t.chord_m,
-                  t.at_right * kRadToDeg, t.at_left * kRadToDeg);
+  std::snprintf(buf, sizeof buf, "two pegs: %s and %s, %.0f mm apart, the DLO turning %.1f and %.1f deg%s",
+                mmText(keep.estimate_B).c_str(), mmText(other.estimate_B).c_str(), 1e3 * t.chord_m,
+                t.at_right * kRadToDeg, t.at_left * kRadToDeg,
+                one ? " (no S): one post seen from its two sides, one point at their midpoint" : ": two posts");
+  if (!one) {
     book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
     return;
   }
-  std::snprintf(buf, sizeof buf,
-                "two pegs: %s and %s, %.0f mm apart, the DLO turning %.1f and %.1f deg (no S): one post seen from its "
-                "two sides, one point at their midpoint",
-                mmText(keep.estimate_B).c_str(), mmText(other.estimate_B).c_str(), 1e3 * t.chord_m,
-                t.at_right * kRadToDeg, t.at_left * kRadToDeg);
   const Eigen::Vector3d surface = 0.5 * (keep.surfaceB() + other.surfaceB());
   keep.estimate_B = 0.5 * (keep.estimate_B + other.estimate_B);
   keep.surface_offset_B = surface - keep.estimate_B;
