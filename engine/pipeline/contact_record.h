@@ -55,6 +55,14 @@ struct ContactRecord {
   /// at a leg's end): converging within 2 T_c1 of the chain's end it is that
   /// contact round its wrap, and the record is dropped.
   bool off_known = false;
+  /// Chained in a two-peg hold (TwoPegBehaviour): located by its near lines'
+  /// crossing alone, once the probe's turn spread them, not by the DLO's
+  /// length.
+  bool near_lines_only = false;
+  /// Where the probe should look along the near line (the point on it
+  /// nearest this): the two-peg manoeuvre's p_i, which the DLO's length
+  /// misplaces on three or more contacts [m].
+  std::optional<Eigen::Vector3d> probe_hint_B;
   /// The DLO's bend at the contact at convergence, and whether p_i now holds
   /// because it bends more (EstimatorParams::hold_bend_rad) [rad].
   double bend_at_convergence_rad = 0.0;

@@ -46,6 +46,7 @@ void ContactTracker::begin(const TickContext& ctx, ContactBook& book, int leg) {
   window_ref_n_ = 0;
   tri_.reset();
   side_.pending = false;
+  behind_seen_ = false;
   book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1,
                    std::string("contact while moving ") + (leg > 0 ? "forward" : "backward"));
 }
@@ -222,7 +223,12 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
     // the DLO barely bends at the new contact its position along the near
     // line is unknown.
     const double min_crossing = pipeline_.chain_min_crossing_rad;
-    if (!triangulated && angleBetween(f_prop, -f_n) > min_crossing && angleBetween(f_prop, f_n) > min_crossing) {
+    // A contact chained in a two-peg hold waits for the probe's turn: its
+    // length-constrained crossing, with the DLO on three or more contacts,
+    // converged 30 mm along the near line off the post (two-slot cell 38 of
+    // tuning seed 1) before the turn had spread its lines.
+    if (!triangulated && !rec.near_lines_only && angleBetween(f_prop, -f_n) > min_crossing &&
+        angleBetween(f_prop, f_n) > min_crossing) {
       ok = book.est.updateTwoForces(f_n, p_n, f_prop, *last_fixed);  // eq. (5)
     }
   } else {
@@ -291,12 +297,22 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   // A chained one too, against the contacts of its leg but its chain's end
   // (that is on_fixed below): pegs cell 6 of the tuning seed fixed a peg in
   // the two-peg manoeuvre and again, 19.6 mm from it, as a chained contact.
+  // Not a contact whose post lies on the other side of the DLO (their
+  // surface offsets, each a cable radius towards its obstacle, more than
+  // 120 deg apart): a slot's two posts, 12 to 25 mm apart on the cells the
+  // generator draws, nearer than T_c1 (two-slot cell 38 of tuning seed 1:
+  // a slot's second post, probed in the two-peg manoeuvre, was dropped as
+  // its first).
+  const auto sameSide = [&](const ContactRecord& other) {
+    const Eigen::Vector3d a = other.surface_offset_B, b = rec.surface_offset_B;
+    return a.norm() < 1e-9 || b.norm() < 1e-9 || a.normalized().dot(b.normalized()) > -0.5;
+  };
   bool again = false;
   if (ev == EstimateEvent::kConverged) {
     for (const auto& other : book.contacts) {
       const bool chain_end = last_fixed && !rec.off_known && other.estimate_B == *last_fixed;
       if (&other != &rec && other.converged && !chain_end && (other.sweep_leg == rec.sweep_leg || rec.off_known) &&
-          (other.estimate_B - book.est.estimate()).norm() < estimator_.T_c1_m) {
+          (other.estimate_B - book.est.estimate()).norm() < estimator_.T_c1_m && sameSide(other)) {
         again = true;
       }
     }
@@ -322,6 +338,22 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   double path_m = 0.0, reach_m = 0.0;
   const bool out_of_reach = ev == EstimateEvent::kConverged && !again && !on_fixed &&
                             beyondReach(ctx, book, book.est.estimate(), &path_m, &reach_m);
+  // Ours: the gripper gate. The DLO leaves the fingers along the wrist's
+  // pull, so a contact on a wrist's span lies ahead of it on its line, and
+  // farther than T_c1 / 2 (the fingers' length). Two lines leaning on two
+  // contacts cross anywhere, behind a gripper too: two-peg holds on two-slot
+  // cells of tuning seed 1 fixed points 1 to 3 cm behind the left gripper.
+  // Each wrist whose span the contact bends: both, or a chained one's near.
+  const char* behind = nullptr;
+  if (ev == EstimateEvent::kConverged && !again && !on_fixed && !out_of_reach) {
+    const auto ahead = [&](const Eigen::Vector3d& f, const Eigen::Vector3d& o) {
+      return f.head<2>().norm() < 1e-9 || lineOffset(f, book.est.estimate() - o).along_m > 0.5 * estimator_.T_c1_m;
+    };
+    const bool check_R = !one_sensor && (!last_fixed || book.chain_side == Arm::kRight);
+    const bool check_L = !last_fixed || book.chain_side == Arm::kLeft;
+    if (check_R && !ahead(fR, lines.o_R)) behind = "right";
+    if (check_L && !ahead(fL, lines.o_L)) behind = "left";
+  }
   // Met off the known contacts (the watch, a leg's end): converging within
   // 2 T_c1 of the chain's end, it is that contact round its wrap. Estimated
   // again, it converged there again and again while the DLO was pulled
@@ -350,6 +382,17 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
       book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
       reach_said_key_ = rec.key;
     }
+    estimateAgain(book, last_fixed.has_value() && !one_sensor);
+  } else if (behind) {
+    if (!behind_seen_) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf,
+                    "the estimate converged at %s, behind the %s gripper on its line or at its fingers: estimated "
+                    "again",
+                    mmText(book.est.estimate()).c_str(), behind);
+      book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
+    }
+    behind_seen_ = true;
     estimateAgain(book, last_fixed.has_value() && !one_sensor);
   } else if (on_fixed) {
     char buf[128];

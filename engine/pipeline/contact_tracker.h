@@ -68,6 +68,9 @@ class ContactTracker {
   /// While routing a new contact was met: p_i is fixed, the next contact is
   /// estimated once back at the recovery pose.
   bool newContactWhileRouting() const { return new_contact_routing_; }
+  /// The active record's estimate converged behind a gripper (the gate)
+  /// since it was opened: in a two-peg hold, the DLO lies on two contacts.
+  bool behindGripperSeen() const { return behind_seen_; }
   void clearNewContactWhileRouting() { new_contact_routing_ = false; }
 
   /// At a leg's end with no contact in hand but a chain (ours): a span whose
@@ -77,6 +80,14 @@ class ContactTracker {
   /// chained contact on that span, met off the known ones, for the probe;
   /// true when one was. Not when both spans are bent (no span to tell).
   bool openBentSpan(const TickContext& ctx, ContactBook& book, int leg);
+  /// The contact in hand, not converged, is a chained one on `near`'s span
+  /// past the known point `end` the other span runs to (ours: a two-peg
+  /// hold whose other span still lies on the post an earlier hold fixed);
+  /// the probe looks for it on the near line nearest `hint`.
+  /// Its filter starts over, estimated from the near lines (what the probe
+  /// turns); false, with nothing changed, for the one-sensor baseline, an
+  /// unknown DLO length, or no record in hand.
+  bool chainActive(ContactBook& book, Arm near, const Eigen::Vector3d& end, const Eigen::Vector3d& hint);
   /// A chained contact is in hand and its estimate has not converged: the
   /// DLO lies on it and on the chain (what the probe acts on).
   bool chainedPending(const ContactBook& book) const;
@@ -84,9 +95,10 @@ class ContactTracker {
   /// it (nullopt before).
   std::optional<Arm> pendingSpan(const ContactBook& book) const;
   /// Where the pending chained contact would lie were it on `span`: on that
-  /// wrist's line this tick, where the DLO's length puts it past the chain's
-  /// end on that span (lengthConstrainedPoint); nullopt without a length or
-  /// a point that fits.
+  /// wrist's line this tick, nearest the record's probe hint if it has one,
+  /// else where the DLO's length puts it past the chain's end on that span
+  /// (lengthConstrainedPoint) or halfway to it; nullopt without a length or
+  /// a point ahead of the gripper.
   std::optional<Eigen::Vector3d> chainedGuess(const TickContext& ctx, const ContactBook& book, Arm span) const;
   /// The information the near lines on `span` hold so far on the pending
   /// contact (NearLineTriangulation::planarInformation; zero for a span the
@@ -115,6 +127,7 @@ class ContactTracker {
   /// to (false while its length is unknown).
   bool beyondReach(const TickContext& ctx, const ContactBook& book, const Eigen::Vector3d& p, double* path_m,
                    double* reach_m) const;
+
 
   ModelParams model_;
   EstimatorParams estimator_;
@@ -164,6 +177,7 @@ class ContactTracker {
   Eigen::Vector3d run_start_B_ = Eigen::Vector3d::Zero();  // the estimate at the monitor's first good step
   double run_start_s_ = 0.0;
   int reach_said_key_ = -1;  // the record the reach gate last spoke of (once per record)
+  bool behind_seen_ = false;  // the gripper gate fired on the active record
 };
 
 }  // namespace capstan::engine

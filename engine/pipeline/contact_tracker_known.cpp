@@ -70,6 +70,27 @@ bool ContactTracker::openBentSpan(const TickContext& ctx, ContactBook& book, int
   return true;
 }
 
+bool ContactTracker::chainActive(ContactBook& book, Arm near, const Eigen::Vector3d& end,
+                                 const Eigen::Vector3d& hint) {
+  ContactRecord* rec = book.activeRecord();
+  if (!rec || rec->converged || !in_contact_ || dlo_length_m_ <= 0.0 || kind_ == EstimatorKind::kOneSensor) {
+    return false;
+  }
+  rec->off_known = true;
+  rec->near_lines_only = triangulate_;
+  rec->probe_hint_B = hint;
+  book.chain_end_R = end;
+  book.chain_end_L = end;
+  book.chain_side = near;
+  book.last_fixed = end;
+  window_ref_n_ = 0;
+  tri_.reset();
+  side_.pending = false;
+  watch_.active = false;
+  estimateAgain(book, false);
+  return true;
+}
+
 bool ContactTracker::chainedPending(const ContactBook& book) const {
   const ContactRecord* rec = book.activeRecord();
   return in_contact_ && rec && !rec->converged && book.chain_end_R && book.chain_end_L &&
@@ -90,13 +111,31 @@ std::optional<Eigen::Vector3d> ContactTracker::chainedGuess(const TickContext& c
   const Eigen::Vector3d p_far = ctx.pose(span == Arm::kRight ? Arm::kLeft : Arm::kRight).translation();
   const Eigen::Vector3d& end_near = *book.chainEnd(span);
   const Eigen::Vector3d& end_far = *book.chainEnd(span == Arm::kRight ? Arm::kLeft : Arm::kRight);
+  const ContactRecord* rec = book.activeRecord();
+  if (rec && rec->probe_hint_B) {
+    // The two-peg manoeuvre's p_i leaned on both posts: the contact lies on
+    // the near line about where it passes p_i (on two-slot cells 3 and 38 of
+    // tuning seed 1, 13 mm and 5 mm off the post; the length put it 24 mm
+    // from the gripper, 14 cm off).
+    const double along = f_n.normalized().dot(*rec->probe_hint_B - p_n);
+    if (along <= estimator_.T_c1_m) return std::nullopt;
+    return Eigen::Vector3d(p_n + along * f_n.normalized());
+  }
   // The DLO from the far gripper to the chain's near end runs straight
   // between the points it knows: what is left of its length reaches the
   // new contact and the near gripper.
   const double tension = 0.5 * (ctx.f_R_B.norm() + ctx.f_L_B.norm());
   const double left_m = stretchedLength(dlo_length_m_, tension, dlo_axial_stiffness_N_) - (p_far - end_far).norm() -
                         (end_far - end_near).norm();
-  if (auto p = lengthConstrainedPoint(p_n, f_n.normalized(), end_near, end_near, left_m)) return p;
+  // A point the length puts within T_c1 of the near gripper is the length's
+  // error more than the contact (the chain's legs nearly use it up), and no
+  // probe could turn about it: a two-peg hold's chained contact on two-slot
+  // cell 38 of tuning seed 1 had one 16 mm from the gripper, 17 cm from the
+  // slot it lay on.
+  if (auto p = lengthConstrainedPoint(p_n, f_n.normalized(), end_near, end_near, left_m);
+      p && (*p - p_n).norm() > estimator_.T_c1_m) {
+    return p;
+  }
   // The known points' straight legs already use up the length (their
   // estimates' errors, the DLO wrapped on them): halfway along the near
   // span, the gripper circling some cm off the contact. C holds the span's

@@ -134,6 +134,18 @@ void Pipeline::resumeSearch(const TickContext& ctx, MotionPort& port) {
   search_.startLeg(ctx, port);
 }
 
+void Pipeline::twoPegsResult(const TickContext& ctx, TwoPegBehaviour::Result r, MotionPort& port) {
+  switch (r) {
+    case TwoPegBehaviour::Result::kRunning: break;
+    case TwoPegBehaviour::Result::kResume: resumeSearch(ctx, port); break;
+    case TwoPegBehaviour::Result::kProbe:
+      state_ = State::kProbe;
+      probe_for_two_pegs_ = true;
+      probe_.start(ctx, tracker_, book_, port);
+      break;
+  }
+}
+
 void Pipeline::step(const TickContext& ctx, MotionPort& port) {
   book_.converged_estimate.reset();
   if (state_ == State::kIdle) {
@@ -228,12 +240,18 @@ void Pipeline::step(const TickContext& ctx, MotionPort& port) {
     case State::kProbe:
       // Back to the search with the leg's motion ended: its next step
       // reverses the sweep (or ends the search) as it would have.
-      if (probe_.step(ctx, search_, tracker_, book_, port) == ProbeBehaviour::Result::kDone) state_ = State::kSearch;
+      // A probe the two-peg manoeuvre asked for hands back to it.
+      if (probe_.step(ctx, search_, tracker_, book_, port) != ProbeBehaviour::Result::kDone) break;
+      if (!probe_for_two_pegs_) {
+        state_ = State::kSearch;
+        break;
+      }
+      probe_for_two_pegs_ = false;
+      state_ = State::kTwoPegs;
+      twoPegsResult(ctx, two_pegs_.afterProbe(ctx, tracker_, book_, port), port);
       break;
     case State::kTwoPegs:
-      if (two_pegs_.step(ctx, search_, tracker_, book_, port) == TwoPegBehaviour::Result::kResume) {
-        resumeSearch(ctx, port);
-      }
+      twoPegsResult(ctx, two_pegs_.step(ctx, search_, tracker_, book_, port), port);
       break;
     case State::kRoute:
       switch (route_.step(ctx, search_, tracker_, book_, port)) {

@@ -76,6 +76,9 @@ class Pipeline {
   void fail(const TickContext& ctx, const std::string& why);
   void finish(const TickContext& ctx);
   void resumeSearch(const TickContext& ctx, MotionPort& port);
+  /// Acts on what the two-peg manoeuvre's step said (the search resumes, or
+  /// a hold's chained contact goes to the probe).
+  void twoPegsResult(const TickContext& ctx, TwoPegBehaviour::Result r, MotionPort& port);
 
   PipelineParams pipeline_;
   State state_ = State::kIdle;
@@ -88,6 +91,7 @@ class Pipeline {
   TwoPegBehaviour two_pegs_;
   RouteBehaviour route_;
   ProbeBehaviour probe_;
+  bool probe_for_two_pegs_ = false;  // the probe running was asked for by a two-peg hold
 };
 
 }  // namespace capstan::engine

@@ -122,7 +122,7 @@ bool ProbeBehaviour::startTurn(const TickContext& ctx, ContactTracker& tracker, 
                             .eigenvalues()(0);
   char buf[224];
   std::snprintf(buf, sizeof buf,
-                "probe: the contact met at %.2f s is not estimated as the leg ends; the %s span turns %.0f deg about "
+                "probe: the contact met at %.2f s is chained and not yet estimated; the %s span turns %.0f deg about "
                 "%s (%s), the near lines' least information %.0f -> %.0f",
                 detected_s_, armName(plan->arm), plan->angle_rad * kRadToDeg, mmText(plan->center_B).c_str(),
                 span ? "the span the test chose" : "the span that adds the most", before, plan->min_eigenvalue);

@@ -4,6 +4,7 @@
 #include "engine/pipeline/contact_geometry.h"
 #include "engine/primitives/circle_around.h"
 
+#include <limits>
 #include <numbers>
 
 namespace capstan::engine {
@@ -169,17 +170,76 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
   // estimate move on, opened another record (a "new contact" while the arms
   // hold still): the peg is in the graph, and the new record never
   // converged in the tuning runs before 2 W.
+  // Ours: its estimate converged behind a gripper (the tracker's gate): the
+  // hold leans on two contacts, neither the post an earlier hold fixed, and
+  // holding on for 2 W only converges there again.
+  const bool two_contacts = book.active >= 0 && tracker.behindGripperSeen();
   const bool seen_again = book.active < 0 && tracker.inContact();
   const bool fixed_one = fixedCount(book) > fixed_at_start_;
-  if (refined || seen_again || fixed_one || ctx.t_s - move_t0_ > 2.0 * estimator_.W_s) {
-    if (book.active >= 0 && !book.contacts[book.active].converged) book.dropActive(ctx, "two pegs: the next move");
-    book.fixActive(ctx, port, "two pegs: the next move");
-    book.endChain();
-    tracker.leaveContact();
-    ++index_;
-    return startMove(ctx, tracker, book, port);
+  if (refined || seen_again || fixed_one || two_contacts || ctx.t_s - move_t0_ > 2.0 * estimator_.W_s) {
+    return endHold(ctx, tracker, book, port);
   }
+  if (chainOffFixed(ctx, tracker, book)) return Result::kProbe;
   return Result::kRunning;
+}
+
+TwoPegBehaviour::Result TwoPegBehaviour::endHold(const TickContext& ctx, ContactTracker& tracker, ContactBook& book,
+                                                 MotionPort& port) {
+  if (book.active >= 0 && !book.contacts[book.active].converged) book.dropActive(ctx, "two pegs: the next move");
+  book.fixActive(ctx, port, "two pegs: the next move");
+  book.endChain();
+  tracker.leaveContact();
+  ++index_;
+  return startMove(ctx, tracker, book, port);
+}
+
+TwoPegBehaviour::Result TwoPegBehaviour::afterProbe(const TickContext& ctx, ContactTracker& tracker,
+                                                    ContactBook& book, MotionPort& port) {
+  if (index_ >= moves_.size()) return startMove(ctx, tracker, book, port);
+  return endHold(ctx, tracker, book, port);
+}
+
+bool TwoPegBehaviour::chainOffFixed(const TickContext& ctx, ContactTracker& tracker, ContactBook& book) const {
+  const ContactRecord* rec = book.activeRecord();
+  if (pipeline_.probe_turn_rad <= 0.0 || !rec || rec->converged || book.last_fixed || !tracker.inContact()) {
+    return false;
+  }
+  const double f_min = 0.5 * pipeline_.tension_N;
+  if (ctx.f_R_B.norm() < f_min || ctx.f_L_B.norm() < f_min) return false;
+  // The last point an earlier hold of this manoeuvre fixed.
+  const ContactRecord* fixed = nullptr;
+  for (std::size_t i = first_record_; i < book.contacts.size(); ++i) {
+    if (book.contacts[i].fixed) fixed = &book.contacts[i];
+  }
+  if (!fixed) return false;
+  // A hook's two slots met at once: the mirror turns the DLO off the first
+  // hold's post on one span only, and the other span still runs straight to
+  // it. The DLO then lies on two posts, and eq. (5)'s two lines cross off
+  // both, up to 15 cm away by a gripper, where the hold fixed a point that
+  // matched nothing (9 of the 19 extra points of the failed tuning runs of
+  // generator seeds 1 and 4, two-slot and mixed). The contact is on the
+  // other span, past the known post: a chained one, which only the near
+  // lines' turn locates (the length along them is 5 times magnified there).
+  // Runs to it: its line passes the post within T_c1, the span lying on it
+  // or on the slot's other post beside it (12 to 25 mm apart on the cells
+  // the generator draws; the tuning holds passed the fixed post by 12 to
+  // 13 mm at 5 deg). The other line passes it farther than T_c1.
+  const auto across = [&](Arm arm) {
+    const Eigen::Vector3d& f = arm == Arm::kRight ? ctx.f_R_B : ctx.f_L_B;
+    const LineOffset o = lineOffset(f, fixed->estimate_B - ctx.pose(arm).translation());
+    return o.along_m > 0.0 ? o.across_m : std::numeric_limits<double>::infinity();
+  };
+  const double a_R = across(Arm::kRight), a_L = across(Arm::kLeft);
+  const bool on_R = a_R < estimator_.T_c1_m, on_L = a_L < estimator_.T_c1_m;
+  if (on_R == on_L) return false;
+  const Arm near = on_R ? Arm::kLeft : Arm::kRight;
+  const Eigen::Vector3d end = fixed->estimate_B;
+  if (!tracker.chainActive(book, near, end, pivot_B_)) return false;
+  book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1,
+                   std::string("two pegs: the ") + (on_R ? "right" : "left") + " wrist's line runs to the post fixed at " +
+                       mmText(end) + ": the contact is on the " + (near == Arm::kRight ? "right" : "left") +
+                       " span past it (chained), for the probe");
+  return true;
 }
 
 }  // namespace capstan::engine

@@ -18,10 +18,13 @@ namespace capstan::engine {
 /// refined for two_peg_refine_s after it converged, or given up after 2 W;
 /// a hold whose contact is one this leg already has, or that fixed its peg
 /// and saw the estimate move on, ends at once; a C near the tension limit
-/// stops there and the manoeuvre goes on (ours).
+/// stops there and the manoeuvre goes on (ours). A hold whose contact is
+/// met while one wrist's line still runs to the post an earlier hold fixed
+/// (a hook's two slots: the DLO lies on a post of each) is a chained contact
+/// on the other span, handed to the probe (kProbe); afterProbe() goes on.
 class TwoPegBehaviour {
  public:
-  enum class Result { kRunning, kResume };
+  enum class Result { kRunning, kResume, kProbe };
 
   TwoPegBehaviour(const EstimatorParams& estimator, const PipelineParams& pipeline)
       : estimator_(estimator), pipeline_(pipeline) {}
@@ -30,6 +33,9 @@ class TwoPegBehaviour {
   void start(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port);
   Result step(const TickContext& ctx, const SearchBehaviour& search, ContactTracker& tracker, ContactBook& book,
               MotionPort& port);
+  /// The probe a hold handed its contact to is done: the hold ends as it
+  /// would have (its contact fixed if it converged) and the next move starts.
+  Result afterProbe(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port);
   std::string stateName() const;
 
  private:
@@ -45,6 +51,12 @@ class TwoPegBehaviour {
   /// The two points this manoeuvre fixed, when they are one post seen from
   /// its two sides (oneWrap), become one at their midpoint (ours).
   void mergeOneWrap(const TickContext& ctx, ContactBook& book, MotionPort& port) const;
+  /// The hold's contact is chained off the point an earlier hold fixed:
+  /// exactly one wrist's line runs to that point, both spans taut (ours).
+  bool chainOffFixed(const TickContext& ctx, ContactTracker& tracker, ContactBook& book) const;
+  /// The hold ends: its contact fixed if converged, dropped if not, and the
+  /// next move starts.
+  Result endHold(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port);
 
   EstimatorParams estimator_;
   PipelineParams pipeline_;
