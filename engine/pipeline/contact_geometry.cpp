@@ -39,6 +39,23 @@ bool lineRunsTo(const Eigen::Vector3d& f, const Eigen::Vector3d& to, double angl
   return lineOffset(f, to).runsTo(angle_rad, across_m);
 }
 
+bool oppositeSides(const Eigen::Vector3d& offset_a, const Eigen::Vector3d& offset_b) {
+  if (offset_a.norm() < 1e-9 || offset_b.norm() < 1e-9) return false;
+  return offset_a.normalized().dot(offset_b.normalized()) < -0.5;
+}
+
+std::optional<Eigen::Vector3d> planarCrossing(const Eigen::Vector3d& a, const Eigen::Vector3d& f_a,
+                                              const Eigen::Vector3d& b, const Eigen::Vector3d& f_b) {
+  if (f_a.head<2>().norm() < 1e-12 || f_b.head<2>().norm() < 1e-12) return std::nullopt;
+  const Eigen::Vector2d u = f_a.head<2>().normalized(), v = f_b.head<2>().normalized();
+  const double det = u.x() * v.y() - u.y() * v.x();  // sin of the angle between them
+  if (std::abs(det) < 1e-6) return std::nullopt;
+  const Eigen::Vector2d d = (b - a).head<2>();
+  const double s = (d.x() * v.y() - d.y() * v.x()) / det;  // along u from a
+  const Eigen::Vector2d p = a.head<2>() + s * u;
+  return Eigen::Vector3d(p.x(), p.y(), 0.5 * (a.z() + b.z()));
+}
+
 TwoBends twoBends(const Eigen::Vector3d& p_R, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                   const Eigen::Vector3d& p_L) {
   const bool a_first = (a - p_R).head<2>().norm() <= (b - p_R).head<2>().norm();

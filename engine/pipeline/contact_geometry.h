@@ -41,6 +41,18 @@ LineOffset lineOffset(const Eigen::Vector3d& f, const Eigen::Vector3d& to);
 /// lineOffset(f, to).runsTo(angle_rad, across_m).
 bool lineRunsTo(const Eigen::Vector3d& f, const Eigen::Vector3d& to, double angle_rad, double across_m);
 
+/// Two contacts' surface offsets (each from the DLO's centre line towards
+/// its obstacle, ContactRecord::surface_offset_B) more than 120 deg apart:
+/// their obstacles lie on opposite sides of the DLO (a slot's two posts).
+/// False when either is zero (an unknown diameter, a fixture).
+bool oppositeSides(const Eigen::Vector3d& offset_a, const Eigen::Vector3d& offset_b);
+
+/// Where the line through `a` along `f_a` crosses the one through `b` along
+/// `f_b` in the board's plane (z: the mean of a's and b's); nullopt when
+/// they are parallel within 1e-6 rad.
+std::optional<Eigen::Vector3d> planarCrossing(const Eigen::Vector3d& a, const Eigen::Vector3d& f_a,
+                                              const Eigen::Vector3d& b, const Eigen::Vector3d& f_b);
+
 /// The contacted surface under the DLO at a contact whose centre-line point
 /// is p [m]: a cable radius [m] towards the obstacle, which lies along the
 /// pull of the two spans (the bisector of the directions from p to the

@@ -303,16 +303,13 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   // generator draws, nearer than T_c1 (two-slot cell 38 of tuning seed 1:
   // a slot's second post, probed in the two-peg manoeuvre, was dropped as
   // its first).
-  const auto sameSide = [&](const ContactRecord& other) {
-    const Eigen::Vector3d a = other.surface_offset_B, b = rec.surface_offset_B;
-    return a.norm() < 1e-9 || b.norm() < 1e-9 || a.normalized().dot(b.normalized()) > -0.5;
-  };
   bool again = false;
   if (ev == EstimateEvent::kConverged) {
     for (const auto& other : book.contacts) {
       const bool chain_end = last_fixed && !rec.off_known && other.estimate_B == *last_fixed;
       if (&other != &rec && other.converged && !chain_end && (other.sweep_leg == rec.sweep_leg || rec.off_known) &&
-          (other.estimate_B - book.est.estimate()).norm() < estimator_.T_c1_m && sameSide(other)) {
+          (other.estimate_B - book.est.estimate()).norm() < estimator_.T_c1_m &&
+          !oppositeSides(other.surface_offset_B, rec.surface_offset_B)) {
         again = true;
       }
     }

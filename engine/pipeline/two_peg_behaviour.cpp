@@ -232,6 +232,16 @@ bool TwoPegBehaviour::chainOffFixed(const TickContext& ctx, ContactTracker& trac
   const double a_R = across(Arm::kRight), a_L = across(Arm::kLeft);
   const bool on_R = a_R < estimator_.T_c1_m, on_L = a_L < estimator_.T_c1_m;
   if (on_R == on_L) return false;
+  // A slot's post may stand that near the far line with the DLO on one
+  // post only (the paper's configuration 3: 11 and 14 mm), and then eq. (5)
+  // is right. The lines leaning on two posts cross farther from the first
+  // hold's post than a hook's two slots stand apart: over 5 T_c1 (100 mm;
+  // 106 to 453 mm on the tuning holds that fixed a point off every post,
+  // 62 to 94 mm where the hold's point was on one; the generator draws
+  // slots 40 to 80 mm wide, configuration 3's crossings were 65 and 68 mm).
+  const std::optional<Eigen::Vector3d> x =
+      planarCrossing(ctx.X_R.translation(), ctx.f_R_B, ctx.X_L.translation(), ctx.f_L_B);
+  if (x && (*x - fixed->estimate_B).head<2>().norm() < 5.0 * estimator_.T_c1_m) return false;
   const Arm near = on_R ? Arm::kLeft : Arm::kRight;
   const Eigen::Vector3d end = fixed->estimate_B;
   if (!tracker.chainActive(book, near, end, pivot_B_)) return false;

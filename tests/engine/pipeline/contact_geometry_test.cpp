@@ -209,5 +209,27 @@ TEST(ContactGeometry, OneWrapIsTwoPointsWithinTheChordAndNoClearS) {
   EXPECT_FALSE(oneWrap(TwoBends{-0.3, -0.3, 0.06}, 0.04, s_bend));
 }
 
+
+TEST(ContactGeometry, PlanarCrossingOfTwoLines) {
+  const V a(0.0, 0.0, 0.02), b(1.0, 1.0, 0.04);
+  const auto x = planarCrossing(a, V(1.0, 0.0, 0.3), b, V(0.0, -2.0, 0.0));
+  ASSERT_TRUE(x.has_value());
+  EXPECT_TRUE(x->isApprox(V(1.0, 0.0, 0.03), 1e-12));  // z: the mean of the two origins'
+  // Behind either origin too: lines, not rays.
+  const auto behind = planarCrossing(a, V(-1.0, 0.0, 0.0), b, V(0.0, 1.0, 0.0));
+  ASSERT_TRUE(behind.has_value());
+  EXPECT_TRUE(behind->head<2>().isApprox(Eigen::Vector2d(1.0, 0.0), 1e-12));
+  EXPECT_FALSE(planarCrossing(a, V(1.0, 1.0, 0.0), b, V(-2.0, -2.0, 0.0)).has_value());  // parallel
+  EXPECT_FALSE(planarCrossing(a, V(0.0, 0.0, 1.0), b, V(1.0, 0.0, 0.0)).has_value());    // no planar direction
+}
+
+TEST(ContactGeometry, OppositeSidesOnlyBeyond120Degrees) {
+  EXPECT_TRUE(oppositeSides(V(0.002, 0.0, 0.0), V(-0.003, 0.0, 0.0)));
+  EXPECT_TRUE(oppositeSides(V(1.0, 0.0, 0.0), V(std::cos(2.2), std::sin(2.2), 0.0)));   // 126 deg
+  EXPECT_FALSE(oppositeSides(V(1.0, 0.0, 0.0), V(std::cos(2.0), std::sin(2.0), 0.0)));  // 115 deg
+  EXPECT_FALSE(oppositeSides(V(0.002, 0.0, 0.0), V(0.002, 0.001, 0.0)));
+  EXPECT_FALSE(oppositeSides(V::Zero(), V(-1.0, 0.0, 0.0)));  // unknown diameter
+}
+
 }  // namespace
 }  // namespace capstan::engine

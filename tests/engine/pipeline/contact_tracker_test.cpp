@@ -476,5 +476,29 @@ TEST(ContactTracker, NoSpanOffItsChainsEndOrBothIsNoContactAtTheLegsEnd) {
   }
 }
 
+
+TEST(ContactTracker, AnEstimateBehindAGripperIsNotAPoint) {
+  // Both lines pass through q, 3 cm beyond the left gripper: the right
+  // wrist pulls towards it, the left one away from it (as two lines leaning
+  // on two contacts can cross). The DLO leaves a gripper along its pull, so
+  // no contact of its span lies behind it: estimated again, said once.
+  Rig r;
+  const V q(0.43, 0.18, 0.03);
+  const V away = 2.0 * r.scene.p_L - q;
+  EXPECT_EQ(r.runUntil(K::kConverged, 400, [&] { return r.scene.ctx(q, away); }), -1);
+  EXPECT_TRUE(test::contactPoints(r.port.graph()).empty());
+  ASSERT_EQ(r.book.active, 0);
+  EXPECT_FALSE(r.book.contacts[0].converged);
+  EXPECT_TRUE(r.tracker.behindGripperSeen());
+  int said = 0;
+  for (const PipelineEvent& e : r.book.events.all()) said += e.text.find("behind the left gripper") != std::string::npos;
+  EXPECT_EQ(said, 1);
+  // The same pulls, both towards q ahead of each gripper, converge there.
+  Rig ahead;
+  const V p(0.43, 0.0, 0.03);
+  EXPECT_GT(ahead.runUntil(K::kConverged, 400, ahead.peg(p)), 0);
+  EXPECT_FALSE(ahead.tracker.behindGripperSeen());
+}
+
 }  // namespace
 }  // namespace capstan::engine

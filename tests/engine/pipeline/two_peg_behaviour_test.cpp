@@ -5,11 +5,14 @@
 
 #include "engine/pipeline/two_peg_behaviour.h"
 
+#include "engine/pipeline/contact_geometry.h"
+
 #include "fake_port.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
 
 namespace capstan::engine {
 namespace {
@@ -309,6 +312,92 @@ TEST(TwoPegBehaviour, TwoPointsOfOneManoeuvreFartherThanTwoTc1StayTwo) {
   int contacts_in_graph = 0;
   for (const FeaturePoint& p : r.port.graph().points()) contacts_in_graph += p.cls == FeatureClass::kUnilateral;
   EXPECT_EQ(contacts_in_graph, 2);
+}
+
+
+// The mirror's hold on a hook's two slots: the right span still runs to the
+// post the first hold fixed, the left one lies on a post of the other slot.
+// Their lines cross far off both (eq. 5 would fix a point there): the
+// contact is chained on the left span past the fixed post, for the probe.
+// Through one post, where the right line passes the fixed post by under
+// T_c1 but the lines cross within 5 T_c1 of it (configuration 3), the hold
+// estimates as before.
+struct MirrorHold {
+  V fixed_post;
+  R result = R::kRunning;
+  int ticks = 0;
+};
+MirrorHold holdAfterAFixedPost(Rig& r, const V& fixed_post, const std::function<TickContext()>& hold) {
+  r.tracker.setDloLength(0.40, 0.0);  // what the probe's guess needs
+  r.meetTwoPegs();
+  r.endMove(r.peg(fixed_post));
+  r.endMove(r.peg(fixed_post));
+  for (int ticks = 0; r.port.countStarted("C") == 2 && ticks < 2000; ++ticks) r.tick(r.peg(fixed_post));
+  MirrorHold m;
+  m.fixed_post = fixed_post;
+  EXPECT_EQ(r.book.contacts.size(), 1u);
+  if (r.book.contacts.empty() || !r.book.contacts[0].fixed) return m;
+  m.fixed_post = r.book.contacts[0].estimate_B;
+  r.endMove(r.peg(fixed_post));
+  r.endMove(r.peg(fixed_post));
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: estimate the peg left (eq. 5)");
+  for (; m.ticks < 2000 && m.result == R::kRunning &&
+         r.two_pegs.stateName() == "two pegs: estimate the peg left (eq. 5)";
+       ++m.ticks) {
+    m.result = r.tick(hold);
+  }
+  return m;
+}
+
+TEST(TwoPegBehaviour, AMirrorHoldWhoseOtherSpanRunsToTheFixedPostAndWhoseLinesCrossFarOffIsChainedForTheProbe) {
+  Rig r;
+  const V post_a(0.47, -0.04, 0.03);  // the first hold's post, on the right span
+  const V post_b(0.44, 0.05, 0.03);   // the other slot's, on the left span
+  const MirrorHold m = holdAfterAFixedPost(r, post_a, [&] { return r.scene.pegs(post_a, post_b); });
+  const TickContext c = r.scene.pegs(post_a, post_b);
+  const auto x = planarCrossing(c.X_R.translation(), c.f_R_B, c.X_L.translation(), c.f_L_B);
+  ASSERT_TRUE(x.has_value());
+  ASSERT_GT((*x - m.fixed_post).head<2>().norm(), 5.0 * r.params.estimator.T_c1_m);  // the setup's premise
+  EXPECT_EQ(m.result, R::kProbe);
+  EXPECT_LT(m.ticks, 5);  // decided before eq. (5) could converge there
+  ASSERT_GE(r.book.active, 0);
+  const ContactRecord& rec = r.book.contacts[r.book.active];
+  EXPECT_FALSE(rec.converged);
+  EXPECT_TRUE(rec.near_lines_only);
+  EXPECT_TRUE(rec.off_known);
+  ASSERT_TRUE(rec.probe_hint_B.has_value());
+  EXPECT_EQ(r.book.chain_side, Arm::kLeft);
+  ASSERT_TRUE(r.book.last_fixed.has_value());
+  EXPECT_TRUE(r.book.last_fixed->isApprox(m.fixed_post));
+  EXPECT_TRUE(r.tracker.chainedPending(r.book));
+  // The probe's centre: on the left wrist's line, where it passes p_i.
+  const auto guess = r.tracker.chainedGuess(c, r.book, Arm::kLeft);
+  ASSERT_TRUE(guess.has_value());
+  EXPECT_LT(lineOffset(c.f_L_B, *guess - c.X_L.translation()).across_m, 1e-9);
+  bool said = false;
+  for (const PipelineEvent& e : r.book.events.all()) said |= e.text.find("(chained), for the probe") != std::string::npos;
+  EXPECT_TRUE(said);
+  // Once the probe is done the hold ends as it would have: its contact
+  // dropped (it did not converge), and the next move starts.
+  EXPECT_EQ(r.two_pegs.afterProbe(r.ctx(c), r.tracker, r.book, r.port), R::kRunning);
+  EXPECT_EQ(r.book.active, -1);
+  EXPECT_FALSE(r.book.last_fixed.has_value());
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm forwards (C)");
+}
+
+TEST(TwoPegBehaviour, AMirrorHoldOnOnePostNearTheFixedOneIsEstimatedWithBothLines) {
+  Rig r;
+  const V post_a(0.45, -0.03, 0.03);
+  const V post_b(0.43, 0.03, 0.03);  // 63 mm on, as configuration 3's posts of two slots
+  const MirrorHold m = holdAfterAFixedPost(r, post_a, [&] { return r.scene.peg(post_b); });
+  const TickContext c = r.scene.peg(post_b);
+  // The right line to post_b passes the fixed post by under T_c1 (the premise).
+  ASSERT_LT(lineOffset(c.f_R_B, m.fixed_post - c.X_R.translation()).across_m, r.params.estimator.T_c1_m);
+  EXPECT_NE(m.result, R::kProbe);
+  ASSERT_EQ(r.book.contacts.size(), 2u);
+  EXPECT_TRUE(r.book.contacts[1].fixed);
+  EXPECT_FALSE(r.book.contacts[1].near_lines_only);
+  EXPECT_LT((r.book.contacts[1].estimate_B - post_b).norm(), 0.5e-3);
 }
 
 }  // namespace
