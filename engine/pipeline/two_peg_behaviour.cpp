@@ -215,15 +215,15 @@ bool TwoPegBehaviour::chainOffFixed(const TickContext& ctx, ContactTracker& trac
   // A hook's two slots met at once: the mirror turns the DLO off the first
   // hold's post on one span only, and the other span still runs straight to
   // it. The DLO then lies on two posts, and eq. (5)'s two lines cross off
-  // both, up to 15 cm away by a gripper, where the hold fixed a point that
+  // both, 10 to 45 cm away by a gripper, where the hold fixed a point that
   // matched nothing (9 of the 19 extra points of the failed tuning runs of
   // generator seeds 1 and 4, two-slot and mixed). The contact is on the
   // other span, past the known post: a chained one, which only the near
   // lines' turn locates (the length along them is 5 times magnified there).
   // Runs to it: its line passes the post within T_c1, the span lying on it
   // or on the slot's other post beside it (12 to 25 mm apart on the cells
-  // the generator draws; the tuning holds passed the fixed post by 12 to
-  // 13 mm at 5 deg). The other line passes it farther than T_c1.
+  // the generator draws; the tuning holds passed the fixed post by 11 to
+  // 17 mm, at about 5 deg). The other line passes it farther than T_c1.
   const auto across = [&](Arm arm) {
     const Eigen::Vector3d& f = arm == Arm::kRight ? ctx.f_R_B : ctx.f_L_B;
     const LineOffset o = lineOffset(f, fixed->estimate_B - ctx.pose(arm).translation());
