@@ -141,7 +141,7 @@ void Pipeline::twoPegsResult(const TickContext& ctx, TwoPegBehaviour::Result r, 
     case TwoPegBehaviour::Result::kProbe:
       state_ = State::kProbe;
       probe_for_two_pegs_ = true;
-      probe_.start(ctx, tracker_, book_, port);
+      probe_.start(ctx, tracker_, book_, port, true);
       break;
   }
 }

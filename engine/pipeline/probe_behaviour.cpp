@@ -67,12 +67,17 @@ std::optional<ProbePlan> planProbe(const std::vector<ProbeCandidate>& candidates
 }
 
 std::string ProbeBehaviour::stateName() const {
-  if (phase_ == Phase::kReturn) return "probe: back to where the leg ended (C)";
+  // A probe a two-peg hold asked for returns to that hold's pose.
+  if (phase_ == Phase::kReturn) {
+    return from_hold_ ? "probe: back to the two-peg hold (C)" : "probe: back to where the leg ended (C)";
+  }
   if (turns_.empty()) return "probe";
   return std::string("probe: ") + armName(turns_.back().arm) + " span turns about the contact (C)";
 }
 
-void ProbeBehaviour::start(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port) {
+void ProbeBehaviour::start(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port,
+                           bool from_hold) {
+  from_hold_ = from_hold;
   const ContactRecord* rec = book.activeRecord();
   key_ = rec ? rec->key : -1;
   detected_s_ = rec ? rec->detected_s : ctx.t_s;

@@ -64,7 +64,10 @@ class ProbeBehaviour {
   ProbeBehaviour(const EstimatorParams& estimator, const PipelineParams& pipeline)
       : estimator_(estimator), pipeline_(pipeline) {}
 
-  void start(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port);
+  /// `from_hold`: a two-peg hold asked for it (the way back is to the hold's
+  /// pose, which the state's name says).
+  void start(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port,
+             bool from_hold = false);
   Result step(const TickContext& ctx, const SearchBehaviour& search, ContactTracker& tracker, ContactBook& book,
               MotionPort& port);
   std::string stateName() const;
@@ -94,6 +97,7 @@ class ProbeBehaviour {
   double start_s_ = 0.0;
   std::vector<Turn> turns_;    // made so far, in order
   TurnBack turn_back_{false};  // a turn stops near the tension limit once it was under it
+  bool from_hold_ = false;  // started by a two-peg hold
 };
 
 }  // namespace capstan::engine
