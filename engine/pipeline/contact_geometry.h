@@ -36,10 +36,18 @@ struct LineOffset {
   bool runsTo(double max_angle_rad, double max_across_m) const {
     return along_m > 0.0 && (angle_rad < max_angle_rad || across_m < max_across_m);
   }
+  /// The point lies ahead on the line, within `max_across_m` of it.
+  bool passesWithin(double max_across_m) const { return along_m > 0.0 && across_m < max_across_m; }
 };
 LineOffset lineOffset(const Eigen::Vector3d& f, const Eigen::Vector3d& to);
 /// lineOffset(f, to).runsTo(angle_rad, across_m).
 bool lineRunsTo(const Eigen::Vector3d& f, const Eigen::Vector3d& to, double angle_rad, double across_m);
+
+/// Both wrists pull with over half of f_d (`tension_N`): both spans are
+/// taut enough for their lines to tell where the DLO bends.
+inline bool bothTaut(const Eigen::Vector3d& f_R, const Eigen::Vector3d& f_L, double tension_N) {
+  return f_R.norm() > 0.5 * tension_N && f_L.norm() > 0.5 * tension_N;
+}
 
 /// Two contacts' surface offsets (each from the DLO's centre line towards
 /// its obstacle, ContactRecord::surface_offset_B) more than 120 deg apart:

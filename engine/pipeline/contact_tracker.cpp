@@ -60,8 +60,7 @@ void ContactTracker::step(const TickContext& ctx, const Mode& mode, ContactBook&
   // long end, which in 3D kept both wrists from ever lining up within half
   // the contact angle again: no release, so no contact after the first leg.
   const double a_R = planarAngle(ctx.f_R_B, u), a_L = planarAngle(ctx.f_L_B, -u);
-  const double f_min = 0.5 * pipeline_.tension_N;  // a span under half of f_d is not taut enough to tell
-  const bool taut = ctx.f_R_B.norm() > f_min && ctx.f_L_B.norm() > f_min;
+  const bool taut = bothTaut(ctx.f_R_B, ctx.f_L_B, pipeline_.tension_N);
   const double on = pipeline_.contact_angle_rad;
   // Which way the contact pushes the DLO: against the net pull of the grippers.
   const Eigen::Vector3d pull = ctx.f_R_B + ctx.f_L_B;

@@ -4,7 +4,6 @@
 #include "engine/pipeline/contact_geometry.h"
 #include "engine/primitives/circle_around.h"
 
-#include <limits>
 #include <numbers>
 
 namespace capstan::engine {
@@ -195,8 +194,7 @@ TwoPegBehaviour::Result TwoPegBehaviour::endHold(const TickContext& ctx, Contact
 
 TwoPegBehaviour::Result TwoPegBehaviour::afterProbe(const TickContext& ctx, ContactTracker& tracker,
                                                     ContactBook& book, MotionPort& port) {
-  if (index_ >= moves_.size()) return startMove(ctx, tracker, book, port);
-  return endHold(ctx, tracker, book, port);
+  return endHold(ctx, tracker, book, port);  // a probe is only asked for in a hold (chainOffFixed)
 }
 
 bool TwoPegBehaviour::chainOffFixed(const TickContext& ctx, ContactTracker& tracker, ContactBook& book) const {
@@ -204,8 +202,7 @@ bool TwoPegBehaviour::chainOffFixed(const TickContext& ctx, ContactTracker& trac
   if (pipeline_.probe_turn_rad <= 0.0 || !rec || rec->converged || book.last_fixed || !tracker.inContact()) {
     return false;
   }
-  const double f_min = 0.5 * pipeline_.tension_N;
-  if (ctx.f_R_B.norm() < f_min || ctx.f_L_B.norm() < f_min) return false;
+  if (!bothTaut(ctx.f_R_B, ctx.f_L_B, pipeline_.tension_N)) return false;
   // The last point an earlier hold of this manoeuvre fixed.
   const ContactRecord* fixed = nullptr;
   for (std::size_t i = first_record_; i < book.contacts.size(); ++i) {
@@ -224,13 +221,11 @@ bool TwoPegBehaviour::chainOffFixed(const TickContext& ctx, ContactTracker& trac
   // or on the slot's other post beside it (12 to 25 mm apart on the cells
   // the generator draws; the tuning holds passed the fixed post by 11 to
   // 17 mm, at about 5 deg). The other line passes it farther than T_c1.
-  const auto across = [&](Arm arm) {
+  const auto on = [&](Arm arm) {
     const Eigen::Vector3d& f = arm == Arm::kRight ? ctx.f_R_B : ctx.f_L_B;
-    const LineOffset o = lineOffset(f, fixed->estimate_B - ctx.pose(arm).translation());
-    return o.along_m > 0.0 ? o.across_m : std::numeric_limits<double>::infinity();
+    return lineOffset(f, fixed->estimate_B - ctx.pose(arm).translation()).passesWithin(estimator_.T_c1_m);
   };
-  const double a_R = across(Arm::kRight), a_L = across(Arm::kLeft);
-  const bool on_R = a_R < estimator_.T_c1_m, on_L = a_L < estimator_.T_c1_m;
+  const bool on_R = on(Arm::kRight), on_L = on(Arm::kLeft);
   if (on_R == on_L) return false;
   // A slot's post may stand that near the far line with the DLO on one
   // post only (the paper's configuration 3: 11 and 14 mm), and then eq. (5)

@@ -44,8 +44,7 @@ WristTare::Result WristTare::step(const TickContext& ctx, ContactBook& book, Mot
   const Eigen::Vector3d u = (p_L - p_R).normalized();
   char buf[256];
   const double off_R = planarAngle(fR, u), off_L = planarAngle(fL, -u);
-  const double f_min = 0.5 * pipeline_.tension_N;
-  if (fR.norm() < f_min || fL.norm() < f_min || off_R > pipeline_.contact_angle_rad ||
+  if (!bothTaut(fR, fL, pipeline_.tension_N) || off_R > pipeline_.contact_angle_rad ||
       off_L > pipeline_.contact_angle_rad) {
     std::snprintf(buf, sizeof buf,
                   "wrists left as calibrated: the DLO is not straight and taut (pulls %.2f %.2f N, %.1f %.1f deg off "
