@@ -10,8 +10,12 @@
 namespace capstan::engine {
 namespace {
 // B's speed while it checks for a fixture [m/s] (ours: slow enough that the
-// follower keeps the span taut).
-constexpr double kCheckSpeed_m_s = 0.02;
+// follower keeps the span taut). 0.02 m/s until stop 30: the two checks
+// took 30 s of a run's 150 s. At 0.04 every fixture of generator seeds 1
+// and 5 was still found, runs passed as often on seeds 1, 4 and 5 (231
+// against 232 of 312), and 2 timed out instead of 11 (docs/method.md, the
+// fixture branch).
+constexpr double kCheckSpeed_m_s = 0.04;
 }  // namespace
 
 void FixtureBehaviour::start(const TickContext& ctx, MotionPort& port) { enter(Phase::kCheckLeft, ctx, port); }

@@ -1,6 +1,8 @@
 // classifyContacts (Algorithm 2's classification at the end of the search):
 // a forward and a backward contact within slot_pairing_m of each other are
-// the two sides of a slot (B, j = 1, 2); every other converged one stays U.
+// the two sides of a slot (B, j = 1, 2), and so are two left unpaired whose
+// obstacles lie on opposite sides of the DLO (ours); every other converged
+// one stays U.
 
 #include "engine/pipeline/classification.h"
 
@@ -20,9 +22,10 @@ struct Rig {
 
   /// A converged contact met on `leg` at p, with its U point in the graph
   /// (appended before the left gripper). Returns its index in the book.
-  int add(const V& p, int leg, bool converged = true) {
+  int add(const V& p, int leg, bool converged = true, const V& surface_offset = V::Zero()) {
     ContactRecord rec;
     rec.sweep_leg = leg;
+    rec.surface_offset_B = surface_offset;
     rec.estimate_B = p;
     rec.converged = converged;
     if (converged) {
@@ -104,6 +107,34 @@ TEST(Classification, ContactsMetOnTheSameLegNeverPair) {
   const int c = r.add(V(0.40, 0.10, 0.03), -1), d = r.add(V(0.41, 0.10, 0.03), -1);
   r.classify();
   for (int i : {a, b, c, d}) EXPECT_EQ(r.book.contacts[i].cls, FeatureClass::kUnilateral) << i;
+}
+
+TEST(Classification, ContactsOnOneLegWithObstaclesOnOppositeSidesOfTheDloAreASlot) {
+  Rig r;
+  const V ahead(0.0025, 0.0, 0.0), behind(-0.0025, 0.0, 0.0);  // a cable radius to each obstacle
+  // A slot's posts met on one leg (the two-peg manoeuvre and its probe).
+  const int a = r.add(V(0.40, -0.05, 0.03), +1, true, ahead), b = r.add(V(0.415, -0.04, 0.03), +1, true, behind);
+  // Two pegs as close, both ahead of the DLO: not a slot.
+  const int c = r.add(V(0.40, 0.05, 0.03), +1, true, ahead), d = r.add(V(0.415, 0.06, 0.03), +1, true, ahead);
+  r.classify();
+  EXPECT_EQ(r.book.contacts[a].cls, FeatureClass::kBilateral);
+  EXPECT_EQ(r.book.contacts[b].cls, FeatureClass::kBilateral);
+  EXPECT_EQ(r.book.contacts[a].bilateral_index, 1);
+  EXPECT_EQ(r.book.contacts[b].bilateral_index, 2);
+  EXPECT_EQ(r.book.contacts[c].cls, FeatureClass::kUnilateral);
+  EXPECT_EQ(r.book.contacts[d].cls, FeatureClass::kUnilateral);
+}
+
+TEST(Classification, ALegPairComesBeforeOneByItsSides) {
+  Rig r;
+  const V ahead(0.0025, 0.0, 0.0), behind(-0.0025, 0.0, 0.0);
+  const int f = r.add(V(0.40, 0.0, 0.03), +1, true, ahead);
+  const int side = r.add(V(0.41, 0.01, 0.03), +1, true, behind);  // opposite f, 14 mm
+  const int back = r.add(V(0.405, 0.0, 0.03), -1, true, behind);  // met backward, 5 mm from f
+  r.classify();
+  EXPECT_EQ(r.book.contacts[f].bilateral_index, 1);
+  EXPECT_EQ(r.book.contacts[back].bilateral_index, 2);
+  EXPECT_EQ(r.book.contacts[side].cls, FeatureClass::kUnilateral);
 }
 
 TEST(Classification, BackwardContactPairsWithTheNearestForwardOne) {

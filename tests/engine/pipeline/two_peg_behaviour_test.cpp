@@ -400,5 +400,102 @@ TEST(TwoPegBehaviour, AMirrorHoldOnOnePostNearTheFixedOneIsEstimatedWithBothLine
   EXPECT_LT((r.book.contacts[1].estimate_B - post_b).norm(), 0.5e-3);
 }
 
+
+// The first hold after p_i was a post (a hook's slot met first, its other
+// slot's post next): the first C turns the right span about p_i, and at the
+// hold that span still runs straight to it while the left one lies on a
+// post of the other slot. Eq. (5)'s lines cross on the right span between
+// its gripper and p_i, where no contact can be: p_i is fixed again and the
+// hold's contact is chained on the left span past it, placed by the DLO's
+// length. A right span that turned about another point (the post of its
+// span, 36 mm from p_i on configuration 3) leaves the hold as it was.
+struct PivotHold {
+  V pivot;
+  R result = R::kRunning;
+  int ticks = 0;
+};
+PivotHold firstHoldAfterTurningAbout(Rig& r, const V& turn_centre) {
+  r.tracker.setDloLength(0.40, 0.0);
+  r.meetTwoPegs();
+  PivotHold h;
+  h.pivot = kPeg1;  // where p_i converged before the second peg
+  // The first C: the right gripper circles p_i forwards by theta_d, its
+  // span on turn_centre.
+  const V r0 = r.scene.p_R - h.pivot;
+  const double theta = r.params.pipeline.theta_d_rad;
+  for (int k = 0; k <= 50; ++k) {
+    r.scene.p_R = h.pivot + Eigen::AngleAxisd(theta * k / 50.0, V::UnitZ()) * r0;
+    r.tick([&] { return r.scene.pegs(turn_centre, kPeg2); });
+  }
+  r.endMove([&] { return r.scene.pegs(turn_centre, kPeg2); });
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: left arm backwards (C)");
+  return h;
+}
+// The other slot's post: on the left wrist's line through where it crosses
+// the right line 40 mm from the right gripper (the premise, checked).
+V otherSlotPost(const Rig& r, const V& pivot) {
+  const V x = r.scene.p_R + 0.04 * (pivot - r.scene.p_R).normalized();
+  return r.scene.p_L + 0.4 * (x - r.scene.p_L);
+}
+R holdOn(Rig& r, const V& right_post, const V& left_post, int* ticks) {
+  r.endMove([&] { return r.scene.pegs(right_post, left_post); });
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: estimate the peg left (eq. 5)");
+  R result = R::kRunning;
+  for (*ticks = 0; *ticks < 10 && result == R::kRunning; ++*ticks) {
+    result = r.tick([&] { return r.scene.pegs(right_post, left_post); });
+  }
+  return result;
+}
+
+TEST(TwoPegBehaviour, AFirstHoldWhoseRightSpanTurnedAboutPiAndStillRunsToItIsChainedOffPi) {
+  Rig r;
+  const PivotHold h = firstHoldAfterTurningAbout(r, kPeg1);
+  const V post_b = otherSlotPost(r, h.pivot);
+  const TickContext c = r.scene.pegs(h.pivot, post_b);
+  const auto x = planarCrossing(c.X_R.translation(), c.f_R_B, c.X_L.translation(), c.f_L_B);
+  ASSERT_TRUE(x.has_value());
+  ASSERT_GT((*x - h.pivot).head<2>().norm(), 5.0 * r.params.estimator.T_c1_m);  // the premise
+  int ticks = 0;
+  EXPECT_EQ(holdOn(r, h.pivot, post_b, &ticks), R::kProbe);
+  EXPECT_LT(ticks, 5);  // before eq. (5) could converge at the crossing
+  // p_i is back, fixed, in the graph.
+  ASSERT_EQ(r.book.contacts.size(), 2u);
+  const ContactRecord* restored = nullptr;
+  for (const ContactRecord& rec : r.book.contacts) restored = rec.fixed ? &rec : restored;
+  ASSERT_NE(restored, nullptr);
+  EXPECT_LT((restored->estimate_B - h.pivot).norm(), 1e-3);
+  const FeaturePoint* fp = r.port.graph().find(restored->point_id);
+  ASSERT_NE(fp, nullptr);
+  EXPECT_TRUE(fp->fixed);
+  EXPECT_EQ(test::contactPoints(r.port.graph()).size(), 1u);
+  // The hold's contact: chained on the left span past p_i, by the length.
+  ASSERT_GE(r.book.active, 0);
+  const ContactRecord& rec = r.book.contacts[r.book.active];
+  EXPECT_FALSE(rec.converged);
+  EXPECT_TRUE(rec.off_known);
+  EXPECT_FALSE(rec.near_lines_only);
+  EXPECT_FALSE(rec.probe_hint_B.has_value());
+  EXPECT_EQ(r.book.chain_side, Arm::kLeft);
+  ASSERT_TRUE(r.book.last_fixed.has_value());
+  EXPECT_TRUE(r.book.last_fixed->isApprox(restored->estimate_B));
+  EXPECT_TRUE(r.tracker.chainedPending(r.book));
+  bool said = false;
+  for (const PipelineEvent& e : r.book.events.all()) said |= e.text.find("a post, not two pegs' crossing") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
+TEST(TwoPegBehaviour, AFirstHoldWhoseRightSpanTurnedAboutAnotherPostIsEstimatedAsBefore) {
+  Rig r;
+  const PivotHold h = firstHoldAfterTurningAbout(r, kPeg1 + V(0.0, -0.036, 0.0));
+  const V post_b = otherSlotPost(r, h.pivot);
+  int ticks = 0;
+  EXPECT_EQ(holdOn(r, h.pivot, post_b, &ticks), R::kRunning);
+  EXPECT_TRUE(r.book.contacts.size() <= 1u);
+  for (const ContactRecord& rec : r.book.contacts) EXPECT_FALSE(rec.fixed);
+  for (const PipelineEvent& e : r.book.events.all()) {
+    EXPECT_EQ(e.text.find("a post, not two pegs' crossing"), std::string::npos);
+  }
+}
+
 }  // namespace
 }  // namespace capstan::engine
