@@ -10,12 +10,14 @@
 namespace capstan::engine {
 namespace {
 // B's speed while it checks for a fixture [m/s] (ours: slow enough that the
-// follower keeps the span taut). 0.02 m/s until stop 30: the two checks
-// took 30 s of a run's 150 s. At 0.04 every fixture of generator seeds 1
-// and 5 was still found, runs passed as often on seeds 1, 4 and 5 (231
-// against 232 of 312), and 2 timed out instead of 11 (docs/method.md, the
-// fixture branch).
-constexpr double kCheckSpeed_m_s = 0.04;
+// follower keeps the span taut). The two checks take 30 s of a run's 150 s.
+// At 0.04 m/s (tried at stops 29 and 30) the generated fixture cells were
+// all still found and runs passed as often on seeds 1, 4 and 5 (231
+// against 232 of 312) in 12 to 14 s less, but configuration 4, told the
+// world exactly in the ideal world, took its fixture for one beyond the
+// wrong gripper (eq. (1)'s pull at the detection pointed the other way)
+// and never estimated it (docs/method.md, the fixture branch).
+constexpr double kCheckSpeed_m_s = 0.02;
 }  // namespace
 
 void FixtureBehaviour::start(const TickContext& ctx, MotionPort& port) { enter(Phase::kCheckLeft, ctx, port); }
