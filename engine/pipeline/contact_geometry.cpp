@@ -118,7 +118,6 @@ std::optional<Eigen::Vector3d> lengthConstrainedPoint(const Eigen::Vector3d& p_n
 void NearLineTriangulation::reset() {
   A_.setZero();
   b_.setZero();
-  c_ = 0.0;
   u0_.setZero();
   n_ = 0;
   spread_rad_ = 0.0;
@@ -129,7 +128,6 @@ void NearLineTriangulation::add(const Eigen::Vector3d& u_n, const Eigen::Vector3
   if (n_ == 0) u0_ = u_n;
   A_ += M;
   b_ += M * p_n;
-  c_ += p_n.dot(M * p_n);
   ++n_;
   spread_rad_ = std::max(spread_rad_, angleBetween(u_n, u0_));
 }
@@ -138,13 +136,6 @@ std::optional<Eigen::Vector3d> NearLineTriangulation::crossing() const {
   const Eigen::Vector3d p = A_.ldlt().solve(b_);
   if (!p.allFinite()) return std::nullopt;
   return p;
-}
-
-double NearLineTriangulation::rmsDistance_m(const Eigen::Vector3d& x) const {
-  if (n_ == 0) return 0.0;
-  // sum |(I - u u^T)(x - p)|^2 = x^T A x - 2 b^T x + c.
-  const double sum = x.dot(A_ * x) - 2.0 * b_.dot(x) + c_;
-  return std::sqrt(std::max(0.0, sum) / static_cast<double>(n_));
 }
 
 }  // namespace capstan::engine

@@ -145,9 +145,6 @@ class NearLineTriangulation {
   int lines() const { return n_; }
   /// The crossing (nullopt if not finite).
   std::optional<Eigen::Vector3d> crossing() const;
-  /// The lines' root-mean-square distance from x [m]: a few mm when they
-  /// all turned about one point, more when the span changed contacts.
-  double rmsDistance_m(const Eigen::Vector3d& x) const;
   /// The information the lines hold on the crossing in the board's plane:
   /// the x-y block of sum(I - u u^T), one line a tick [1]. Its smallest
   /// eigenvalue grows with the turn of the lines (0 while they are parallel).
@@ -156,7 +153,6 @@ class NearLineTriangulation {
  private:
   Eigen::Matrix3d A_ = Eigen::Matrix3d::Zero();
   Eigen::Vector3d b_ = Eigen::Vector3d::Zero();
-  double c_ = 0.0;
   Eigen::Vector3d u0_ = Eigen::Vector3d::Zero();
   int n_ = 0;
   double spread_rad_ = 0.0;

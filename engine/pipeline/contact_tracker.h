@@ -83,21 +83,11 @@ class ContactTracker {
   /// The contact in hand, not converged, is a chained one on `near`'s span
   /// past the known point `end` the other span runs to (ours: a two-peg
   /// hold whose other span still lies on the post an earlier hold fixed);
-  /// the probe looks for it on the near line nearest `hint`, and its
-  /// filter, started over, takes the near lines' crossing alone (the DLO
-  /// lies on three contacts or more, and its length misplaces it); without
-  /// a hint, where the DLO's length puts it, as a chained contact met on a
-  /// leg (the DLO on the chain's end and on it). False, with nothing
-  /// changed, for the one-sensor baseline, an unknown DLO length, or no
-  /// record in hand.
-  bool chainActive(ContactBook& book, Arm near, const Eigen::Vector3d& end,
-                   const std::optional<Eigen::Vector3d>& hint);
-  /// A converged contact given up earlier (the two-peg manoeuvre's p_i,
-  /// taken for the crossing of two pegs' lines) is a contact after all
-  /// (ours): back in the book fixed, not in hand, and in the graph in its
-  /// place along the gripper line. `why` ends its event.
-  void restoreFixed(const TickContext& ctx, ContactBook& book, MotionPort& port, ContactRecord rec,
-                    const std::string& why);
+  /// the probe looks for it on the near line nearest `hint`.
+  /// Its filter starts over, estimated from the near lines (what the probe
+  /// turns); false, with nothing changed, for the one-sensor baseline, an
+  /// unknown DLO length, or no record in hand.
+  bool chainActive(ContactBook& book, Arm near, const Eigen::Vector3d& end, const Eigen::Vector3d& hint);
   /// A chained contact is in hand and its estimate has not converged: the
   /// DLO lies on it and on the chain (what the probe acts on).
   bool chainedPending(const ContactBook& book) const;

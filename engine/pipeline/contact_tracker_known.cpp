@@ -71,13 +71,13 @@ bool ContactTracker::openBentSpan(const TickContext& ctx, ContactBook& book, int
 }
 
 bool ContactTracker::chainActive(ContactBook& book, Arm near, const Eigen::Vector3d& end,
-                                 const std::optional<Eigen::Vector3d>& hint) {
+                                 const Eigen::Vector3d& hint) {
   ContactRecord* rec = book.activeRecord();
   if (!rec || rec->converged || !in_contact_ || dlo_length_m_ <= 0.0 || kind_ == EstimatorKind::kOneSensor) {
     return false;
   }
   rec->off_known = true;
-  rec->near_lines_only = triangulate_ && hint.has_value();
+  rec->near_lines_only = triangulate_;
   rec->probe_hint_B = hint;
   book.chain_end_R = end;
   book.chain_end_L = end;
@@ -89,23 +89,6 @@ bool ContactTracker::chainActive(ContactBook& book, Arm near, const Eigen::Vecto
   watch_.active = false;
   estimateAgain(book, false);
   return true;
-}
-
-void ContactTracker::restoreFixed(const TickContext& ctx, ContactBook& book, MotionPort& port, ContactRecord rec,
-                                  const std::string& why) {
-  // In its place between the grippers, as a first contact is: by its
-  // projection on the gripper line, whatever chain is in hand.
-  const std::optional<Eigen::Vector3d> chain = book.last_fixed;
-  book.last_fixed.reset();
-  insertContactPoint(ctx, book, port, rec);
-  book.last_fixed = chain;
-  rec.converged = true;
-  rec.fixed = true;
-  rec.fixed_s = ctx.t_s;
-  if (FeaturePoint* fp = port.graph().find(rec.point_id)) fp->fixed = true;
-  book.contacts.push_back(rec);
-  book.events.push(PipelineEvent::Kind::kFixed, ctx.t_s, rec.point_id,
-                   "p_i fixed at " + mmText(rec.estimate_B) + " (" + why + ")");
 }
 
 bool ContactTracker::chainedPending(const ContactBook& book) const {

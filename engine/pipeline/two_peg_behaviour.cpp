@@ -9,9 +9,6 @@
 namespace capstan::engine {
 namespace {
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-// The most a C's lines may pass their crossing by, rms, for its span to
-// have turned about one point [m] (ours; 0.3 to 0.9 mm on single posts).
-constexpr double kPivotRms_m = 0.005;
 
 int fixedCount(const ContactBook& book) {
   int n = 0;
@@ -33,19 +30,9 @@ void TwoPegBehaviour::start(const TickContext& ctx, ContactTracker& tracker, Con
   pivot_B_ = book.mon.accepted().value_or(book.active >= 0 ? book.contacts[book.active].estimate_B
                                                            : Eigen::Vector3d(0.5 * (ctx.X_R.translation() +
                                                                                     ctx.X_L.translation())));
-  // What was estimated leans on both pegs: not a feature point. Its record
-  // is kept aside: a C that turns a span about it says it was a post
-  // (chainOffPivot).
-  pivot_record_.reset();
-  turned_about_pivot_[0] = turned_about_pivot_[1] = false;
+  // What was estimated leans on both pegs: not a feature point.
   if (book.active >= 0) {
-    ContactRecord& rec = book.contacts[book.active];
-    if (rec.converged) {
-      pivot_record_ = rec;
-      pivot_record_->estimate_B = book.pointOf(rec);
-      pivot_record_->point_id = -1;
-    }
-    if (rec.point_id >= 0) port.graph().remove(rec.point_id);
+    if (book.contacts[book.active].point_id >= 0) port.graph().remove(book.contacts[book.active].point_id);
     book.eraseActive();
   }
   tracker.leaveContact();
@@ -66,7 +53,6 @@ TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, Conta
                                                    ContactBook& book, MotionPort& port) {
   move_t0_ = ctx.t_s;
   turn_back_.disarm();
-  move_tri_.reset();
   fixed_at_start_ = fixedCount(book);
   if (index_ >= moves_.size()) {
     mergeOneWrap(ctx, book, port);
@@ -148,8 +134,6 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
   if (index_ >= moves_.size()) return Result::kRunning;
   const Move& st = moves_[index_];
   if (st.arm) {
-    const Eigen::Vector3d& f = ctx.force(*st.arm);
-    if (f.head<2>().norm() > 0.5 * pipeline_.tension_N) move_tri_.add(f.normalized(), ctx.pose(*st.arm).translation());
     // As a search leg does (ours): C stops before the tension limit would
     // stop it and end the run, and the manoeuvre goes on from there. Two of
     // 64 tuning runs failed on the limit in the mirror's C. The stopped C
@@ -160,12 +144,10 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
       port.run(nullptr);
       book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1,
                        "two pegs: tension near the limit, C stops there and the manoeuvre goes on");
-      noteTurn(*st.arm);
       ++index_;
       return startMove(ctx, tracker, book, port);
     }
     if (primitiveEnded(port)) {
-      noteTurn(*st.arm);
       ++index_;
       return startMove(ctx, tracker, book, port);
     }
@@ -196,7 +178,6 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
   if (refined || seen_again || fixed_one || two_contacts || ctx.t_s - move_t0_ > 2.0 * estimator_.W_s) {
     return endHold(ctx, tracker, book, port);
   }
-  if (chainOffPivot(ctx, tracker, book, port)) return Result::kProbe;
   if (chainOffFixed(ctx, tracker, book)) return Result::kProbe;
   return Result::kRunning;
 }
@@ -263,72 +244,6 @@ bool TwoPegBehaviour::chainOffFixed(const TickContext& ctx, ContactTracker& trac
                    std::string("two pegs: the ") + (on_R ? "right" : "left") + " wrist's line runs to the post fixed at " +
                        mmText(end) + ": the contact is on the " + (near == Arm::kRight ? "right" : "left") +
                        " span past it (chained), for the probe");
-  return true;
-}
-
-void TwoPegBehaviour::noteTurn(Arm mover) {
-  // The C turns the mover's span by theta_d (20 deg) about p_i. Resting on
-  // a post, its lines turn about it (the least-squares crossing of the
-  // raw lines through the TCP, a post's radius or so from the contact:
-  // 11 mm on two-slot cell 49 of generator seed 5, 0.9 mm rms); resting on
-  // two pegs with p_i their lines' crossing between them, about the post
-  // of its span (36 mm from p_i on the paper's configuration 3); leaving
-  // one for another, about neither (2 mm rms and more).
-  bool turned = false;
-  if (move_tri_.spread_rad() > pipeline_.triangulation_spread_rad) {
-    if (const auto x = move_tri_.crossing()) {
-      turned = (*x - pivot_B_).head<2>().norm() < estimator_.T_c1_m && move_tri_.rmsDistance_m(*x) < kPivotRms_m;
-    }
-  }
-  turned_about_pivot_[mover == Arm::kRight ? 0 : 1] = turned;
-}
-
-bool TwoPegBehaviour::chainOffPivot(const TickContext& ctx, ContactTracker& tracker, ContactBook& book,
-                                    MotionPort& port) {
-  const ContactRecord* rec = book.activeRecord();
-  if (pipeline_.probe_turn_rad <= 0.0 || !pivot_record_ || !rec || rec->converged || book.last_fixed ||
-      !tracker.inContact() || !bothTaut(ctx.f_R_B, ctx.f_L_B, pipeline_.tension_N)) {
-    return false;
-  }
-  // A hook's slot met first, then its other slot's post (two-slot cells):
-  // p_i was a post, and the first C turned its span about it. At the hold
-  // that span still runs straight to it, the other lies on a post of the
-  // other slot, and eq. (5)'s two lines cross on the first span between
-  // its gripper and p_i (48 to 140 mm from it on the two-slot cells of
-  // generator seed 5 whose first hold fixed a point there): no contact can
-  // be there, the DLO passing it straight on to p_i. The contact is on the
-  // other span past p_i, a chained one, as in chainOffFixed.
-  const auto runs = [&](Arm arm) {
-    return turned_about_pivot_[arm == Arm::kRight ? 0 : 1] &&
-           lineOffset(ctx.force(arm), pivot_B_ - ctx.pose(arm).translation()).passesWithin(estimator_.T_c1_m);
-  };
-  const bool on_R = runs(Arm::kRight), on_L = runs(Arm::kLeft);
-  if (on_R == on_L) return false;
-  // The same bar as chainOffFixed's: lines that cross within 5 T_c1 of p_i
-  // may lean on its post alone.
-  const std::optional<Eigen::Vector3d> x =
-      planarCrossing(ctx.X_R.translation(), ctx.f_R_B, ctx.X_L.translation(), ctx.f_L_B);
-  if (x && (*x - pivot_B_).head<2>().norm() < 5.0 * estimator_.T_c1_m) return false;
-  // Not a contact already known from its other side: a peg met on the
-  // forward leg and again on the backward one stands its diameter and the
-  // DLO's apart (36 mm on pegs cell 9 of tuning seed 1, where p_i, restored,
-  // was an extra point); a slot's posts stand 12 to 25 mm apart.
-  for (const ContactRecord& other : book.contacts) {
-    if (other.converged && (other.estimate_B - pivot_B_).norm() < 2.0 * estimator_.T_c1_m) return false;
-  }
-  const Arm near = on_R ? Arm::kLeft : Arm::kRight;
-  tracker.restoreFixed(ctx, book, port, *pivot_record_,
-                       std::string("two pegs: the ") + (on_R ? "right" : "left") +
-                           " span turned about it and runs to it: a post, not two pegs' crossing");
-  pivot_record_.reset();
-  // The DLO lies on p_i and on the contact: its length places it on the
-  // near line (on two-slot cell 49 of generator seed 5 the near line's
-  // point nearest p_i was 70 mm past the post, and the probe turned about
-  // it to 13 mm off).
-  if (!tracker.chainActive(book, near, pivot_B_, std::nullopt)) return false;
-  book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1,
-                   std::string("two pegs: the contact is on the ") + (near == Arm::kRight ? "right" : "left") +
-                       " span past " + mmText(pivot_B_) + " (chained), for the probe");
   return true;
 }
 

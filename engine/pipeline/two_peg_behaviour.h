@@ -54,13 +54,6 @@ class TwoPegBehaviour {
   /// The hold's contact is chained off the point an earlier hold fixed:
   /// exactly one wrist's line runs to that point, both spans taut (ours).
   bool chainOffFixed(const TickContext& ctx, ContactTracker& tracker, ContactBook& book) const;
-  /// The mover's span turned about p_i through its last C (its lines'
-  /// crossing within T_c1 of p_i, ours): p_i is a post the DLO lies on.
-  void noteTurn(Arm mover);
-  /// The hold's contact is chained off p_i: exactly one span that turned
-  /// about p_i still runs to it and the lines cross far from it; p_i,
-  /// dropped at the start as two pegs' crossing, is fixed again (ours).
-  bool chainOffPivot(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port);
   /// The hold ends: its contact fixed if converged, dropped if not, and the
   /// next move starts.
   Result endHold(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port);
@@ -74,9 +67,6 @@ class TwoPegBehaviour {
   int fixed_at_start_ = 0;     // the contacts fixed when this move started
   std::size_t first_record_ = 0;  // book.contacts' size as the manoeuvre started
   TurnBack turn_back_{false};  // this C may stop near the tension limit once it was under it
-  NearLineTriangulation move_tri_;  // the mover's lines through this C
-  bool turned_about_pivot_[2] = {false, false};  // by arm (right, left): its last C turned its span about p_i
-  std::optional<ContactRecord> pivot_record_;   // p_i's record as the manoeuvre dropped it (converged)
 };
 
 }  // namespace capstan::engine
