@@ -222,8 +222,8 @@ bool TwoPegBehaviour::chainOffFixed(const TickContext& ctx, ContactTracker& trac
   // the generator draws; the tuning holds passed the fixed post by 11 to
   // 17 mm, at about 5 deg). The other line passes it farther than T_c1.
   const auto on = [&](Arm arm) {
-    const Eigen::Vector3d& f = arm == Arm::kRight ? ctx.f_R_B : ctx.f_L_B;
-    return lineOffset(f, fixed->estimate_B - ctx.pose(arm).translation()).passesWithin(estimator_.T_c1_m);
+    return lineOffset(ctx.force(arm), fixed->estimate_B - ctx.pose(arm).translation())
+        .passesWithin(estimator_.T_c1_m);
   };
   const bool on_R = on(Arm::kRight), on_L = on(Arm::kLeft);
   if (on_R == on_L) return false;
