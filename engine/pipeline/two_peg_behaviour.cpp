@@ -4,11 +4,14 @@
 #include "engine/pipeline/contact_geometry.h"
 #include "engine/primitives/circle_around.h"
 
+#include <cmath>
 #include <numbers>
 
 namespace capstan::engine {
 namespace {
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+// How far (in theta_d) a C stopped near the tension limit turns back.
+constexpr double kBackOffTurns = 0.25;
 
 int fixedCount(const ContactBook& book) {
   int n = 0;
@@ -142,8 +145,22 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
     if (turn_back_.due(ctx, port, pipeline_.turn_back_fraction)) {
       port.abort("tension near the limit");
       port.run(nullptr);
+      // Ours: the mover first turns back by a quarter of theta_d, so that
+      // neither the hold nor the next C starts at the limit. Stopped there,
+      // the arms held still (position control) while the DLO pulled 5.6 to
+      // 5.9 N against a 6 N limit for the whole 2 W hold, and the next C
+      // failed on its first tick (pegs cell 11 of generator seed 6). A
+      // back-off that itself reaches the limit just stops (it turns the
+      // same span the other way).
+      const bool back_off = std::abs(st.turns) > kBackOffTurns;
       book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1,
-                       "two pegs: tension near the limit, C stops there and the manoeuvre goes on");
+                       back_off ? "two pegs: tension near the limit, C stops there and turns back a quarter of "
+                                  "theta_d; the manoeuvre goes on"
+                                : "two pegs: tension near the limit, the back-off stops there");
+      if (back_off) {
+        const Move back{st.arm, st.turns > 0.0 ? -kBackOffTurns : kBackOffTurns};
+        moves_.insert(moves_.begin() + static_cast<std::ptrdiff_t>(index_) + 1, back);
+      }
       ++index_;
       return startMove(ctx, tracker, book, port);
     }

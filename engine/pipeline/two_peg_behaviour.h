@@ -18,7 +18,8 @@ namespace capstan::engine {
 /// refined for two_peg_refine_s after it converged, or given up after 2 W;
 /// a hold whose contact is one this leg already has, or that fixed its peg
 /// and saw the estimate move on, ends at once; a C near the tension limit
-/// stops there and the manoeuvre goes on (ours). A hold whose contact is
+/// stops there, its mover turns back a quarter of theta_d, and the manoeuvre
+/// goes on (ours). A hold whose contact is
 /// met while one wrist's line still runs to the post an earlier hold fixed
 /// (a hook's two slots: the DLO lies on a post of each) is a chained contact
 /// on the other span, handed to the probe (kProbe); afterProbe() goes on.

@@ -175,7 +175,7 @@ TEST(TwoPegBehaviour, AHoldOnAPegThisLegAlreadyFixedEndsAtOnce) {
   EXPECT_EQ(countEvents(r.book.events, K::kFixed), 1);
 }
 
-TEST(TwoPegBehaviour, ACNearTheTensionLimitStopsThereAndTheManoeuvreGoesOn) {
+TEST(TwoPegBehaviour, ACNearTheTensionLimitStopsTurnsBackAQuarterAndTheManoeuvreGoesOn) {
   Rig r;
   r.meetTwoPegs();
   // A limit the scene's force is 0.94 of: past the turn-back fraction (0.85),
@@ -192,24 +192,42 @@ TEST(TwoPegBehaviour, ACNearTheTensionLimitStopsThereAndTheManoeuvreGoesOn) {
       return c;
     };
   };
+  const auto aborts = [&r] { return std::count(r.port.aborted.begin(), r.port.aborted.end(), "tension near the limit"); };
   EXPECT_EQ(r.tick(under(&roomy)), R::kRunning);
   EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm forwards (C)");
+  EXPECT_GT(r.twists.V_R.x(), 0.0);
+  // Near the limit the C stops, and the same arm turns back first (a
+  // quarter of theta_d), so that the manoeuvre does not go on at the limit.
   EXPECT_EQ(r.tick(under(&tight)), R::kRunning);
   EXPECT_TRUE(r.port.wasAborted("tension near the limit"));
-  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: left arm backwards (C)");
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm backwards (C)");
+  EXPECT_LT(r.twists.V_R.x(), 0.0);
   EXPECT_EQ(r.port.countStarted("C"), 2);
-  // The next C starts near the limit: it runs until the tension was under it once.
+  // The back-off starts near the limit: it runs until the tension was under it once.
   for (int k = 0; k < 5; ++k) EXPECT_EQ(r.tick(under(&tight)), R::kRunning);
-  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: left arm backwards (C)");
-  EXPECT_EQ(r.port.countStarted("C"), 2);
-  EXPECT_EQ(std::count(r.port.aborted.begin(), r.port.aborted.end(), "tension near the limit"), 1);
-  // Once under it, this C stops too, and the hold that follows leaves no
-  // failed primitive for the pipeline to end the run on.
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm backwards (C)");
+  EXPECT_EQ(aborts(), 1);
+  // Reaching the limit again, the back-off just stops: no back-off of the
+  // back-off; the manoeuvre's next move (L backwards) starts.
   EXPECT_EQ(r.tick(under(&roomy)), R::kRunning);
   EXPECT_EQ(r.tick(under(&tight)), R::kRunning);
-  EXPECT_EQ(std::count(r.port.aborted.begin(), r.port.aborted.end(), "tension near the limit"), 2);
+  EXPECT_EQ(aborts(), 2);
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: left arm backwards (C)");
+  EXPECT_EQ(r.port.countStarted("C"), 3);
+  // That C stops near the limit once under it too, turns back, and the
+  // hold that follows leaves no failed primitive for the pipeline to end
+  // the run on.
+  EXPECT_EQ(r.tick(under(&roomy)), R::kRunning);
+  EXPECT_EQ(r.tick(under(&tight)), R::kRunning);
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: left arm forwards (C)");
+  EXPECT_EQ(r.tick(under(&roomy)), R::kRunning);
+  EXPECT_EQ(r.tick(under(&tight)), R::kRunning);
+  EXPECT_EQ(aborts(), 4);
   EXPECT_EQ(r.two_pegs.stateName(), "two pegs: estimate the peg left (eq. 5)");
   EXPECT_TRUE(r.port.active() == nullptr || r.port.active()->status().state != PrimitiveState::kFailed);
+  int back_offs = 0;
+  for (const PipelineEvent& e : r.book.events.all()) back_offs += e.text.find("turns back a quarter") != std::string::npos;
+  EXPECT_EQ(back_offs, 2);
 }
 
 TEST(TwoPegBehaviour, FullManoeuvreGivesUpPegsNotFoundAndResumesTheSearch) {
