@@ -4,7 +4,6 @@
 #include "engine/pipeline/contact_geometry.h"
 #include "engine/primitives/circle_around.h"
 
-#include <cmath>
 #include <numbers>
 
 namespace capstan::engine {
@@ -25,7 +24,7 @@ std::string TwoPegBehaviour::stateName() const {
   const Move& st = moves_[index_];
   if (!st.arm) return "two pegs: estimate the peg left (eq. 5)";
   return std::string("two pegs: ") + (*st.arm == Arm::kRight ? "right" : "left") + " arm " +
-         (st.turns > 0 ? "forwards" : "backwards") + " (C)";
+         (st.turns > 0 ? "forwards" : "backwards") + (st.back_off ? " (C, off the tension limit)" : " (C)");
 }
 
 void TwoPegBehaviour::start(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port) {
@@ -152,13 +151,13 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
       // failed on its first tick (pegs cell 11 of generator seed 6). A
       // back-off that itself reaches the limit just stops (it turns the
       // same span the other way).
-      const bool back_off = std::abs(st.turns) > kBackOffTurns;
+      const bool back_off = !st.back_off;
       book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1,
                        back_off ? "two pegs: tension near the limit, C stops there and turns back a quarter of "
                                   "theta_d; the manoeuvre goes on"
                                 : "two pegs: tension near the limit, the back-off stops there");
       if (back_off) {
-        const Move back{st.arm, st.turns > 0.0 ? -kBackOffTurns : kBackOffTurns};
+        const Move back{st.arm, st.turns > 0.0 ? -kBackOffTurns : kBackOffTurns, true};
         moves_.insert(moves_.begin() + static_cast<std::ptrdiff_t>(index_) + 1, back);
       }
       ++index_;

@@ -46,6 +46,7 @@ class TwoPegBehaviour {
   struct Move {
     std::optional<Arm> arm;  // nullopt: estimate
     double turns = 0.0;      // signed multiple of theta_d, + forwards
+    bool back_off = false;   // a C stopped near the tension limit turning back
   };
   /// Starts moves_[index_]; kResume past the last.
   Result startMove(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port);

@@ -200,12 +200,12 @@ TEST(TwoPegBehaviour, ACNearTheTensionLimitStopsTurnsBackAQuarterAndTheManoeuvre
   // quarter of theta_d), so that the manoeuvre does not go on at the limit.
   EXPECT_EQ(r.tick(under(&tight)), R::kRunning);
   EXPECT_TRUE(r.port.wasAborted("tension near the limit"));
-  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm backwards (C)");
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm backwards (C, off the tension limit)");
   EXPECT_LT(r.twists.V_R.x(), 0.0);
   EXPECT_EQ(r.port.countStarted("C"), 2);
   // The back-off starts near the limit: it runs until the tension was under it once.
   for (int k = 0; k < 5; ++k) EXPECT_EQ(r.tick(under(&tight)), R::kRunning);
-  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm backwards (C)");
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm backwards (C, off the tension limit)");
   EXPECT_EQ(aborts(), 1);
   // Reaching the limit again, the back-off just stops: no back-off of the
   // back-off; the manoeuvre's next move (L backwards) starts.
@@ -219,7 +219,7 @@ TEST(TwoPegBehaviour, ACNearTheTensionLimitStopsTurnsBackAQuarterAndTheManoeuvre
   // the run on.
   EXPECT_EQ(r.tick(under(&roomy)), R::kRunning);
   EXPECT_EQ(r.tick(under(&tight)), R::kRunning);
-  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: left arm forwards (C)");
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: left arm forwards (C, off the tension limit)");
   EXPECT_EQ(r.tick(under(&roomy)), R::kRunning);
   EXPECT_EQ(r.tick(under(&tight)), R::kRunning);
   EXPECT_EQ(aborts(), 4);
