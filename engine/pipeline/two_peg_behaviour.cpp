@@ -43,6 +43,9 @@ void TwoPegBehaviour::start(const TickContext& ctx, ContactTracker& tracker, Con
   moves_ = {M{Arm::kRight, +1.0}, M{Arm::kLeft, -1.0}, M{std::nullopt, 0.0},
             M{Arm::kRight, -2.0}, M{Arm::kLeft, +2.0}, M{std::nullopt, 0.0},
             M{Arm::kRight, +1.0}, M{Arm::kLeft, -1.0}};
+  // Each C may be followed by one back-off off the tension limit (step):
+  // the room for them is taken here, so that step never allocates.
+  moves_.reserve(2 * moves_.size());
   book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1,
                    "two pegs: R forwards and L backwards by theta_d about " + mmText(pivot_B_) +
                        ", estimate, then the mirror");
