@@ -24,6 +24,11 @@ constexpr double kPi = std::numbers::pi;
 // noise a tick at 2 N and 0.03 N (the noisiest sensor the benchmark draws)
 // falls under 0.1 deg, a fifteenth of the angle it decides at.
 constexpr double kSideSmoothing_s = 0.2;
+// The span test keeps the lines of this long before a span's turn off the
+// chain's end showed (config1's peg 2: the DLO met it 0.5 s before it was
+// detected, and the smoothed turn passed half the new-contact angle 0.6 s
+// after that).
+constexpr double kPreTurn_s = 1.0;
 }  // namespace
 
 ContactTracker::ContactTracker(const ModelParams& model, const EstimatorParams& estimator,
@@ -105,7 +110,10 @@ void ContactTracker::estimateAgain(ContactBook& book, bool retest_span) {
   if (!retest_span) return;
   // The lines this contact gave so far carry on if its span is chosen again.
   startSideTest();
-  (book.chain_side == Arm::kRight ? side_.tri_R : side_.tri_L) = tri_;
+  const bool right = book.chain_side == Arm::kRight;
+  (right ? side_.tri_R : side_.tri_L) = tri_;
+  (right ? side_.since_R : side_.since_L) = tri_;
+  (right ? side_.off_R : side_.off_L) = true;
 }
 
 bool ContactTracker::beyondReach(const TickContext& ctx, const ContactBook& book, const Eigen::Vector3d& p,
@@ -320,7 +328,20 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   // One met off known contacts (the watch, a leg's end) converges at its
   // chain's end within 2 T_c1 when it is that contact round its wrap: it is
   // dropped below.
-  const double on_fixed_m = (rec.off_known ? 2.0 : 1.0) * estimator_.T_c1_m;
+  // Ours: any chained estimate within 2 T_c1 of the chain's end on the same
+  // side of the DLO is that end round its wrap too. A hook's post wrapping
+  // reads as a new contact, and the lines of the span pulled round it cross
+  // 20 to 26 mm from it (hook cells 26 of generator seed 1, 21 and 26 of
+  // seed 4, fixed there as extra points once the lines from before the
+  // span turned no longer drew the crossing onto the end). A slot's partner
+  // post, 12 to 25 mm off, lies on the other side (oppositeSides), and the
+  // generator keeps pegs over 45 mm apart.
+  const ContactRecord* end_rec = nullptr;
+  for (const auto& other : book.contacts) {
+    if (last_fixed && &other != &rec && other.estimate_B == *last_fixed) end_rec = &other;
+  }
+  const bool same_side = !end_rec || !oppositeSides(end_rec->surface_offset_B, rec.surface_offset_B);
+  const double on_fixed_m = (rec.off_known || same_side ? 2.0 : 1.0) * estimator_.T_c1_m;
   const bool on_fixed = ev == EstimateEvent::kConverged && last_fixed &&
                         (book.est.estimate() - *last_fixed).norm() < on_fixed_m;
   // Ours: the reach gate. Any path of the DLO from the right gripper to the
@@ -501,6 +522,23 @@ bool ContactTracker::LineTurns::step(double a_R, double a_L, double dt_s, double
 void ContactTracker::startSideTest() {
   side_ = SideTest{};
   side_.pending = true;
+  recent_R_.clear();
+  recent_L_.clear();
+}
+
+void ContactTracker::RecentLines::push(const Eigen::Vector3d& u, const Eigen::Vector3d& p) {
+  u_[static_cast<std::size_t>(next_)] = u;
+  p_[static_cast<std::size_t>(next_)] = p;
+  next_ = (next_ + 1) % kCapacity;
+  count_ = std::min(count_ + 1, kCapacity);
+}
+
+void ContactTracker::RecentLines::addLast(int n, NearLineTriangulation& tri) const {
+  const int k = std::clamp(n, 0, count_);
+  for (int i = k; i > 0; --i) {
+    const auto j = static_cast<std::size_t>((next_ - i + kCapacity) % kCapacity);
+    tri.add(u_[j], p_[j]);
+  }
 }
 
 bool ContactTracker::sideDecided(const TickContext& ctx, const SpanLines& lines, ContactBook& book) {
@@ -519,14 +557,41 @@ bool ContactTracker::sideDecided(const TickContext& ctx, const SpanLines& lines,
     side_.pending = false;
     return true;
   }
-  // The lines the motion gives meanwhile pass through the new contact on
-  // the span it bent: kept for its triangulation (none of the turn is lost).
   if (lines.f_R.norm() > 1e-6) side_.tri_R.add(lines.f_R.normalized(), lines.o_R);
   if (lines.f_L.norm() > 1e-6) side_.tri_L.add(lines.f_L.normalized(), lines.o_L);
   const double a_R = signedPlanarAngle(lines.f_R, *book.chain_end_R - lines.o_R);
   const double a_L = signedPlanarAngle(lines.f_L, *book.chain_end_L - lines.o_L);
   double d_R = 0.0, d_L = 0.0;
-  if (!side_.turns.step(a_R, a_L, ctx.dt_s, &d_R, &d_L)) return false;
+  if (!side_.turns.step(a_R, a_L, ctx.dt_s, &d_R, &d_L)) {
+    if (lines.f_R.norm() > 1e-6) recent_R_.push(lines.f_R.normalized(), lines.o_R);
+    if (lines.f_L.norm() > 1e-6) recent_L_.push(lines.f_L.normalized(), lines.o_L);
+    return false;
+  }
+  // The lines the motion gives once the span turns off the chain's end pass
+  // through the new contact on the span it bent: kept for its triangulation,
+  // with those of the kPreTurn_s before (the turn shows in the smoothed
+  // angle only some tenths of a second after the DLO met the contact). Not
+  // those before that (ours): a contact is often detected seconds before the
+  // DLO meets it (a hook's post wrapping reads as a new contact), and until
+  // then each wrist's line still runs to the chain's end and pivots about
+  // it. Mixed into the least-squares crossing, those lines drew it along the
+  // near line towards the end, and the filter followed it in from 88 mm
+  // beyond the new peg to 12 mm when the sweep reversed (mixed cell 5 of
+  // generator seed 1: the line passed the peg within 2 mm throughout, the
+  // DLO touched it 4.2 s after detection). Half the new-contact angle stands
+  // above the 0.6 deg the line drifted there before the touch.
+  const double onset = 0.5 * pipeline_.new_contact_angle_rad;
+  const int pre_turn = static_cast<int>(std::lround(kPreTurn_s / (ctx.dt_s > 0.0 ? ctx.dt_s : 0.004)));
+  const auto keep = [&](double d, bool& off, RecentLines& recent, NearLineTriangulation& since, const Eigen::Vector3d& f,
+                        const Eigen::Vector3d& o) {
+    if (!off && d > onset) {
+      off = true;
+      recent.addLast(pre_turn, since);
+    }
+    if (f.norm() > 1e-6) (off ? since.add(f.normalized(), o) : recent.push(f.normalized(), o));
+  };
+  keep(d_R, side_.off_R, recent_R_, side_.since_R, lines.f_R, lines.o_R);
+  keep(d_L, side_.off_L, recent_L_, side_.since_L, lines.f_L, lines.o_L);
   const double turned = std::max(d_R, d_L);
   if (turned < pipeline_.new_contact_angle_rad || std::min(d_R, d_L) > 0.5 * turned) return false;
   const Arm side = d_R > d_L ? Arm::kRight : Arm::kLeft;
@@ -534,7 +599,7 @@ bool ContactTracker::sideDecided(const TickContext& ctx, const SpanLines& lines,
   book.last_fixed = book.chainEnd(side);
   book.est.reset();
   book.mon.reset();
-  tri_ = side == Arm::kRight ? side_.tri_R : side_.tri_L;
+  tri_ = side == Arm::kRight ? side_.since_R : side_.since_L;
   side_.pending = false;
   char buf[192];
   std::snprintf(buf, sizeof buf,

@@ -4,6 +4,8 @@
 #include "engine/pipeline/contact_book.h"
 #include "engine/pipeline/contact_geometry.h"
 
+#include <array>
+
 namespace capstan::engine {
 
 /// Algorithm 2's contact step, made every tick while the search, the two-peg
@@ -164,9 +166,29 @@ class ContactTracker {
   struct SideTest {
     bool pending = false;
     LineTurns turns;
-    NearLineTriangulation tri_R, tri_L;  // each wrist's lines meanwhile: the chosen span's carry on in tri_
+    NearLineTriangulation tri_R, tri_L;  // each wrist's lines meanwhile (the probe's information)
+    // Each wrist's lines since kPreTurn_s before its turn off the chain's
+    // end first passed half the new-contact angle: the chosen span's carry
+    // on in tri_.
+    NearLineTriangulation since_R, since_L;
+    bool off_R = false, off_L = false;
   };
   SideTest side_;
+  /// The last lines of one wrist, kept for the span test (fixed capacity:
+  /// the control tick never allocates).
+  class RecentLines {
+   public:
+    static constexpr int kCapacity = 512;
+    void clear() { count_ = next_ = 0; }
+    void push(const Eigen::Vector3d& u, const Eigen::Vector3d& p);
+    /// Adds the last `n` lines (at most those kept), oldest first.
+    void addLast(int n, NearLineTriangulation& tri) const;
+
+   private:
+    std::array<Eigen::Vector3d, kCapacity> u_{}, p_{};
+    int next_ = 0, count_ = 0;
+  };
+  RecentLines recent_R_, recent_L_;
   struct Watch {
     bool active = false;
     Eigen::Vector3d end_R = Eigen::Vector3d::Zero(), end_L = Eigen::Vector3d::Zero();

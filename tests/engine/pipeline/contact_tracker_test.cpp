@@ -250,6 +250,32 @@ TEST(ContactTracker, AChainedContactConvergesBetweenTheFixedOneAndTheGripperOfTh
   }
 }
 
+TEST(ContactTracker, AChainedContactIsTriangulatedFromTheLinesAfterItsSpanTurnedOffTheChainsEnd) {
+  // A new contact detected seconds before the DLO meets it (a post's wrap
+  // reads as one): meanwhile the left span still runs to just beside the
+  // first peg (W, 8 mm across it) and pivots there as the grippers sweep;
+  // then it meets a peg on its current line and pivots about that one.
+  // The chained estimate is that peg, not a crossing drawn towards W by the
+  // lines from before the touch (20 mm off with all of them; the second
+  // kept before the turn showed moves it under 2 mm).
+  Params p = test::defaultParams();
+  p.model.bending_stiffness_Nm2 = 0.0;
+  Rig r(p);
+  ASSERT_GT(convergeOnPeg1(r), 0);
+  r.run(static_cast<int>(p.estimator.W_s / r.scene.dt_s) + 10, r.peg(kPeg1));
+  const V across = (kPeg1 - r.scene.p_L).cross(V::UnitZ()).normalized();
+  const V w = kPeg1 + 0.008 * across;
+  ASSERT_GT(r.runUntil(K::kNewContact, 500, sweeping(r, kPeg1, w)), 0);
+  r.run(750, sweeping(r, kPeg1, w));  // 3 s: no decision, the span still on W
+  EXPECT_EQ(sideDecisions(r.book.events, "left"), 0);
+  const V touched = r.scene.p_L + 0.09 * (w - r.scene.p_L).normalized();
+  ASSERT_GT(r.runUntil(K::kConverged, 3000, sweeping(r, kPeg1, touched)), 0);
+  EXPECT_EQ(sideDecisions(r.book.events, "left"), 1);
+  ASSERT_EQ(r.book.contacts.size(), 2u);
+  EXPECT_LT((r.book.contacts[1].estimate_B - touched).norm(), 3e-3)
+      << (r.book.contacts[1].estimate_B - touched).transpose();
+}
+
 TEST(ContactTracker, SecondContactWithinWWhileSearchingIsTwoPegs) {
   Rig r;
   r.mode.searching = true;
