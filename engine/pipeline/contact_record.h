@@ -14,9 +14,10 @@ namespace capstan::engine {
 enum class EstimatorKind {
   /// eq. (5): both wrists' forces (the paper). A chained contact's
   /// propagated force points where the DLO's length puts the contact on the
-  /// near wrist's line, and, once the near lines since it was detected have
-  /// turned by PipelineParams::triangulation_spread_rad, at their crossing
-  /// (ours, docs/method.md "Chained contacts").
+  /// near wrist's line, and, once the near lines (from 1 s before the span
+  /// turned off the chain's end) have turned by
+  /// PipelineParams::triangulation_spread_rad, at their crossing (ours,
+  /// docs/method.md "Chained contacts").
   kTwoSensor,
   kOneSensor,  ///< the prior work's [7] baseline: one net force (the left wrist), eq. (3) form.
   /// eq. (5) as kTwoSensor with the DLO's length alone for a chained

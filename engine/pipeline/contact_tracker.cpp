@@ -25,9 +25,9 @@ constexpr double kPi = std::numbers::pi;
 // falls under 0.1 deg, a fifteenth of the angle it decides at.
 constexpr double kSideSmoothing_s = 0.2;
 // The span test keeps the lines of this long before a span's turn off the
-// chain's end showed (config1's peg 2: the DLO met it 0.5 s before it was
-// detected, and the smoothed turn passed half the new-contact angle 0.6 s
-// after that).
+// chain's end showed (configuration 1's peg 2, seed 4: the DLO met it 0.5 s
+// before it was detected, and the smoothed turn passed half the new-contact
+// angle about 0.5 s after that).
 constexpr double kPreTurn_s = 1.0;
 }  // namespace
 
