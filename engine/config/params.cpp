@@ -73,6 +73,7 @@ Params readParams(YamlMap& root) {
     p.pipeline.fixture_filter_s = m.positive("fixture_filter_s");
     p.pipeline.tare_s = m.nonNegative("tare_s");
     p.pipeline.chain_max_drift_m_s = m.positive("chain_max_drift_mm_s") * kMm;
+    p.pipeline.time_budget_s = m.nonNegative("time_budget_s");
     m.done();
   }
   {
@@ -169,6 +170,7 @@ std::string toYamlString(const Params& p) {
   out << YAML::Key << "fixture_filter_s" << YAML::Value << p.pipeline.fixture_filter_s;
   out << YAML::Key << "tare_s" << YAML::Value << p.pipeline.tare_s;
   out << YAML::Key << "chain_max_drift_mm_s" << YAML::Value << p.pipeline.chain_max_drift_m_s / kMm;
+  out << YAML::Key << "time_budget_s" << YAML::Value << p.pipeline.time_budget_s;
   out << YAML::EndMap;
   out << YAML::Key << "controller" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "k_p_per_s" << YAML::Value << p.controller.k_p_per_s;

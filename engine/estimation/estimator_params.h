@@ -115,6 +115,10 @@ struct PipelineParams {
   /// A chained contact's estimate is accepted only moving slower than this
   /// over the monitor's T_n good steps [m/s] (ContactTracker).
   double chain_max_drift_m_s = 0.005;
+  /// The run's time budget from the pipeline's start [s]; 0: none. With
+  /// kBudgetMargin_s of it left the pipeline ends where it is, fixes the
+  /// contact in hand if it converged, and classifies what it has (Pipeline).
+  double time_budget_s = 0.0;
 };
 
 }  // namespace capstan::engine

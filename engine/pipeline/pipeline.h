@@ -75,6 +75,10 @@ class Pipeline {
 
   void fail(const TickContext& ctx, const std::string& why);
   void finish(const TickContext& ctx);
+  /// The time budget is spent: the motion stops, the contact in hand is
+  /// fixed if it converged (dropped if not), what was found is classified,
+  /// and the pipeline is done.
+  void endOnBudget(const TickContext& ctx, MotionPort& port);
   void resumeSearch(const TickContext& ctx, MotionPort& port);
   /// Acts on what the two-peg manoeuvre's step said (the search resumes, or
   /// a hold's chained contact goes to the probe).
@@ -82,7 +86,8 @@ class Pipeline {
 
   PipelineParams pipeline_;
   State state_ = State::kIdle;
-  long tension_ticks_ = 0;  // ticks A has held f_d waiting for the DLO to come taut
+  long tension_ticks_ = 0;
+  double start_s_ = 0.0;  // when the pipeline started (its time budget runs from here)  // ticks A has held f_d waiting for the DLO to come taut
   ContactBook book_;
   ContactTracker tracker_;
   WristTare tare_;

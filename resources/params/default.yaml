@@ -67,6 +67,9 @@ pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
                                     # mean over this long [s] (0: left as calibrated; docs/method.md)
   chain_max_drift_mm_s: 5.0         # a chained estimate is accepted only moving slower than this over
                                     # T_n steps [mm/s] (seen: 17 mm/s creeping, 2-3 mm/s of noise)
+  time_budget_s: 150.0              # the run's time budget from the pipeline's start [s] (0: none): with
+                                    # 1 s left the pipeline ends where it is and classifies what it has
+                                    # (the evaluation stops a run at 150 s)
 
 controller:                         # hybrid force-position control (paper eq. 8-11)
   k_p_per_s: 4.0                    # position gain k_p [1/s]

@@ -19,10 +19,12 @@ using test::kPeg1;
 using test::kPeg2;
 
 struct Rig {
-  Rig()
-      : params([] {
+  /// time_budget_s < 0: the production params' budget.
+  explicit Rig(double time_budget_s = -1.0)
+      : params([time_budget_s] {
           Params p = test::defaultParams();
           p.pipeline.tare_s = 0.0;  // the wrists' tare: wrist_tare_test.cpp
+          if (time_budget_s >= 0.0) p.pipeline.time_budget_s = time_budget_s;
           return p;
         }()),
         port(scene.graph(params.model)),
@@ -174,6 +176,35 @@ TEST(PipelineStateMachine, ContactDuringTheSearchPublishesItsConvergedEstimate) 
   const auto news = r.pipeline.takeNewEvents();
   EXPECT_EQ(countEvents(news, K::kConverged), 1);
   EXPECT_TRUE(r.pipeline.takeNewEvents().empty());
+}
+
+TEST(PipelineStateMachine, TheTimeBudgetEndsTheRunWithWhatItFoundFixedAndClassified) {
+  // A 6 s budget: the first leg (which the fake port never ends) is still
+  // going with a converged contact in hand when it runs out.
+  Rig r(6.0);
+  r.toFirstLeg();
+  r.run(60, r.peg(kPeg1));
+  ASSERT_EQ(r.pipeline.contacts().size(), 1u);
+  ASSERT_TRUE(r.pipeline.contacts()[0].converged);
+  EXPECT_FALSE(r.pipeline.contacts()[0].fixed);
+  for (int guard = 0; guard < 5000 && !r.pipeline.done(); ++guard) r.tick(r.peg(kPeg1));
+  ASSERT_TRUE(r.pipeline.done());
+  EXPECT_FALSE(r.pipeline.failed());
+  EXPECT_TRUE(r.port.wasAborted("time budget spent"));
+  EXPECT_EQ(r.port.active(), nullptr);
+  const auto& events = r.pipeline.events();
+  ASSERT_EQ(events.back().kind, K::kDone);
+  // With 1 s of the budget left (the pipeline started at t = 0).
+  EXPECT_GE(events.back().t_s, 5.0 - 1e-9);
+  EXPECT_LT(events.back().t_s, 5.0 + 2.0 * r.scene.dt_s);
+  EXPECT_TRUE(r.pipeline.contacts()[0].fixed);
+  EXPECT_EQ(countEvents(events, K::kClassified), 1);
+  EXPECT_EQ(countEvents(events, K::kDone), 1);
+  // No budget: the same run is still searching at 6 s.
+  Rig none(0.0);
+  none.toFirstLeg();
+  none.run(1500, none.peg(kPeg1));
+  EXPECT_FALSE(none.pipeline.done());
 }
 
 TEST(PipelineStateMachine, TwoPegsDuringTheSearchRunTheManoeuvreThenResume) {
