@@ -61,6 +61,14 @@ void ContactBook::dropActive(const TickContext& ctx, const char* why) {
   eraseActive();
 }
 
+void ContactBook::closeActive(const TickContext& ctx, MotionPort& port, const char* why) {
+  if (active >= 0 && !contacts[active].converged) {
+    dropActive(ctx, why);
+  } else {
+    fixActive(ctx, port, why);
+  }
+}
+
 void ContactBook::sayUnestimated(const TickContext& ctx, const ContactRecord& rec, const char* why) {
   char buf[192];
   std::snprintf(buf, sizeof buf, "a contact met at %.2f s left unestimated (%s before its estimate converged)",

@@ -50,6 +50,9 @@ struct ContactBook {
   void fixActive(const TickContext& ctx, MotionPort& port, const char* why);
   /// Drops the active record, saying so if it had not converged.
   void dropActive(const TickContext& ctx, const char* why);
+  /// The active contact's estimation ends: fixed if it converged, dropped
+  /// (and said) if not.
+  void closeActive(const TickContext& ctx, MotionPort& port, const char* why);
   /// The chain ends (the DLO left its contacts: a sweep reversed, a
   /// release, the two-peg manoeuvre's next move): no p_{i-1}, no ends.
   void endChain() {

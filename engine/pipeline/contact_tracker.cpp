@@ -336,14 +336,17 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   // span turned no longer drew the crossing onto the end). A slot's partner
   // post, 12 to 25 mm off, lies on the other side (oppositeSides), and the
   // generator keeps pegs over 45 mm apart.
-  const ContactRecord* end_rec = nullptr;
-  for (const auto& other : book.contacts) {
-    if (last_fixed && &other != &rec && other.estimate_B == *last_fixed) end_rec = &other;
+  bool on_fixed = false;
+  if (ev == EstimateEvent::kConverged && last_fixed) {
+    // The chain end's record (the latest one there).
+    const auto end_rec = std::find_if(book.contacts.rbegin(), book.contacts.rend(), [&](const ContactRecord& other) {
+      return &other != &rec && other.estimate_B == *last_fixed;
+    });
+    const bool same_side =
+        end_rec == book.contacts.rend() || !oppositeSides(end_rec->surface_offset_B, rec.surface_offset_B);
+    const double on_fixed_m = (rec.off_known || same_side ? 2.0 : 1.0) * estimator_.T_c1_m;
+    on_fixed = (book.est.estimate() - *last_fixed).norm() < on_fixed_m;
   }
-  const bool same_side = !end_rec || !oppositeSides(end_rec->surface_offset_B, rec.surface_offset_B);
-  const double on_fixed_m = (rec.off_known || same_side ? 2.0 : 1.0) * estimator_.T_c1_m;
-  const bool on_fixed = ev == EstimateEvent::kConverged && last_fixed &&
-                        (book.est.estimate() - *last_fixed).norm() < on_fixed_m;
   // Ours: the reach gate. Any path of the DLO from the right gripper to the
   // left one through the contacts of the chain and p is at least as long as
   // the straight legs between them; longer than the DLO can stretch to

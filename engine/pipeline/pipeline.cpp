@@ -140,8 +140,7 @@ void Pipeline::endOnBudget(const TickContext& ctx, MotionPort& port) {
   std::snprintf(buf, sizeof buf, "time budget: %.1f of %.0f s used in %s; the pipeline ends here with what it found",
                 ctx.t_s - start_s_, pipeline_.time_budget_s, stateName().c_str());
   book_.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
-  if (book_.active >= 0 && !book_.contacts[book_.active].converged) book_.dropActive(ctx, "time budget spent");
-  book_.fixActive(ctx, port, "time budget spent");
+  book_.closeActive(ctx, port, "time budget spent");
   book_.endChain();
   classifyContacts(ctx, pipeline_.slot_pairing_m, book_, port);
   finish(ctx);

@@ -86,8 +86,8 @@ class Pipeline {
 
   PipelineParams pipeline_;
   State state_ = State::kIdle;
-  long tension_ticks_ = 0;
-  double start_s_ = 0.0;  // when the pipeline started (its time budget runs from here)  // ticks A has held f_d waiting for the DLO to come taut
+  long tension_ticks_ = 0;  // ticks A has held f_d waiting for the DLO to come taut
+  double start_s_ = 0.0;    // when the pipeline started (its time budget runs from here)
   ContactBook book_;
   ContactTracker tracker_;
   WristTare tare_;

@@ -203,8 +203,7 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
 
 TwoPegBehaviour::Result TwoPegBehaviour::endHold(const TickContext& ctx, ContactTracker& tracker, ContactBook& book,
                                                  MotionPort& port) {
-  if (book.active >= 0 && !book.contacts[book.active].converged) book.dropActive(ctx, "two pegs: the next move");
-  book.fixActive(ctx, port, "two pegs: the next move");
+  book.closeActive(ctx, port, "two pegs: the next move");
   book.endChain();
   tracker.leaveContact();
   ++index_;
