@@ -192,20 +192,27 @@ TEST(HardwareLoopback, EgmWatchdogFiresWithinThreeCyclesAndHoldsTheArms) {
   cell.egm_left->stopSending();
   const auto silent_since = cell.egm_left->lastSend();
   engine::Measurement m;
+  Clock::time_point last_ok_start = silent_since;
   do {
+    const auto start = Clock::now();
     m = cell.backend.read();
+    if (m.status == engine::BackendStatus::kOk) last_ok_start = start;
   } while (m.status == engine::BackendStatus::kOk && Clock::now() - silent_since < std::chrono::seconds(1));
   const double detected_s = std::chrono::duration<double>(Clock::now() - silent_since).count();
-  std::printf("egm watchdog: fault %.1f ms after the last message: %s\n", detected_s * 1e3, m.status_text.c_str());
+  const double last_ok_s = std::chrono::duration<double>(last_ok_start - silent_since).count();
+  std::printf("egm watchdog: fault %.1f ms after the last message (last ok read began at %.1f ms): %s\n",
+              detected_s * 1e3, last_ok_s * 1e3, m.status_text.c_str());
   ASSERT_EQ(m.status, engine::BackendStatus::kFault);
   EXPECT_NE(m.status_text.find("egm left"), std::string::npos) << m.status_text;
-  // Not before three cycles of silence, and within them plus four cycles of
-  // slack for the test thread's wake-up (one cycle was enough until this
-  // VM woke it 4 to 6 ms late: 17.2 and 18.4 ms seen, while the fault's own
-  // text measured the silence at 16.4 and 18.3; the product's deadline is
-  // rt-check's).
+  // Not before three cycles of silence, and no read that began after them
+  // (with one cycle of slack for the message's way to the backend) said ok.
+  // That bound is the scheduler's no matter how late it wakes the test
+  // thread: the wall time of detection was asserted before, and a loaded VM
+  // that woke the thread 4 to 6 ms late (17.2 and 18.4 ms seen) or stalled it
+  // 84 ms failed it for no fault of the watchdog; the product's deadline is
+  // rt-check's.
   EXPECT_GE(detected_s, 3 * 0.004 - 0.001) << "the watchdog fired before three cycles of silence";
-  EXPECT_LE(detected_s, 3 * 0.004 + 4 * 0.004);
+  EXPECT_LE(last_ok_s, 3 * 0.004 + 0.004) << "a read after three cycles of silence said ok";
   // The right arm is held where it was, whatever the engine asks.
   const auto held = cell.egm_right->jointsDeg();
   engine::Command cmd;
@@ -226,20 +233,25 @@ TEST(HardwareLoopback, FtWatchdogFiresWithin20ms) {
   cell.ft_right.pause(true);
   const auto t_pause = Clock::now();
   engine::Measurement m;
+  Clock::time_point last_ok_start = t_pause;
   do {
+    const auto start = Clock::now();
     m = cell.backend.read();
+    if (m.status == engine::BackendStatus::kOk) last_ok_start = start;
     cell.backend.write(engine::Command::zero());
   } while (m.status == engine::BackendStatus::kOk && Clock::now() - t_pause < std::chrono::seconds(1));
-  const double detected_s = std::chrono::duration<double>(Clock::now() - cell.ft_right.lastSend()).count();
-  std::printf("ft watchdog: fault %.1f ms after the last record: %s\n", detected_s * 1e3, m.status_text.c_str());
+  const auto last_record = cell.ft_right.lastSend();
+  const double detected_s = std::chrono::duration<double>(Clock::now() - last_record).count();
+  const double last_ok_s = std::chrono::duration<double>(last_ok_start - last_record).count();
+  std::printf("ft watchdog: fault %.1f ms after the last record (last ok read began at %.1f ms): %s\n",
+              detected_s * 1e3, last_ok_s * 1e3, m.status_text.c_str());
   ASSERT_EQ(m.status, engine::BackendStatus::kFault);
   EXPECT_NE(m.status_text.find("ft right"), std::string::npos) << m.status_text;
-  // Not before 20 ms of silence, and within them plus four cycles for the
-  // tick that sees it: two were enough until this VM, with half its CPU
-  // stolen, woke the test thread late (30.8 ms seen, the fault's own text
-  // saying 24.8 ms of silence at the tick that saw it).
+  // Not before 20 ms of silence, and no read that began after them (with a
+  // cycle's slack for the record's way) said ok: the scheduler's lateness
+  // in waking the test thread (30.8 ms seen) no longer counts against it.
   EXPECT_GE(detected_s, 0.020 - 0.001) << "the watchdog fired before 20 ms of silence";
-  EXPECT_LE(detected_s, 0.020 + 4 * 0.004);
+  EXPECT_LE(last_ok_s, 0.020 + 0.004) << "a read after 20 ms of silence said ok";
   // Latched until released, then healthy again once the sensor streams.
   cell.ft_right.pause(false);
   for (int i = 0; i < 10; ++i) EXPECT_EQ(cell.backend.read().status, engine::BackendStatus::kFault);
