@@ -63,7 +63,11 @@ RtCheckResult runRtCheck(double duration_s, double rate_hz, double work_ms) {
       if (ms > period_ms) ++r.work_over_period;
       if (ms > 0.5 * period_ms) ++r.work_over_half;
       r.work_worst_ms = std::max(r.work_worst_ms, ms);
-      if (Clock::now() > next + period) next = Clock::now();  // fell behind: do not try to catch up
+      const auto now = Clock::now();
+      if (now > next + period) {  // fell behind: do not try to catch up, count what was passed over
+        r.periods_skipped += static_cast<long>((now - next) / period);
+        next = now;
+      }
     }
     if (r.memory_locked) munlockall();
   });
@@ -82,6 +86,7 @@ int rtCheck(double duration_s, double rate_hz) {
   const RtCheckResult r = runRtCheck(duration_s, rate_hz, work_ms);
   std::printf("  thread: %s, memory %s\n", r.realtime ? "SCHED_FIFO 20" : "normal priority (no CAP_SYS_NICE?)",
               r.memory_locked ? "locked" : "not locked");
+  if (r.periods_skipped > 0) std::printf("  %ld periods passed over after a stall\n", r.periods_skipped);
   std::printf("  %ld periods; work median %.3f ms, worst %.2f ms; over half the period %ld, over the period %ld\n",
               r.periods, r.work_median_ms, r.work_worst_ms, r.work_over_half, r.work_over_period);
   std::printf("  wake-up: worst %.2f ms late, %ld more than a quarter period late\n", r.wake_worst_ms, r.wake_late);

@@ -9,7 +9,8 @@ namespace capstan::app {
 /// (a hypervisor's steal, an interrupt storm, a frequency drop), not the
 /// program's: no control loop can keep its deadlines on such a machine.
 struct RtCheckResult {
-  long periods = 0;
+  long periods = 0;             ///< periods whose work ran.
+  long periods_skipped = 0;     ///< periods passed over after falling behind (a stall).
   bool realtime = false;        ///< SCHED_FIFO was granted.
   bool memory_locked = false;   ///< mlockall succeeded.
   double work_median_ms = 0.0;  ///< the fixed work's duration, median.

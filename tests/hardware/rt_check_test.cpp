@@ -10,8 +10,11 @@ namespace {
 
 TEST(RtCheck, PacesTheFixedWorkAtTheRateAndMeasuresIt) {
   const RtCheckResult r = runRtCheck(1.0, 250.0, 0.2);
-  EXPECT_GE(r.periods, 240);  // 250 in a second, less a few if the machine fell behind
+  // 250 in a second: the ones run and the ones a stall passed over (a loaded
+  // VM can stall the thread tens of ms; how often is what rt-check reports).
   EXPECT_LE(r.periods, 251);
+  EXPECT_GE(r.periods, 1);
+  EXPECT_NEAR(static_cast<double>(r.periods + r.periods_skipped), 250.0, 2.0);
   EXPECT_GT(r.work_median_ms, 0.05);  // calibrated to 0.2 ms
   EXPECT_LT(r.work_median_ms, 1.0);
   EXPECT_GE(r.work_worst_ms, r.work_median_ms);
@@ -21,8 +24,9 @@ TEST(RtCheck, PacesTheFixedWorkAtTheRateAndMeasuresIt) {
 
 TEST(RtCheck, ARateOfFiftyHertzGivesFiftyPeriodsASecond) {
   const RtCheckResult r = runRtCheck(0.5, 50.0, 0.1);
-  EXPECT_GE(r.periods, 23);
   EXPECT_LE(r.periods, 26);
+  EXPECT_GE(r.periods + r.periods_skipped, 24);
+  EXPECT_LE(r.periods + r.periods_skipped, 26);
 }
 
 }  // namespace
