@@ -465,8 +465,11 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
                          angleBetween(fL, window_ref_B_ - p_L) > pipeline_.new_contact_angle_rad;
     if (ev == EstimateEvent::kNewContact || bent || (drifted && mode.two_pegs_allowed)) {
       if (in_window && mode.searching && mode.two_pegs_allowed) {
+        const char* why = ev == EstimateEvent::kNewContact ? "the estimate jumped beyond T_c1"
+                          : bent                           ? "the left wrist's line turned off p_i"
+                                                           : "the estimate drifted from its first T_n values";
         book.events.push(PipelineEvent::Kind::kTwoPegs, ctx.t_s, rec.point_id,
-                         "a second contact within W: two pegs at once");
+                         std::string("a second contact within W (") + why + "): two pegs at once");
         two_pegs_pending_ = true;
       } else {
         const int leg = rec.sweep_leg;

@@ -1,8 +1,18 @@
 #include "engine/primitives/coordinated_move.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace capstan::engine {
+
+namespace {
+// The feed-forward needs both spans taut enough to show their direction (a
+// quarter of f_d: 0.5 N at 2 N, 25 times the sensors' noise at rest) and is
+// bounded by twice the motion's speed (a span at 60 deg from u asks 1.7 times).
+constexpr double kFeedForwardPull = 0.25;
+constexpr double kFeedForwardMaxRate = 2.0;
+constexpr double kFeedForwardMinPull_N = 0.05;  // whatever f_d: a direction needs a pull
+}  // namespace
 
 PathPoint sweepPath(double t, double D, double v, int cycles, bool symmetric) {
   PathPoint out;
@@ -60,6 +70,20 @@ Eigen::Matrix3d lineFrame(const Eigen::Vector3d& line_B) {
   return R;
 }
 
+double pathHoldingSeparationRate(const Eigen::Vector3d& f_R_B, const Eigen::Vector3d& f_L_B,
+                                 const Eigen::Vector3d& u_B, const Eigen::Vector3d& v_abs_B, double min_pull_N,
+                                 double max_rate_m_s) {
+  const auto planar = [](const Eigen::Vector3d& v) { return Eigen::Vector2d(v.x(), v.y()); };
+  const Eigen::Vector2d fR = planar(f_R_B), fL = planar(f_L_B), v = planar(v_abs_B);
+  const Eigen::Vector2d u = planar(u_B).normalized();
+  if (!(fR.norm() >= min_pull_N && fL.norm() >= min_pull_N) || !u.allFinite() || !v.allFinite()) return 0.0;
+  const Eigen::Vector2d dR = fR.normalized(), dL = fL.normalized();
+  const double across = (dR - dL).dot(u);  // 2 on a straight DLO
+  if (across < 2.0 * std::cos(60.0 * 3.14159265358979323846 / 180.0)) return 0.0;
+  const double rate = 2.0 * (dR + dL).dot(v) / across;
+  return std::clamp(rate, -max_rate_m_s, max_rate_m_s);
+}
+
 void CoordinatedMove::onStart(const TickContext& ctx) {
   const Eigen::Isometry3d X_abs = DualArm::absolutePose(ctx.X_R, ctx.X_L);
   p_abs0_ = X_abs.translation();
@@ -105,6 +129,18 @@ ArmTwists CoordinatedMove::onStep(const TickContext& ctx) {
   Vector12d zeta;
   zeta.head<6>() = twist(abs, X_abs, Eigen::Vector3d::Zero(), ctx, kf);
   zeta.tail<6>() = twist(rel, X_rel, f_rel, ctx, kf);
+  // Ours: the force row's velocity feed-forward. Eq. (10) alone is a
+  // proportional loop of k_f = bandwidth / elasticity, a few mm/s per N on a
+  // stiff cable: with the DLO wrapped on posts behind the motion it lagged
+  // the path's shortening, the tension climbed to twice f_d (and turned legs
+  // back on the limit), and when the sweep reversed the DLO went slack for
+  // 18 s (two-slot cell 36 of tuning seed 4), blind to the slot's other post.
+  // The feed-forward moves the grippers as the path asks, so the loop only
+  // corrects what the geometry does not say (friction, elasticity).
+  const double ff = pathHoldingSeparationRate(ctx.f_R_B, ctx.f_L_B, R_BC_rel_.col(0), abs.v_ff_C,
+                                              std::max(kFeedForwardPull * p_.tension_N, kFeedForwardMinPull_N),
+                                              kFeedForwardMaxRate * p_.speed_m_s);
+  zeta.segment<3>(6) += ff * R_BC_rel_.col(0);
   const Vector12d ind = DualArm::individualFromCoordinated(zeta);
   ArmTwists out;
   out.V_R = ind.head<6>();

@@ -58,4 +58,18 @@ PathPoint sweepPath(double t_s, double distance_m, double speed_m_s, int back_an
 /// A right-handed frame with x along line_B and z as near to z_B as possible.
 Eigen::Matrix3d lineFrame(const Eigen::Vector3d& line_B);
 
+/// Ours: the rate of separation along u (the unit gripper-gripper line) that
+/// keeps the DLO's path length between the grippers constant while both move
+/// at v_abs, from the directions the cable leaves each gripper (its pull on
+/// it, f_R and f_L in {B}), in the board's plane [m/s]. With the path
+/// L = |p_R - c_1| + ... + |c_n - p_L| over fixed contacts c_i,
+///   dL/dt = -(d_R + d_L) . v_abs + (d_R - d_L) . u s / 2 = 0.
+/// A straight DLO gives 0; one wrapped on a post behind the motion gives the
+/// approach the wrap asks for, and its reverse the moment the motion reverses.
+/// 0 when either pull is under min_pull_N (a slack DLO shows no direction) or
+/// the spans turn by more than 60 deg from u; at most max_rate_m_s.
+double pathHoldingSeparationRate(const Eigen::Vector3d& f_R_B, const Eigen::Vector3d& f_L_B,
+                                 const Eigen::Vector3d& u_B, const Eigen::Vector3d& v_abs_B, double min_pull_N,
+                                 double max_rate_m_s);
+
 }  // namespace capstan::engine

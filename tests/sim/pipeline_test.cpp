@@ -107,7 +107,10 @@ TEST(PipelineEndToEnd, WithTheOperatorsKnowledgeEveryContactIsFoundOnceAndWithin
 // 5 peg 2 converges in 3 runs, 2.6 to 3.0 mm off in x and 2.9 to 3.8 in y,
 // against the crossing's 0.2 to 0.3 and 1.9 to 2.1 in every run (README
 // "The pipeline"). On seeds 1 and 2, run both ways: peg 1 is the same,
-// and the length's peg 2 either never converges or is worse in x and y.
+// and the length's peg 2 either never converges or is worse, over twice in
+// x and in all (its error's norm). It was worse in y too until A's tension
+// feed-forward (stop 33): seed 1's length then gives 2.6 2.1 1.0 mm, the
+// crossing 0.5 2.6 0.3 (seed 2: 4.4 5.7 0.3 against 0.4 2.5 0.3).
 TEST(PipelineEndToEnd, LengthOnlyPropagationLocatesTheChainedPegWorseOrNotAtAll) {
   const Scenario sc = paperCell("config1");
   const engine::Params params = engine::loadParams(engine::defaultParamsPath());
@@ -124,7 +127,11 @@ TEST(PipelineEndToEnd, LengthOnlyPropagationLocatesTheChainedPegWorseOrNotAtAll)
     ASSERT_TRUE(tri.contacts[1].converged);
     if (len.contacts[1].converged) {
       EXPECT_GT(len.contacts[1].mean_abs_error_m.x(), 2.0 * tri.contacts[1].mean_abs_error_m.x());
-      EXPECT_GT(len.contacts[1].mean_abs_error_m.y(), tri.contacts[1].mean_abs_error_m.y());
+      EXPECT_GT(len.contacts[1].mean_abs_error_m.norm(), tri.contacts[1].mean_abs_error_m.norm());
+      std::printf("seed %u peg 2: length %.1f %.1f %.1f mm, crossing %.1f %.1f %.1f mm\n", seed,
+                  1e3 * len.contacts[1].mean_abs_error_m.x(), 1e3 * len.contacts[1].mean_abs_error_m.y(),
+                  1e3 * len.contacts[1].mean_abs_error_m.z(), 1e3 * tri.contacts[1].mean_abs_error_m.x(),
+                  1e3 * tri.contacts[1].mean_abs_error_m.y(), 1e3 * tri.contacts[1].mean_abs_error_m.z());
     } else {
       EXPECT_EQ(len.contacts[1].classified, "none");
     }

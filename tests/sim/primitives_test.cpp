@@ -104,6 +104,41 @@ TEST(PrimitiveA, LowersTheCableHoldingTheTension) {
   EXPECT_NEAR(z0 - z, 0.05, 0.003);
 }
 
+// A sweep that wraps the DLO on a hook's posts and reverses: the path
+// between the grippers shortens as they advance and lengthens the moment
+// they turn back. The separation fed forward from the wrists' pulls keeps
+// the tension near f_d through both legs: 2.0 to 2.5 N here, where eq. (10)
+// alone peaks at 3.7 N. On two-slot cell 36 of tuning seed 4 it also hung
+// slack for 18 s of the way back (no contact can be seen or released on a
+// slack DLO).
+TEST(PrimitiveA, HoldsTheTensionThroughASweepThatWrapsAndReverses) {
+  Cell cell("config3");
+  cell.settle();
+  double lo = 1e9, hi = 0.0;
+  const auto leg = [&](double sign, bool watch) {
+    engine::CoordinatedMoveParams p;
+    p.direction_B = sign * Eigen::Vector3d::UnitX();
+    p.distance_m = 0.05;
+    p.speed_m_s = 0.006;
+    p.tension_N = cell.scenario.desired_tension_N;
+    const double t0 = cell.backend.read().t_s;
+    cell.runPrimitive(std::make_unique<engine::CoordinatedMove>(p), 12.0, [&](const engine::Snapshot& s) {
+      if (!watch || s.t_s - t0 < 0.5) return;  // the turn itself: one tick of the loop's own lag
+      const double f = std::min(s.f_R_B.norm(), s.f_L_B.norm());
+      lo = std::min(lo, f);
+      hi = std::max(hi, std::max(s.f_R_B.norm(), s.f_L_B.norm()));
+    });
+    ASSERT_NE(cell.engine.active(), nullptr);
+    EXPECT_EQ(cell.engine.active()->status().state, PrimitiveState::kDone) << cell.engine.active()->status().reason;
+  };
+  leg(+1.0, true);
+  const double hi_forward = hi;
+  leg(-1.0, true);
+  std::printf("tension through the wrap: %.2f to %.2f N (forward peak %.2f N)\n", lo, hi, hi_forward);
+  EXPECT_GT(lo, 0.6 * cell.scenario.desired_tension_N) << "the DLO went slack";
+  EXPECT_LT(hi, 1.6 * cell.scenario.desired_tension_N) << "forward leg's peak " << hi_forward << " N";
+}
+
 // Tension first (A lowering 1 cm), then B.
 void tighten(Cell& cell) {
   engine::CoordinatedMoveParams a;
