@@ -532,7 +532,7 @@ void ContactTracker::startSideTest() {
   recent_L_.clear();
 }
 
-void ContactTracker::RecentLines::push(const Eigen::Vector3d& u, const Eigen::Vector3d& p) {
+void ContactTracker::RecentLines::add(const Eigen::Vector3d& u, const Eigen::Vector3d& p) {
   u_[static_cast<std::size_t>(next_)] = u;
   p_[static_cast<std::size_t>(next_)] = p;
   next_ = (next_ + 1) % kCapacity;
@@ -563,14 +563,19 @@ bool ContactTracker::sideDecided(const TickContext& ctx, const SpanLines& lines,
     side_.pending = false;
     return true;
   }
-  if (lines.f_R.norm() > 1e-6) side_.tri_R.add(lines.f_R.normalized(), lines.o_R);
-  if (lines.f_L.norm() > 1e-6) side_.tri_L.add(lines.f_L.normalized(), lines.o_L);
+  // A wrist's line (its pull's direction from its origin) into a set of
+  // lines; a wrist that pulls nothing gives none.
+  const auto addLine = [](auto& lines_to, const Eigen::Vector3d& f, const Eigen::Vector3d& o) {
+    if (f.norm() > 1e-6) lines_to.add(f.normalized(), o);
+  };
+  addLine(side_.tri_R, lines.f_R, lines.o_R);
+  addLine(side_.tri_L, lines.f_L, lines.o_L);
   const double a_R = signedPlanarAngle(lines.f_R, *book.chain_end_R - lines.o_R);
   const double a_L = signedPlanarAngle(lines.f_L, *book.chain_end_L - lines.o_L);
   double d_R = 0.0, d_L = 0.0;
   if (!side_.turns.step(a_R, a_L, ctx.dt_s, &d_R, &d_L)) {
-    if (lines.f_R.norm() > 1e-6) recent_R_.push(lines.f_R.normalized(), lines.o_R);
-    if (lines.f_L.norm() > 1e-6) recent_L_.push(lines.f_L.normalized(), lines.o_L);
+    addLine(recent_R_, lines.f_R, lines.o_R);
+    addLine(recent_L_, lines.f_L, lines.o_L);
     return false;
   }
   // The lines the motion gives once the span turns off the chain's end pass
@@ -587,14 +592,17 @@ bool ContactTracker::sideDecided(const TickContext& ctx, const SpanLines& lines,
   // DLO touched it 4.2 s after detection). Half the new-contact angle stands
   // above the 0.6 deg the line drifted there before the touch.
   const double onset = 0.5 * pipeline_.new_contact_angle_rad;
-  const int pre_turn = static_cast<int>(std::lround(kPreTurn_s / (ctx.dt_s > 0.0 ? ctx.dt_s : 0.004)));
   const auto keep = [&](double d, bool& off, RecentLines& recent, NearLineTriangulation& since, const Eigen::Vector3d& f,
                         const Eigen::Vector3d& o) {
     if (!off && d > onset) {
       off = true;
-      recent.addLast(pre_turn, since);
+      recent.addLast(static_cast<int>(std::lround(kPreTurn_s / (ctx.dt_s > 0.0 ? ctx.dt_s : 0.004))), since);
     }
-    if (f.norm() > 1e-6) (off ? since.add(f.normalized(), o) : recent.push(f.normalized(), o));
+    if (off) {
+      addLine(since, f, o);
+    } else {
+      addLine(recent, f, o);
+    }
   };
   keep(d_R, side_.off_R, recent_R_, side_.since_R, lines.f_R, lines.o_R);
   keep(d_L, side_.off_L, recent_L_, side_.since_L, lines.f_L, lines.o_L);

@@ -180,7 +180,7 @@ class ContactTracker {
    public:
     static constexpr int kCapacity = 512;
     void clear() { count_ = next_ = 0; }
-    void push(const Eigen::Vector3d& u, const Eigen::Vector3d& p);
+    void add(const Eigen::Vector3d& u, const Eigen::Vector3d& p);  // as NearLineTriangulation::add
     /// Adds the last `n` lines (at most those kept), oldest first.
     void addLast(int n, NearLineTriangulation& tri) const;
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace capstan::engine {
 
@@ -12,6 +13,8 @@ namespace {
 constexpr double kFeedForwardPull = 0.25;
 constexpr double kFeedForwardMaxRate = 2.0;
 constexpr double kFeedForwardMinPull_N = 0.05;  // whatever f_d: a direction needs a pull
+// Spans turned farther than this from the gripper line give none.
+constexpr double kFeedForwardMaxTurn_rad = 60.0 * std::numbers::pi / 180.0;
 }  // namespace
 
 PathPoint sweepPath(double t, double D, double v, int cycles, bool symmetric) {
@@ -79,7 +82,7 @@ double pathHoldingSeparationRate(const Eigen::Vector3d& f_R_B, const Eigen::Vect
   if (!(fR.norm() >= min_pull_N && fL.norm() >= min_pull_N) || !u.allFinite() || !v.allFinite()) return 0.0;
   const Eigen::Vector2d dR = fR.normalized(), dL = fL.normalized();
   const double across = (dR - dL).dot(u);  // 2 on a straight DLO
-  if (across < 2.0 * std::cos(60.0 * 3.14159265358979323846 / 180.0)) return 0.0;
+  if (across < 2.0 * std::cos(kFeedForwardMaxTurn_rad)) return 0.0;
   const double rate = 2.0 * (dR + dL).dot(v) / across;
   return std::clamp(rate, -max_rate_m_s, max_rate_m_s);
 }
