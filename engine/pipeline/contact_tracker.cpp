@@ -468,8 +468,17 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
         const char* why = ev == EstimateEvent::kNewContact ? "the estimate jumped beyond T_c1"
                           : bent                           ? "the left wrist's line turned off p_i"
                                                            : "the estimate drifted from its first T_n values";
+        // What the operator sees of the decision: how far each wrist's line
+        // passes the accepted p_i and how far the estimate went from it.
+        const Eigen::Vector3d& acc = *book.mon.accepted();
+        char seen[160];
+        std::snprintf(seen, sizeof seen,
+                      "; the right line passes p_i at %.0f mm, the left at %.0f mm, the estimate %.0f mm off it, "
+                      "%.1f s after convergence",
+                      1e3 * lineOffset(fR, acc - lines.o_R).across_m, 1e3 * lineOffset(fL, acc - lines.o_L).across_m,
+                      1e3 * (book.est.estimate() - acc).norm(), ctx.t_s - rec.converged_s);
         book.events.push(PipelineEvent::Kind::kTwoPegs, ctx.t_s, rec.point_id,
-                         std::string("a second contact within W (") + why + "): two pegs at once");
+                         std::string("a second contact within W (") + why + "): two pegs at once" + seen);
         two_pegs_pending_ = true;
       } else {
         const int leg = rec.sweep_leg;
