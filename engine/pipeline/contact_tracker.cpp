@@ -442,9 +442,18 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
     // span whose force turned most from p_i is the one it bent. Within W of
     // the first estimate that is the paper's two-peg case (Algorithm 3,
     // lines 6-7: the jump beyond T_c2 our test sees first).
+    // The turn is measured as eq. (5) uses the line: in the board's plane,
+    // from the line's own point (o_L, where the wrist's torque puts it), not
+    // from the TCP. From the TCP and in 3D, the DLO's bending moment in the
+    // fingers and the span's height alone read 4 deg on a line that passes
+    // p_i by 1 mm: on the tuning cells (generator seeds 1 and 4) the test
+    // fired on the tick p_i converged, with both lines within 2 mm of it.
     const bool first = !last_fixed && book.mon.accepted() && rec.converged;
-    const double off_L = first ? angleBetween(fL, *book.mon.accepted() - p_L) : 0.0;
-    const double off_R = first ? angleBetween(fR, *book.mon.accepted() - p_R) : 0.0;
+    const auto planarTurn = [](const Eigen::Vector3d& f, const Eigen::Vector3d& to) {
+      return std::abs(signedPlanarAngle(f, to));
+    };
+    const double off_L = first ? planarTurn(fL, *book.mon.accepted() - lines.o_L) : 0.0;
+    const double off_R = first ? planarTurn(fR, *book.mon.accepted() - lines.o_R) : 0.0;
     // Only the left span's (ours, where the paper's chain goes on): the
     // right span's line drifts by more while the DLO wraps on p_i, and a
     // contact there is left to the paper's T_c1 jump. Not while routing,
@@ -462,7 +471,7 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
     // Within W: the estimate of two pegs at once (the crossing of lines
     // that each pass one peg) drifts as the DLO moves, a peg's does not.
     const bool drifted = in_window && window_ref_n_ >= estimator_.T_n &&
-                         angleBetween(fL, window_ref_B_ - p_L) > pipeline_.new_contact_angle_rad;
+                         planarTurn(fL, window_ref_B_ - lines.o_L) > pipeline_.new_contact_angle_rad;
     if (ev == EstimateEvent::kNewContact || bent || (drifted && mode.two_pegs_allowed)) {
       if (in_window && mode.searching && mode.two_pegs_allowed) {
         const char* why = ev == EstimateEvent::kNewContact ? "the estimate jumped beyond T_c1"
