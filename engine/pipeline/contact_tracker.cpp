@@ -445,9 +445,11 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
     // The turn is measured as eq. (5) uses the line: in the board's plane,
     // from the line's own point (o_L, where the wrist's torque puts it), not
     // from the TCP. From the TCP and in 3D, the DLO's bending moment in the
-    // fingers and the span's height alone read 4 deg on a line that passes
-    // p_i by 1 mm: on the tuning cells (generator seeds 1 and 4) the test
-    // fired on the tick p_i converged, with both lines within 2 mm of it.
+    // fingers and the span's height alone read more than new_contact_angle
+    // (1.5 deg) on a line that passes p_i by 1 mm. On the tuning cells
+    // (generator seeds 1 and 4) this test started 39 two-peg manoeuvres;
+    // in 26 the left line passed p_i within 2 mm, 15 fired within 0.1 s of
+    // convergence. Measured so, it started 9.
     const bool first = !last_fixed && book.mon.accepted() && rec.converged;
     const auto planarTurn = [](const Eigen::Vector3d& f, const Eigen::Vector3d& to) {
       return std::abs(signedPlanarAngle(f, to));

@@ -292,6 +292,36 @@ TEST(ContactTracker, SecondContactWithinWWhileSearchingIsTwoPegs) {
   EXPECT_FALSE(r.tracker.twoPegsPending());
 }
 
+// The left wrist's line runs to p_i from where its torque puts it, 8 mm
+// above the TCP (the DLO's bending moment in the fingers): seen from the
+// TCP, in 3D, the pull points over new_contact_angle (1.5 deg) off p_i, but
+// the line eq. (5) uses passes p_i exactly. No new contact and no two pegs:
+// the turn is measured in the board's plane from the line's own point.
+TEST(ContactTracker, ALineThroughPiFromWhereTheTorquePutsItIsNoSecondContact) {
+  Rig r;
+  r.mode.searching = true;
+  r.mode.two_pegs_allowed = true;
+  ASSERT_GT(convergeOnPeg1(r), 0);
+  const V delta(0.0, 0.0, 0.008);
+  const auto offset_left = [&r, delta] {
+    TickContext c = r.scene.peg(kPeg1);
+    const V o = r.scene.p_L + delta;
+    c.f_L_B = r.scene.tension_N * (kPeg1 - o).normalized() - r.scene.halfWeight(kPeg1 - o);
+    c.tau_L_B = delta.cross(c.f_L_B);
+    return c;
+  };
+  const TickContext c = offset_left();
+  const double from_tcp = std::acos((kPeg1 - r.scene.p_L).normalized().dot((kPeg1 - r.scene.p_L - delta).normalized()));
+  ASSERT_GT(from_tcp, 1.5 * r.params.pipeline.new_contact_angle_rad);
+  ASSERT_GT(c.tau_L_B.norm(), 0.01);
+  r.run(50, offset_left);
+  EXPECT_FALSE(r.tracker.twoPegsPending());
+  EXPECT_EQ(countEvents(r.book.events, K::kTwoPegs), 0);
+  EXPECT_EQ(countEvents(r.book.events, K::kNewContact), 0);
+  ASSERT_EQ(r.book.contacts.size(), 1u);
+  EXPECT_LT((r.book.contacts[0].estimate_B - kPeg1).norm(), 0.005);
+}
+
 TEST(ContactTracker, SecondContactWithinWOnceTheManoeuvreWasMadeIsANewContact) {
   Rig r;
   r.mode.searching = true;
