@@ -8,6 +8,11 @@ if(CAPSTAN_BUILD_GUI)
   target_sources(capstan-run PRIVATE run_plots.cpp)
   target_link_libraries(capstan-run PRIVATE capstan::widgets capstan::ui)
   target_compile_definitions(capstan-run PRIVATE CAPSTAN_WITH_PLOTS=1)
+  # capstan-run's main file as CAPSTAN_BUILD_GUI=OFF compiles it (no plots):
+  # built here too, so a GUI build sees a break of the headless one (an
+  # include once sat inside the plots' #ifdef and only OFF builds failed).
+  add_library(capstan-run-headless-check OBJECT capstan_run.cpp)
+  target_link_libraries(capstan-run-headless-check PRIVATE capstan::engine capstan::hardware capstan::sim capstan::warnings)
 endif()
 
 if(CAPSTAN_BUILD_GUI)

@@ -21,10 +21,10 @@
 #include "engine/io/session_script.h"
 #include "sim/pipeline_run.h"
 #include "sim/session_runner.h"
-#ifdef CAPSTAN_WITH_PLOTS
-#include "app/run_plots.h"
 #include "app/run_options.h"
 #include "app/cell_scene.h"
+#ifdef CAPSTAN_WITH_PLOTS
+#include "app/run_plots.h"
 #include "ui/console_scene.h"
 #include "ui/console_bridge.h"
 #include "widgets/offscreen_renderer.h"
