@@ -451,11 +451,8 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
     // in 26 the left line passed p_i within 2 mm, 15 fired within 0.1 s of
     // convergence. Measured so, it started 9.
     const bool first = !last_fixed && book.mon.accepted() && rec.converged;
-    const auto planarTurn = [](const Eigen::Vector3d& f, const Eigen::Vector3d& to) {
-      return std::abs(signedPlanarAngle(f, to));
-    };
-    const double off_L = first ? planarTurn(fL, *book.mon.accepted() - lines.o_L) : 0.0;
-    const double off_R = first ? planarTurn(fR, *book.mon.accepted() - lines.o_R) : 0.0;
+    const double off_L = first ? planarAngle(fL, *book.mon.accepted() - lines.o_L) : 0.0;
+    const double off_R = first ? planarAngle(fR, *book.mon.accepted() - lines.o_R) : 0.0;
     // Only the left span's (ours, where the paper's chain goes on): the
     // right span's line drifts by more while the DLO wraps on p_i, and a
     // contact there is left to the paper's T_c1 jump. Not while routing,
@@ -473,7 +470,7 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
     // Within W: the estimate of two pegs at once (the crossing of lines
     // that each pass one peg) drifts as the DLO moves, a peg's does not.
     const bool drifted = in_window && window_ref_n_ >= estimator_.T_n &&
-                         planarTurn(fL, window_ref_B_ - lines.o_L) > pipeline_.new_contact_angle_rad;
+                         planarAngle(fL, window_ref_B_ - lines.o_L) > pipeline_.new_contact_angle_rad;
     if (ev == EstimateEvent::kNewContact || bent || (drifted && mode.two_pegs_allowed)) {
       if (in_window && mode.searching && mode.two_pegs_allowed) {
         const char* why = ev == EstimateEvent::kNewContact ? "the estimate jumped beyond T_c1"
@@ -525,8 +522,7 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
 }
 
 bool ContactTracker::LineTurns::step(double a_R, double a_L, double dt_s, double* d_R, double* d_L) {
-  const double dt = dt_s > 0.0 ? dt_s : 0.004;
-  const double alpha = std::min(1.0, dt / kSideSmoothing_s);
+  const double alpha = std::min(1.0, dt_s / kSideSmoothing_s);
   if (ticks == 0) {
     smooth_R = a_R;
     smooth_L = a_L;
@@ -535,7 +531,7 @@ bool ContactTracker::LineTurns::step(double a_R, double a_L, double dt_s, double
     smooth_L += alpha * (a_L - smooth_L);
   }
   ++ticks;
-  if (ticks <= std::lround(kSideSmoothing_s / dt)) {
+  if (ticks <= std::lround(kSideSmoothing_s / dt_s)) {
     base_R = smooth_R;
     base_L = smooth_L;
     return false;
@@ -593,7 +589,7 @@ bool ContactTracker::sideDecided(const TickContext& ctx, const SpanLines& lines,
   const double a_R = signedPlanarAngle(lines.f_R, *book.chain_end_R - lines.o_R);
   const double a_L = signedPlanarAngle(lines.f_L, *book.chain_end_L - lines.o_L);
   double d_R = 0.0, d_L = 0.0;
-  if (!side_.turns.step(a_R, a_L, ctx.dt_s, &d_R, &d_L)) {
+  if (!side_.turns.step(a_R, a_L, ctx.period_s(), &d_R, &d_L)) {
     addLine(recent_R_, lines.f_R, lines.o_R);
     addLine(recent_L_, lines.f_L, lines.o_L);
     return false;
@@ -616,7 +612,7 @@ bool ContactTracker::sideDecided(const TickContext& ctx, const SpanLines& lines,
                         const Eigen::Vector3d& o) {
     if (!off && d > onset) {
       off = true;
-      recent.addLast(static_cast<int>(std::lround(kPreTurn_s / (ctx.dt_s > 0.0 ? ctx.dt_s : 0.004))), since);
+      recent.addLast(static_cast<int>(ctx.ticksIn(kPreTurn_s)), since);
     }
     if (off) {
       addLine(since, f, o);

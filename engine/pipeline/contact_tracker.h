@@ -160,7 +160,8 @@ class ContactTracker {
     double smooth_R = 0.0, smooth_L = 0.0;
     double base_R = 0.0, base_L = 0.0;
     /// This tick's angles [rad]: false while the smoothing settles, then
-    /// true with each line's turn since the baseline in d_R, d_L [rad].
+    /// true with each line's turn since the baseline in d_R, d_L [rad];
+    /// dt_s: the control period (TickContext::period_s, never 0).
     bool step(double a_R, double a_L, double dt_s, double* d_R, double* d_L);
   };
   struct SideTest {

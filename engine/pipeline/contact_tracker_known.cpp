@@ -185,7 +185,7 @@ void ContactTracker::watchKnown(const TickContext& ctx, const Mode& mode, Contac
   const double a_R = signedPlanarAngle(ctx.f_R_B, watch_.end_R - p_R);
   const double a_L = signedPlanarAngle(ctx.f_L_B, watch_.end_L - p_L);
   double d_R = 0.0, d_L = 0.0;
-  if (!watch_.turns.step(a_R, a_L, ctx.dt_s, &d_R, &d_L)) return;
+  if (!watch_.turns.step(a_R, a_L, ctx.period_s(), &d_R, &d_L)) return;
   // Twice the span test's angle: a line tangent to a wrapped post turns off
   // the post's estimate by up to 1.5 deg as the DLO is pulled round it (the
   // span test's spurious decisions on hooks, tuning seed 1).

@@ -204,8 +204,7 @@ void Pipeline::step(const TickContext& ctx, MotionPort& port) {
       if (!primitiveEnded(port)) break;
       const double f_taut = kTautFraction * pipeline_.tension_N;
       const bool taut = ctx.f_R_B.norm() > f_taut && ctx.f_L_B.norm() > f_taut;
-      // In ticks, as the tare: a replay's times are the recording's to 12 digits.
-      const long budget = std::lround(kTautBudget_s / (ctx.dt_s > 0.0 ? ctx.dt_s : 0.004));
+      const long budget = ctx.ticksIn(kTautBudget_s);
       if (!taut && tension_ticks_ < budget) {
         CoordinatedMoveParams hold;
         hold.direction_B = Eigen::Vector3d::UnitZ();

@@ -24,10 +24,7 @@ void WristTare::start() {
 }
 
 WristTare::Result WristTare::step(const TickContext& ctx, ContactBook& book, MotionPort& port) {
-  // Counted in ticks, not compared in seconds: a replay's times are the
-  // recording's to 12 digits, and a boundary met exactly must not move.
-  const double dt = ctx.dt_s > 0.0 ? ctx.dt_s : 0.004;
-  const long settle = std::lround(kSettle_s / dt), span = std::max(1L, std::lround(pipeline_.tare_s / dt));
+  const long settle = ctx.ticksIn(kSettle_s), span = std::max(1L, ctx.ticksIn(pipeline_.tare_s));
   if (ticks_++ < settle) return Result::kRunning;
   if (n_ < span) {
     f_R_ += ctx.f_R_B;

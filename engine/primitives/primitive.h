@@ -7,6 +7,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <cmath>
+
 #include <string>
 
 namespace capstan::engine {
@@ -41,6 +43,12 @@ struct TickContext {
 
   const Eigen::Isometry3d& pose(Arm a) const { return a == Arm::kLeft ? X_L : X_R; }
   const Eigen::Vector3d& force(Arm a) const { return a == Arm::kLeft ? f_L_B : f_R_B; }
+  /// The control period, 250 Hz's when the context gives none [s].
+  double period_s() const { return dt_s > 0.0 ? dt_s : 0.004; }
+  /// A duration in whole ticks of the period. Durations are counted in
+  /// ticks, not compared in seconds: a replay's times are the recording's
+  /// to 12 digits, and a boundary met exactly must not move.
+  long ticksIn(double seconds) const { return std::lround(seconds / period_s()); }
 };
 
 /// The Cartesian command of both arms for one tick: TCP twists in {B}.

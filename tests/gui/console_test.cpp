@@ -285,11 +285,9 @@ TEST(Console, OnTheHardwareBackendTheOperatorSeesAFaultAndResetsIt) {
   }
   hardware::Endpoint::parse("127.0.0.1", ft_r.port(), hw.right.ft.sensor);
   hardware::Endpoint::parse("127.0.0.1", ft_l.port(), hw.left.ft.sensor);
-  // The GUI shares the cores with other tests: a wide watchdog here, 1 s
-  // (a loaded VM stalled a loopback fake 84 ms in CI; the bounds are the
-  // loopback tests' business).
-  hw.egm_missed_cycles = 250;
-  hw.ft_timeout_s = 1.0;
+  // The GUI shares the cores with other tests: the wide watchdog.
+  hw.egm_missed_cycles = capstan::testing::kWideEgmMissedCycles;
+  hw.ft_timeout_s = capstan::testing::kWideFtTimeout_s;
   hardware::HardwareBackend backend(hw, robot);
   std::string error;
   ASSERT_TRUE(backend.connect(error)) << error;

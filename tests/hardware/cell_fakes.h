@@ -26,6 +26,14 @@ namespace capstan::testing {
 
 using Clock = std::chrono::steady_clock;
 
+/// The wide watchdog of every test that is not about the watchdog: 250 EGM
+/// cycles (1 s at 250 Hz) and 1 s of Net F/T. A virtual machine can stall a
+/// fake's thread (20 ms seen in CI, then 84 ms under a loaded CI, which
+/// latched a 40-ms watchdog and failed the 10-s loopback); the bounds
+/// themselves are the loopback tests' business.
+inline constexpr int kWideEgmMissedCycles = 250;
+inline constexpr double kWideFtTimeout_s = 1.0;
+
 /// A raw non-blocking UDP socket bound to addr:port (port 0: ephemeral).
 class RawUdp {
  public:

@@ -74,12 +74,11 @@ class HwCheck : public ::testing::Test {
     replaceOnce(text, "sensor_port: 49152", "sensor_port: " + std::to_string(ft_left.port()));
     replaceOnce(text, "egm_port: 6512", "egm_port: " + std::to_string(egm_right_port));
     replaceOnce(text, "egm_port: 6511", "egm_port: " + std::to_string(egm_left_port));
-    // A wide watchdog (1 s): a virtual machine can stall a fake's thread
-    // (20 ms seen in CI, then 84 ms, which failed the 40-ms bound this file
-    // had in loopback_test's twin); the bound itself is loopback_test's
-    // business.
-    replaceOnce(text, "egm_missed_cycles: 3", "egm_missed_cycles: 250");
-    replaceOnce(text, "ft_timeout_ms: 20", "ft_timeout_ms: 1000");
+    // The wide watchdog (cell_fakes.h).
+    replaceOnce(text, "egm_missed_cycles: 3",
+                "egm_missed_cycles: " + std::to_string(capstan::testing::kWideEgmMissedCycles));
+    replaceOnce(text, "ft_timeout_ms: 20",
+                "ft_timeout_ms: " + std::to_string(std::lround(1e3 * capstan::testing::kWideFtTimeout_s)));
     replaceOnce(text, "calibration: yumi_calibration.yaml",
                 "calibration: " + std::string(CAPSTAN_RESOURCE_DIR) + "/hardware/yumi_calibration.yaml");
     const auto dir = std::filesystem::temp_directory_path() / "capstan_hw_check";

@@ -25,12 +25,8 @@ const engine::RobotModel& robot() {
 constexpr double kCpf = 1e6, kCpt = 2e6;
 
 // Which watchdog a test runs with. The template's (3 EGM cycles, 20 ms of
-// Net F/T) for the tests of the watchdog itself; a wide one (250 cycles,
-// 1 s) for the tests of everything else, since a virtual machine can stall
-// a thread of the fakes (20 ms seen in CI, then 84 ms under a loaded CI,
-// which latched the 10-cycle watchdog of this file's earlier wide setting
-// and failed the 10-s loopback), and that is the watchdog's business, not
-// theirs.
+// Net F/T) for the tests of the watchdog itself; the wide one
+// (cell_fakes.h) for the tests of everything else.
 enum class Watchdog { kTemplate, kWide };
 
 // The cell's template with every address on loopback and ephemeral ports.
@@ -46,8 +42,8 @@ HardwareConfig loopbackConfig(std::uint16_t ft_right_port, std::uint16_t ft_left
   Endpoint::parse("127.0.0.1", ft_right_port, c.right.ft.sensor);
   Endpoint::parse("127.0.0.1", ft_left_port, c.left.ft.sensor);
   if (watchdog == Watchdog::kWide) {
-    c.egm_missed_cycles = 250;
-    c.ft_timeout_s = 1.0;
+    c.egm_missed_cycles = capstan::testing::kWideEgmMissedCycles;
+    c.ft_timeout_s = capstan::testing::kWideFtTimeout_s;
   }
   return c;
 }
