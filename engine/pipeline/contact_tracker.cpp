@@ -222,6 +222,7 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
           if (across.norm() > 1e-9) {
             ok = book.est.updateTwoForces(f_n, p_n, across.normalized() * f_n.norm(), *p_tri);
             triangulated = true;
+            chained_by_crossing_ = true;
           }
         }
       }
@@ -234,9 +235,24 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
     // length-constrained crossing, with the DLO on three or more contacts,
     // converged 30 mm along the near line off the post (two-slot cell 38 of
     // tuning seed 1) before the turn had spread its lines.
-    if (!triangulated && !rec.near_lines_only && angleBetween(f_prop, -f_n) > min_crossing &&
+    // Ours (stop 35): so does every chained contact while the near lines'
+    // crossing is on. The length's point moves a length error by
+    // 1 / (1 - cos bend) along the near line: 17 times at chain_min_crossing
+    // (20 deg), and the length it uses carries the chain's estimates' errors
+    // and the DLO's wrap on them besides the operator's 2 mm. On the tuning
+    // cells (generator seeds 1 and 4) 8 chained contacts converged on it, 2
+    // of them 17 and 33 mm off their post's surface, each an extra point and a
+    // missed post (two-slot cell 8 of seed 1: the probe's turn found the post
+    // 24 mm on, and it was taken for the fixed point round its wrap). Without
+    // it the near span is turned about the contact (the probe) and its lines'
+    // crossing places it: 88 -> 91 of 112 runs, none lost, the mean run 0.1 s
+    // longer; the paper's configurations unchanged (configuration 1's peg 2
+    // converges on the crossing). With --motion route or two-sensor-length
+    // (no crossing) the length's point is the estimate and stays.
+    if (!triangulated && !triangulate_ && !rec.near_lines_only && angleBetween(f_prop, -f_n) > min_crossing &&
         angleBetween(f_prop, f_n) > min_crossing) {
       ok = book.est.updateTwoForces(f_n, p_n, f_prop, *last_fixed);  // eq. (5)
+      chained_by_crossing_ = false;
     }
   } else {
     ok = book.est.updateTwoForces(fL, lines.o_L, fR, lines.o_R);
@@ -426,7 +442,16 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
     rec.converged_s = ctx.t_s;
     rec.bend_at_convergence_rad = bend;
     insertContactPoint(ctx, book, port, rec);
-    book.events.push(PipelineEvent::Kind::kConverged, ctx.t_s, rec.point_id, "p_i converged at " + mmText(rec.estimate_B));
+    std::string how;
+    if (last_fixed && !one_sensor) {
+      char buf[128];
+      std::snprintf(buf, sizeof buf, " (chained on the %s span: %s, its lines turned %.1f deg)",
+                    book.chain_side == Arm::kLeft ? "left" : "right",
+                    chained_by_crossing_ ? "the near lines' crossing" : "the DLO's length", tri_.spread_rad() * 180.0 / kPi);
+      how = buf;
+    }
+    book.events.push(PipelineEvent::Kind::kConverged, ctx.t_s, rec.point_id,
+                     "p_i converged at " + mmText(rec.estimate_B) + how);
   } else if (ev == EstimateEvent::kTwoPegs) {
     // Algorithm 3, lines 6-7: only while the first point of a leg is
     // estimated, once per leg; the manoeuvre follows this tick (and only

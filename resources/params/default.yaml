@@ -50,7 +50,9 @@ pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
   new_contact_angle_deg: 1.4896902673401402   # the left wrist's force this far off the accepted
                                     # contact is a new contact (0.026 rad: 5x what 10 mN of noise turns at 2 N)
   chain_min_crossing_deg: 20.05352282957881   # a chained contact's lines of eq. (5) must cross at
-                                    # least this much (0.35 rad; the length error grows 1/(1-cos))
+                                    # least this much (0.35 rad; the length error grows 1/(1-cos));
+                                    # only where the length's point is the estimate (--motion route,
+                                    # --estimator two-sensor-length): the default waits for the crossing
   triangulation_spread_deg: 10.026761414789405  # near lines turned this far: their crossing places
                                     # the chained contact along the near line (0.175 rad)
   turn_back_fraction: 0.85          # a search leg / route's C turns back at this fraction of the

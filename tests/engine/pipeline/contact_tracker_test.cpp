@@ -250,6 +250,41 @@ TEST(ContactTracker, AChainedContactConvergesBetweenTheFixedOneAndTheGripperOfTh
   }
 }
 
+TEST(ContactTracker, AChainedContactIsPlacedByTheNearLinesCrossingNotByTheDlosLength) {
+  // The DLO's length known 3 mm long (the operator's tape, the chain's
+  // estimates, the wrap on them): where it puts the chained contact on the
+  // near line is off by 1 / (1 - cos bend) as much, 7 times at kPeg2's
+  // 30 deg. The default estimator waits for the near lines' crossing and
+  // converges on the peg; the length's estimator converges where the length
+  // puts it (stop 35: on the tuning cells 2 of the 8 chained contacts that
+  // converged on the length were 17 and 33 mm off their post).
+  const auto converge = [](EstimatorKind kind) {
+    Params p = test::defaultParams();
+    p.model.bending_stiffness_Nm2 = 0.0;
+    Rig r(p, kind);
+    EXPECT_GT(convergeOnPeg1(r), 0);
+    r.run(static_cast<int>(p.estimator.W_s / r.scene.dt_s) + 10, r.peg(kPeg1));
+    r.scene.moveBy(kOnToPeg2);
+    // The scene's spans are straight lines to the pegs whatever the
+    // grippers do: the length follows their path, 3 mm over it.
+    const auto sweep = sweeping(r, kPeg1, kPeg2);
+    EXPECT_GT(r.runUntil(K::kConverged, 3000,
+                         [&] {
+                           const double path = (kPeg1 - r.scene.p_R).norm() + (kPeg2 - kPeg1).norm() +
+                                               (r.scene.p_L - kPeg2).norm();
+                           r.tracker.setDloLength(path + 0.003, 0.0);
+                           return sweep();
+                         }),
+              0);
+    EXPECT_EQ(r.book.contacts.size(), 2u);
+    return r.book.contacts.size() == 2 ? (r.book.contacts[1].estimate_B - kPeg2).norm() : 1.0;
+  };
+  const double crossing = converge(EstimatorKind::kTwoSensor);
+  const double length = converge(EstimatorKind::kTwoSensorLength);
+  EXPECT_LT(crossing, 1e-3);
+  EXPECT_GT(length, 0.01) << "the length's point: " << length;
+}
+
 TEST(ContactTracker, AChainedContactIsTriangulatedFromTheLinesAfterItsSpanTurnedOffTheChainsEnd) {
   // A new contact detected seconds before the DLO meets it (a post's wrap
   // reads as one): meanwhile the left span still runs to just beside the
@@ -458,7 +493,9 @@ TEST(ContactTracker, ALineTurningUnderTwiceTheNewContactAngleOffAKnownOneIsNoCon
 // chain's end is that contact round its wrap: dropped as the same contact,
 // not estimated again and again, and the watch goes on.
 TEST(ContactTracker, AContactMetOffAKnownOneConvergingWithinTwoTc1OfItIsTheSameContact) {
-  Rig r;
+  // The length's estimator: standing still, the default one waits for the
+  // near lines to turn (the rule tested is the same for both).
+  Rig r(test::defaultParams(), EstimatorKind::kTwoSensorLength);
   const V near = kPeg1 + V(0.025, 0.02, 0.0);  // 32 mm from peg 1, its line 7.7 deg off it
   // The DLO's length as it lies: the chained estimate (the length's point) lands on `near`.
   r.tracker.setDloLength((kPeg1 - r.scene.p_R).norm() + (near - kPeg1).norm() + (r.scene.p_L - near).norm(), 0.0);
