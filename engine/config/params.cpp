@@ -68,6 +68,7 @@ Params readParams(YamlMap& root) {
     p.pipeline.two_peg_refine_s = m.nonNegative("two_peg_refine_s");
     p.pipeline.slot_pairing_m = m.positive("slot_pairing_m");
     p.pipeline.release_ticks = m.integer("release_ticks", 1);
+    p.pipeline.slack_release_s = m.nonNegative("slack_release_s");
     p.pipeline.route_min_radius_m = m.positive("route_min_radius_m");
     p.pipeline.fixture_settle_s = m.nonNegative("fixture_settle_s");
     p.pipeline.fixture_filter_s = m.positive("fixture_filter_s");
@@ -165,6 +166,7 @@ std::string toYamlString(const Params& p) {
   out << YAML::Key << "two_peg_refine_s" << YAML::Value << p.pipeline.two_peg_refine_s;
   out << YAML::Key << "slot_pairing_m" << YAML::Value << p.pipeline.slot_pairing_m;
   out << YAML::Key << "release_ticks" << YAML::Value << p.pipeline.release_ticks;
+  out << YAML::Key << "slack_release_s" << YAML::Value << p.pipeline.slack_release_s;
   out << YAML::Key << "route_min_radius_m" << YAML::Value << p.pipeline.route_min_radius_m;
   out << YAML::Key << "fixture_settle_s" << YAML::Value << p.pipeline.fixture_settle_s;
   out << YAML::Key << "fixture_filter_s" << YAML::Value << p.pipeline.fixture_filter_s;

@@ -103,6 +103,9 @@ struct PipelineParams {
   double slot_pairing_m = 0.05;
   /// Ticks both wrists must line up again before a contact counts as released.
   int release_ticks = 50;
+  /// A DLO hanging slack this long in a search leg (both wrists under half
+  /// f_d) has left its contacts: released as if lined up again [s]; 0: never.
+  double slack_release_s = 1.0;
   /// Route: B never brings the leader nearer p_i than this (C needs a radius) [m].
   double route_min_radius_m = 0.06;
   /// Algorithm 1: the slack test waits this long after D starts [s], and

@@ -74,7 +74,28 @@ void ContactTracker::step(const TickContext& ctx, const Mode& mode, ContactBook&
   // Released only when both wrists line up again (within half the contact
   // angle) for a while, not on a dip of tension.
   quiet_ticks_ = taut && a_R < 0.5 * on && a_L < 0.5 * on ? quiet_ticks_ + 1 : 0;
-  const bool released = quiet_ticks_ > pipeline_.release_ticks;
+  // Ours (stop 35): a DLO hanging slack through a search leg has left its
+  // contacts as surely as one lined up again. When a leg turned back at the
+  // tension limit with the DLO wrapped round a hook's post and a peg, the
+  // unwrapping gave back more length than the force loop took up: the DLO
+  // hung slack for 17 s, met the slot's other post meanwhile and came taut
+  // bent on it. It never lined up, so the contacts were never released, and
+  // the post was never detected (mixed cell 0 of generator seed 1: a missed
+  // post and a hook classified U). pipeline.slack_release_s (1 s) is five
+  // times the release count (release_ticks, 0.2 s); on the 112 tuning runs
+  // (generator seeds 1 and 4) it fired in 3, and mixed cell 0 passes now
+  // (the others kept their outcome). Not swept.
+  const bool slack = ctx.f_R_B.norm() < 0.5 * pipeline_.tension_N && ctx.f_L_B.norm() < 0.5 * pipeline_.tension_N;
+  slack_ticks_ = mode.searching && slack ? slack_ticks_ + 1 : 0;
+  const bool slack_release = pipeline_.slack_release_s > 0.0 && slack_ticks_ == ctx.ticksIn(pipeline_.slack_release_s) &&
+                             (in_contact_ || await_release_);
+  if (slack_release) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "the DLO hung slack for %.1f s: it left its contacts (released as if lined up again)",
+                  pipeline_.slack_release_s);
+    book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
+  }
+  const bool released = quiet_ticks_ > pipeline_.release_ticks || slack_release;
   if (released) watch_allowed_ = false;
   if (await_release_ && released) await_release_ = false;
   if (!in_contact_ && contact && !await_release_) {

@@ -142,6 +142,7 @@ class ContactTracker {
   bool in_contact_ = false;
   bool await_release_ = false;
   int quiet_ticks_ = 0;
+  long slack_ticks_ = 0;  // both wrists under half f_d in a row (a search leg)
   bool two_pegs_pending_ = false;
   bool new_contact_routing_ = false;
   // The mean of the first T_n accepted estimates of the contact: the two-peg

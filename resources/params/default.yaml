@@ -62,6 +62,8 @@ pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
   two_peg_refine_s: 1.0             # the peg left by the two-peg manoeuvre is refined this long [s]
   slot_pairing_m: 0.05              # forward and backward contacts this close are one slot (B) [m]
   release_ticks: 50                 # ticks both wrists line up again before a contact is released
+  slack_release_s: 1.0              # a DLO slack this long in a search leg has left its contacts [s]
+                                    # (5x release_ticks; 0: never; docs/method.md)
   route_min_radius_m: 0.06          # route: B stops this far from p_i (C needs a radius) [m]
   fixture_settle_s: 0.5             # Algorithm 1: the slack test waits this long after D starts [s]
   fixture_filter_s: 0.05            # and low-passes the follower's force over this [s]

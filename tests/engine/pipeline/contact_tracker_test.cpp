@@ -390,6 +390,45 @@ TEST(ContactTracker, ReleaseAfterReleaseTicksFixesTheConvergedContact) {
   EXPECT_EQ(test::contactPoints(r.port.graph()).size(), 1u);
 }
 
+TEST(ContactTracker, ADloHangingSlackThroughALegHasLeftItsContacts) {
+  // The sweep reversed on peg 1 (fixed, the tracker awaiting release); the
+  // DLO then hangs slack for seconds and comes taut again bent on another
+  // peg, never lined up between (mixed cell 0 of generator seed 1). That
+  // bend is a new contact. (On the code before stop 35 nothing was
+  // detected: the DLO never lined up, so peg 1 was never released.)
+  Rig r;
+  r.mode.searching = true;
+  ASSERT_GT(convergeOnPeg1(r), 0);
+  r.run(50, r.peg(kPeg1));
+  r.book.fixActive(r.scene.peg(kPeg1), r.port, "sweep reversed");
+  r.book.endChain();
+  r.tracker.leaveContact();
+  r.tracker.awaitRelease(true);
+  r.mode.leg = -1;
+  const int detected = countEvents(r.book.events, K::kContactDetected);
+  // A dip of tension (0.5 s) is no release: bent on the other peg after it,
+  // nothing is detected.
+  const double tension = r.scene.tension_N;
+  const V other(0.43, 0.02, 0.03);
+  r.scene.tension_N = 0.05;
+  r.run(125, r.peg(other));
+  r.scene.tension_N = tension;
+  r.run(100, r.peg(other));
+  EXPECT_EQ(countEvents(r.book.events, K::kContactDetected), detected);
+  // Slack for 2 s: released, and the bend when taut again is a contact.
+  r.scene.tension_N = 0.05;
+  r.run(500, r.peg(other));
+  r.scene.tension_N = tension;
+  r.run(50, r.peg(other));
+  EXPECT_EQ(countEvents(r.book.events, K::kContactDetected), detected + 1);
+  EXPECT_TRUE(r.tracker.inContact());
+  ASSERT_GE(r.book.active, 0);
+  EXPECT_EQ(r.book.contacts[r.book.active].sweep_leg, -1);
+  int said = 0;
+  for (const PipelineEvent& e : r.book.events.all()) said += e.text.find("hung slack") != std::string::npos;
+  EXPECT_EQ(said, 1);
+}
+
 TEST(ContactTracker, ReleaseBeforeConvergenceDropsTheRecord) {
   // A touch shorter than T_n ticks, then the DLO straight again: nothing to
   // keep. (Fails today: the filter runs on through the release count on the
