@@ -139,10 +139,13 @@ int evaluate(const Options& o) {
     for (size_t i = next++; i < jobs.size(); i = next++) {
       Job& j = jobs[i];
       j.result = sim::runPipeline(scenarios[j.scenario], params, j.seed, kind, o.out + "/runs", 150.0, knowledgeOf(o));
+      // As the strict verdict matched them (the per-contact table's books,
+      // keyed at detection, can give two points on a slot to one post: a run
+      // said SUCCESS with "1 of 2 contacts classified right").
       int right = 0, converged = 0;
-      for (const auto& c : j.result.contacts) {
-        right += c.classified == engine::toString(c.true_class) ? 1 : 0;
-        converged += c.converged ? 1 : 0;
+      for (const auto& e : j.result.verdict.elements) {
+        right += e.matched && e.cls == e.true_class ? 1 : 0;
+        converged += e.matched && e.converged ? 1 : 0;
       }
       const bool success = j.result.judged && j.result.verdict.success;
       if (success && o.keep_logs == "failed" && !j.result.log_base.empty()) {
@@ -165,7 +168,7 @@ int evaluate(const Options& o) {
                    done, jobs.size(), j.result.scenario.c_str(), j.seed, success ? "SUCCESS" : "FAILED",
                    success ? (j.result.pipeline_ok ? "pipeline done" : "?")
                            : (modes + (j.result.failure.empty() ? "" : "; " + j.result.failure)).c_str(),
-                   right, j.result.contacts.size(), converged, j.result.sim_s, j.result.wall_s, failed_so_far, left);
+                   right, j.result.verdict.elements.size(), converged, j.result.sim_s, j.result.wall_s, failed_so_far, left);
     }
   };
   std::vector<std::thread> threads;
