@@ -48,6 +48,10 @@ bool lineRunsTo(const Eigen::Vector3d& f, const Eigen::Vector3d& to, double angl
 inline bool bothTaut(const Eigen::Vector3d& f_R, const Eigen::Vector3d& f_L, double tension_N) {
   return f_R.norm() > 0.5 * tension_N && f_L.norm() > 0.5 * tension_N;
 }
+/// Neither wrist pulls half the desired tension: the DLO hangs slack.
+inline bool bothSlack(const Eigen::Vector3d& f_R, const Eigen::Vector3d& f_L, double tension_N) {
+  return f_R.norm() < 0.5 * tension_N && f_L.norm() < 0.5 * tension_N;
+}
 
 /// Two contacts' surface offsets (each from the DLO's centre line towards
 /// its obstacle, ContactRecord::surface_offset_B) more than 120 deg apart:

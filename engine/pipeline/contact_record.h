@@ -56,9 +56,13 @@ struct ContactRecord {
   /// at a leg's end): converging within 2 T_c1 of the chain's end it is that
   /// contact round its wrap, and the record is dropped.
   bool off_known = false;
-  /// Chained in a two-peg hold (TwoPegBehaviour): located by its near lines'
-  /// crossing alone, once the probe's turn spread them, not by the DLO's
-  /// length.
+  /// Chained in a two-peg hold (TwoPegBehaviour) with the near lines'
+  /// crossing on: located by that crossing alone, once the probe's turn
+  /// spread them. (Its length-constrained crossing, with the DLO on three
+  /// or more contacts, converged 30 mm along the near line off the post on
+  /// two-slot cell 38 of tuning seed 1.) Since stop 35 every chained contact
+  /// is placed so while the crossing is on (ContactTracker::estimate); the
+  /// flag says the hold chained it, and nothing reads it to decide.
   bool near_lines_only = false;
   /// Where the probe should look along the near line (the point on it
   /// nearest this): the two-peg manoeuvre's p_i, which the DLO's length

@@ -85,8 +85,7 @@ void ContactTracker::step(const TickContext& ctx, const Mode& mode, ContactBook&
   // times the release count (release_ticks, 0.2 s); on the 112 tuning runs
   // (generator seeds 1 and 4) it fired in 3, and mixed cell 0 passes now
   // (the others kept their outcome). Not swept.
-  const bool slack = ctx.f_R_B.norm() < 0.5 * pipeline_.tension_N && ctx.f_L_B.norm() < 0.5 * pipeline_.tension_N;
-  slack_ticks_ = mode.searching && slack ? slack_ticks_ + 1 : 0;
+  slack_ticks_ = mode.searching && bothSlack(ctx.f_R_B, ctx.f_L_B, pipeline_.tension_N) ? slack_ticks_ + 1 : 0;
   const bool slack_release = pipeline_.slack_release_s > 0.0 && slack_ticks_ == ctx.ticksIn(pipeline_.slack_release_s) &&
                              (in_contact_ || await_release_);
   if (slack_release) {
@@ -202,29 +201,12 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
     // [7]: the left wrist's net force alone, eq. (3), with the paper's sigma.
     ok = book.est.updateOneForce(fL, lines.o_L, estimator_.sigma_N2m);
   } else if (last_fixed) {
-    // The force propagated along the DLO from the contact just fixed
-    // (Algorithm 2, line 14). The paper's [-f_x, -f_y, f_z] of the near
-    // wrist's force is parallel to its span in the horizontal plane, so its
-    // line meets the near one only by chance; when the DLO length between
-    // the grippers is known we take the span's direction from it instead
-    // (lengthConstrainedPoint). The near gripper is the one whose span the
-    // new contact bent (the left one in the paper).
+    // The near gripper is the one whose span the new contact bent (the
+    // left one in the paper).
     const bool near_left = book.chain_side == Arm::kLeft;
     const Eigen::Vector3d& p_n = near_left ? lines.o_L : lines.o_R;
-    const Eigen::Vector3d& p_far = near_left ? p_R : p_L;
     const Eigen::Vector3d& f_n = f_near;
-    Eigen::Vector3d f_prop = paperPropagatedForce(f_n);
-    if (dlo_length_m_ > 0.0 && f_n.norm() > 1e-6) {
-      // The DLO stretches under tension: 0.25 % at 2 N for a rope of EA = 800 N,
-      // which the crossing geometry would magnify many times along the line.
-      const double tension = 0.5 * (ctx.f_R_B.norm() + ctx.f_L_B.norm());
-      const double length = stretchedLength(dlo_length_m_, tension, dlo_axial_stiffness_N_);
-      if (const auto p_guess = lengthConstrainedPoint(p_n, f_n.normalized(), p_far, *last_fixed, length)) {
-        if ((*p_guess - *last_fixed).norm() > 1e-4) f_prop = (*p_guess - *last_fixed).normalized() * f_n.norm();
-      }
-    }
-    bool triangulated = false;
-    if (triangulate_ && f_n.norm() > 1e-6) {
+    if (triangulate_) {
       // Once the near lines have turned by triangulation_spread about the
       // new contact, their least-squares crossing says where along this
       // tick's near line it lies: eq. (5)'s second line passes through the
@@ -235,45 +217,53 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
       // slot's far post: 8 deg), where an error across it moves the
       // crossing by 1 / sin angle along the near line; the triangulation's
       // error along it falls with the turn the motion gives instead.
-      tri_.add(f_n.normalized(), p_n);
-      if (tri_.spread_rad() > pipeline_.triangulation_spread_rad) {
-        const auto p_tri = tri_.crossing();
-        if (p_tri && (*p_tri - *last_fixed).norm() > 1e-4) {
-          const Eigen::Vector3d across = Eigen::Vector3d::UnitZ().cross(f_n);
-          if (across.norm() > 1e-9) {
-            ok = book.est.updateTwoForces(f_n, p_n, across.normalized() * f_n.norm(), *p_tri);
-            triangulated = true;
-            chained_by_crossing_ = true;
-          }
+      // Ours (stop 35): until then the contact waits; the length's point
+      // below is not used. It moves a length error by 1 / (1 - cos bend)
+      // along the near line: 17 times at chain_min_crossing (20 deg), and
+      // the length it uses carries the chain's estimates' errors and the
+      // DLO's wrap on them besides the operator's 2 mm. On the tuning cells
+      // (generator seeds 1 and 4) 8 chained contacts converged on it, 2 of
+      // them 17 and 33 mm off their post's surface, each an extra point and
+      // a missed post (two-slot cell 8 of seed 1: the probe's turn found the
+      // post 24 mm on, and it was taken for the fixed point round its
+      // wrap). Without it the near span is turned about the contact (the
+      // probe) and its lines' crossing places it: 88 -> 91 of 112 runs, none
+      // lost, the mean run 0.1 s longer; the paper's configurations
+      // unchanged (configuration 1's peg 2 converges on the crossing).
+      if (f_n.norm() > 1e-6) {
+        tri_.add(f_n.normalized(), p_n);
+        const auto p_tri = tri_.spread_rad() > pipeline_.triangulation_spread_rad ? tri_.crossing() : std::nullopt;
+        const Eigen::Vector3d across = Eigen::Vector3d::UnitZ().cross(f_n);
+        if (p_tri && (*p_tri - *last_fixed).norm() > 1e-4 && across.norm() > 1e-9) {
+          ok = book.est.updateTwoForces(f_n, p_n, across.normalized() * f_n.norm(), *p_tri);
         }
       }
-    }
-    // Before that, only when the two lines cross at a useful angle: while
-    // the DLO barely bends at the new contact its position along the near
-    // line is unknown.
-    const double min_crossing = pipeline_.chain_min_crossing_rad;
-    // A contact chained in a two-peg hold waits for the probe's turn: its
-    // length-constrained crossing, with the DLO on three or more contacts,
-    // converged 30 mm along the near line off the post (two-slot cell 38 of
-    // tuning seed 1) before the turn had spread its lines.
-    // Ours (stop 35): so does every chained contact while the near lines'
-    // crossing is on. The length's point moves a length error by
-    // 1 / (1 - cos bend) along the near line: 17 times at chain_min_crossing
-    // (20 deg), and the length it uses carries the chain's estimates' errors
-    // and the DLO's wrap on them besides the operator's 2 mm. On the tuning
-    // cells (generator seeds 1 and 4) 8 chained contacts converged on it, 2
-    // of them 17 and 33 mm off their post's surface, each an extra point and a
-    // missed post (two-slot cell 8 of seed 1: the probe's turn found the post
-    // 24 mm on, and it was taken for the fixed point round its wrap). Without
-    // it the near span is turned about the contact (the probe) and its lines'
-    // crossing places it: 88 -> 91 of 112 runs, none lost, the mean run 0.1 s
-    // longer; the paper's configurations unchanged (configuration 1's peg 2
-    // converges on the crossing). With --motion route or two-sensor-length
-    // (no crossing) the length's point is the estimate and stays.
-    if (!triangulated && !triangulate_ && !rec.near_lines_only && angleBetween(f_prop, -f_n) > min_crossing &&
-        angleBetween(f_prop, f_n) > min_crossing) {
-      ok = book.est.updateTwoForces(f_n, p_n, f_prop, *last_fixed);  // eq. (5)
-      chained_by_crossing_ = false;
+    } else {
+      // No crossing (--motion route, --estimator two-sensor-length): the
+      // force propagated along the DLO from the contact just fixed
+      // (Algorithm 2, line 14). The paper's [-f_x, -f_y, f_z] of the near
+      // wrist's force is parallel to its span in the horizontal plane, so
+      // its line meets the near one only by chance; when the DLO length
+      // between the grippers is known we take the span's direction from it
+      // instead (lengthConstrainedPoint).
+      Eigen::Vector3d f_prop = paperPropagatedForce(f_n);
+      const Eigen::Vector3d& p_far = near_left ? p_R : p_L;
+      if (dlo_length_m_ > 0.0 && f_n.norm() > 1e-6) {
+        // The DLO stretches under tension: 0.25 % at 2 N for a rope of EA = 800 N,
+        // which the crossing geometry would magnify many times along the line.
+        const double tension = 0.5 * (ctx.f_R_B.norm() + ctx.f_L_B.norm());
+        const double length = stretchedLength(dlo_length_m_, tension, dlo_axial_stiffness_N_);
+        if (const auto p_guess = lengthConstrainedPoint(p_n, f_n.normalized(), p_far, *last_fixed, length)) {
+          if ((*p_guess - *last_fixed).norm() > 1e-4) f_prop = (*p_guess - *last_fixed).normalized() * f_n.norm();
+        }
+      }
+      // Only when the two lines cross at a useful angle: while the DLO
+      // barely bends at the new contact its position along the near line is
+      // unknown.
+      const double min_crossing = pipeline_.chain_min_crossing_rad;
+      if (angleBetween(f_prop, -f_n) > min_crossing && angleBetween(f_prop, f_n) > min_crossing) {
+        ok = book.est.updateTwoForces(f_n, p_n, f_prop, *last_fixed);  // eq. (5)
+      }
     }
   } else {
     ok = book.est.updateTwoForces(fL, lines.o_L, fR, lines.o_R);
@@ -468,7 +458,7 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
       char buf[128];
       std::snprintf(buf, sizeof buf, " (chained on the %s span: %s, its lines turned %.1f deg)",
                     book.chain_side == Arm::kLeft ? "left" : "right",
-                    chained_by_crossing_ ? "the near lines' crossing" : "the DLO's length", tri_.spread_rad() * 180.0 / kPi);
+                    triangulate_ ? "the near lines' crossing" : "the DLO's length", tri_.spread_rad() * 180.0 / kPi);
       how = buf;
     }
     book.events.push(PipelineEvent::Kind::kConverged, ctx.t_s, rec.point_id,

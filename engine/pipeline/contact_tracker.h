@@ -151,9 +151,6 @@ class ContactTracker {
   Eigen::Vector3d window_ref_B_ = Eigen::Vector3d::Zero();
   int window_ref_n_ = 0;
   NearLineTriangulation tri_;
-  // How this tick's chained update placed p along the near line: the near
-  // lines' crossing (true) or the DLO's length (false); said when it converges.
-  bool chained_by_crossing_ = false;
   // The side test: each wrist's line against the chain's end on its span,
   // smoothed, and its value once the smoothing settled (the baseline).
   // Each wrist's line angle to a point, smoothed over kSideSmoothing_s, and
