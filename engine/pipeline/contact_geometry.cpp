@@ -115,12 +115,23 @@ std::optional<Eigen::Vector3d> lengthConstrainedPoint(const Eigen::Vector3d& p_n
   return std::nullopt;
 }
 
+Eigen::Vector3d chainedLineShift(double EI_Nm2, const Eigen::Vector3d& u, double pull_N, const Eigen::Vector3d& p_n,
+                                 const Eigen::Vector3d& p_prev, const Eigen::Vector3d& reference, double min_along_m) {
+  const double lo = min_along_m, hi = u.dot(p_prev - p_n) - min_along_m;
+  if (hi <= lo) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d contact = p_n + std::clamp(u.dot(reference - p_n), lo, hi) * u;
+  if ((contact - p_prev).norm() < 1e-9) return Eigen::Vector3d::Zero();
+  return elasticaLineShift(EI_Nm2, pull_N * u, pull_N * (contact - p_prev).normalized());
+}
+
 void NearLineTriangulation::reset() {
   A_.setZero();
   b_.setZero();
   u0_.setZero();
   n_ = 0;
   spread_rad_ = 0.0;
+  reference_.reset();
+  kept_ = 0;
 }
 
 void NearLineTriangulation::add(const Eigen::Vector3d& u_n, const Eigen::Vector3d& p_n) {
@@ -128,6 +139,11 @@ void NearLineTriangulation::add(const Eigen::Vector3d& u_n, const Eigen::Vector3
   if (n_ == 0) u0_ = u_n;
   A_ += M;
   b_ += M * p_n;
+  if (!reference_ && kept_ < kKept) {
+    kept_u_[static_cast<std::size_t>(kept_)] = u_n;
+    kept_p_[static_cast<std::size_t>(kept_)] = p_n;
+    ++kept_;
+  }
   ++n_;
   spread_rad_ = std::max(spread_rad_, angleBetween(u_n, u0_));
 }

@@ -5,6 +5,8 @@
 #include <Eigen/Core>
 #include <Eigen/Dense>
 
+#include <array>
+#include <cstddef>
 #include <optional>
 
 namespace capstan::engine {
@@ -134,6 +136,16 @@ TwoBends twoBends(const Eigen::Vector3d& p_R, const Eigen::Vector3d& a, const Ei
 /// deg of error each (2 mm across the chord): only a clear S tells.
 bool oneWrap(const TwoBends& bends, double max_chord_m, double s_bend_rad);
 
+/// The elastica's offset of a chained contact's near line (ours): the shift
+/// that moves the line through `p_n` along `u` (the near wrist's pull of
+/// `pull_N`) onto the contact, as SpanLines moves the wrists' lines onto an
+/// unchained one (elasticaLineShift), the span beyond the contact pulling
+/// from `p_prev`, the chain's end. The contact is the line's point level
+/// with `reference`, kept `min_along_m` from the line's origin and from
+/// where it passes p_prev (zero when the two are nearer than twice that).
+Eigen::Vector3d chainedLineShift(double EI_Nm2, const Eigen::Vector3d& u, double pull_N, const Eigen::Vector3d& p_n,
+                                 const Eigen::Vector3d& p_prev, const Eigen::Vector3d& reference, double min_along_m);
+
 /// The least-squares crossing of the near wrist's lines of eq. (4) since a
 /// chained contact was detected (ours): the span from the contact just
 /// fixed to the new one keeps its direction while the near span pivots
@@ -153,8 +165,28 @@ class NearLineTriangulation {
   /// the x-y block of sum(I - u u^T), one line a tick [1]. Its smallest
   /// eigenvalue grows with the turn of the lines (0 while they are parallel).
   Eigen::Matrix2d planarInformation() const { return A_.topLeftCorner<2, 2>(); }
+  /// Lines kept until the reference is set, for it to move them.
+  static constexpr int kKept = 1024;
+  /// Fixes, once for this triangulation, the point the near lines' offsets
+  /// are computed from (the contact's place), and moves every line added
+  /// before it by shift(u, p) (Eigen::Vector3d, across the line): those are
+  /// kept until then, the first kKept of them (the control tick never
+  /// allocates); later ones stay as they were added. Cleared by reset.
+  template <class Shift>
+  void setReference(const Eigen::Vector3d& p, Shift&& shift) {
+    reference_ = p;
+    for (int i = 0; i < kept_; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      b_ += (Eigen::Matrix3d::Identity() - kept_u_[k] * kept_u_[k].transpose()) * shift(kept_u_[k], kept_p_[k]);
+    }
+    kept_ = 0;
+  }
+  const std::optional<Eigen::Vector3d>& reference() const { return reference_; }
 
  private:
+  std::optional<Eigen::Vector3d> reference_;
+  std::array<Eigen::Vector3d, kKept> kept_u_{}, kept_p_{};
+  int kept_ = 0;
   Eigen::Matrix3d A_ = Eigen::Matrix3d::Zero();
   Eigen::Vector3d b_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d u0_ = Eigen::Vector3d::Zero();

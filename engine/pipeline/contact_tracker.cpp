@@ -162,6 +162,36 @@ bool ContactTracker::beyondReach(const TickContext& ctx, const ContactBook& book
   return path > reach;
 }
 
+Eigen::Vector3d ContactTracker::nearLineShift(const Eigen::Vector3d& f_near, const Eigen::Vector3d& p_n,
+                                              const Eigen::Vector3d& p_prev) {
+  // Ours (stop 36): the near line passes the new contact by the elastica's
+  // offset, as the wrists' lines pass an unchained one, and the offset grows
+  // with the bend there as the motion turns the span about it: the lines'
+  // crossing moved along them towards the gripper by the offset's growth per
+  // radian (on the tuning cells, generator seeds 1 and 4, the chained
+  // estimates lay 6 to 9 mm towards the near gripper, 96 to 100 % of them on
+  // that side). The bend needs the contact's place along the line: the near
+  // lines' crossing once they have turned by kReferenceSpread, then held,
+  // so the shift does not feed back into the crossing it moves; the lines
+  // from before are moved then. The side the shift takes does not depend on
+  // that place (p_{i-1} lies on one side of the line), and the offset grows
+  // nearly linearly with the bend, so an error in the place moves the lines
+  // alike and the crossing little along them.
+  constexpr double kReferenceSpread_rad = 3.0 * kPi / 180.0;
+  const double EI = model_.bending_stiffness_Nm2;
+  const double pull = f_near.norm();
+  if (!(EI > 0.0) || pull < 1e-6) return Eigen::Vector3d::Zero();
+  if (!tri_.reference()) {
+    if (tri_.spread_rad() < kReferenceSpread_rad) return Eigen::Vector3d::Zero();
+    const auto crossing = tri_.crossing();
+    if (!crossing) return Eigen::Vector3d::Zero();
+    tri_.setReference(*crossing, [&](const Eigen::Vector3d& u, const Eigen::Vector3d& p) {
+      return chainedLineShift(EI, u, pull, p, p_prev, *crossing, estimator_.T_c1_m);
+    });
+  }
+  return chainedLineShift(EI, f_near / pull, pull, p_n, p_prev, *tri_.reference(), estimator_.T_c1_m);
+}
+
 void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactBook& book, MotionPort& port) {
   const Eigen::Vector3d p_R = ctx.X_R.translation(), p_L = ctx.X_L.translation();
   ContactRecord& rec = book.contacts[book.active];
@@ -169,9 +199,10 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   // Weight-compensated forces (Algorithm 2, line 3) on eq. (5)'s lines
   // through the point the wrist's torque puts them at (the DLO's bending
   // moment in the fingers, ours), moved by the elastica's offset of the
-  // DLO's bending stiffness (ours): SpanLines. Between the two wrists' lines
-  // only: a chained contact's lines (the near one and the one propagated
-  // from the point just fixed) are left unshifted, as the paper has them.
+  // DLO's bending stiffness (ours): SpanLines. A chained contact's near
+  // lines are moved in its triangulation (nearLineShift), where the bend at
+  // the contact needs the place the crossing gives; here they are left
+  // unshifted, and the line propagated from the point just fixed is too.
   // The one-sensor baseline gets the same line (origin and shift), hold and
   // convergence rule: the comparison is of the estimators alone.
   // estimator.torque_line_origin false puts the lines through the TCPs.
@@ -231,11 +262,12 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
       // lost, the mean run 0.1 s longer; the paper's configurations
       // unchanged (configuration 1's peg 2 converges on the crossing).
       if (f_n.norm() > 1e-6) {
-        tri_.add(f_n.normalized(), p_n);
+        const Eigen::Vector3d o_n = p_n + nearLineShift(f_n, p_n, *last_fixed);
+        tri_.add(f_n.normalized(), o_n);
         const auto p_tri = tri_.spread_rad() > pipeline_.triangulation_spread_rad ? tri_.crossing() : std::nullopt;
         const Eigen::Vector3d across = Eigen::Vector3d::UnitZ().cross(f_n);
         if (p_tri && (*p_tri - *last_fixed).norm() > 1e-4 && across.norm() > 1e-9) {
-          ok = book.est.updateTwoForces(f_n, p_n, across.normalized() * f_n.norm(), *p_tri);
+          ok = book.est.updateTwoForces(f_n, o_n, across.normalized() * f_n.norm(), *p_tri);
         }
       }
     } else {

@@ -129,6 +129,10 @@ class ContactTracker {
   /// to (false while its length is unknown).
   bool beyondReach(const TickContext& ctx, const ContactBook& book, const Eigen::Vector3d& p, double* path_m,
                    double* reach_m) const;
+  /// The elastica's offset of this tick's near line of the chained contact
+  /// (chainedLineShift, from tri_'s reference, which it sets once the lines
+  /// have turned enough, moving the lines kept until then).
+  Eigen::Vector3d nearLineShift(const Eigen::Vector3d& f_near, const Eigen::Vector3d& p_n, const Eigen::Vector3d& p_prev);
 
 
   ModelParams model_;

@@ -4,6 +4,8 @@
 
 #include "engine/pipeline/contact_tracker.h"
 
+#include "engine/model/tool_compensation.h"
+
 #include "fake_port.h"
 
 #include <gtest/gtest.h>
@@ -283,6 +285,41 @@ TEST(ContactTracker, AChainedContactIsPlacedByTheNearLinesCrossingNotByTheDlosLe
   const double length = converge(EstimatorKind::kTwoSensorLength);
   EXPECT_LT(crossing, 1e-3);
   EXPECT_GT(length, 0.01) << "the length's point: " << length;
+}
+
+TEST(ContactTracker, AChainedContactsNearLinesAreMovedByTheElasticasOffsetAsTheWristsLinesAre) {
+  // A stiff cable (EI 2e-4 N m^2, the generator's stiffest): each straight
+  // span misses the contact it leaves by the elastica's offset, which grows
+  // with the bend there. As the sweep turns the near span about the chained
+  // contact its lines pass kPeg2 further and further beside it, and their
+  // crossing moves along them towards the gripper by the offset's growth
+  // per radian of turn. Moved back by the offset (the span beyond pulling
+  // from the chain's end), they cross on the peg (stop 36: on the tuning
+  // cells the chained estimates lay 6 to 9 mm towards the near gripper).
+  Params p = test::defaultParams();
+  p.model.bending_stiffness_Nm2 = 2e-4;
+  Rig r(p);
+  const double EI = p.model.bending_stiffness_Nm2;
+  // Where a wrist's pull aims: at the contact, less the shift that moves
+  // its straight line onto it.
+  const auto aim = [&r, EI](const V& grip, const V& contact, const V& beyond) {
+    const V f = r.scene.tension_N * (contact - grip).normalized();
+    const V f_beyond = r.scene.tension_N * (contact - beyond).normalized();
+    return V(contact - elasticaLineShift(EI, f, f_beyond));
+  };
+  const auto onPeg1 = [&] { return r.scene.ctx(aim(r.scene.p_R, kPeg1, r.scene.p_L), aim(r.scene.p_L, kPeg1, r.scene.p_R)); };
+  ASSERT_GT(r.runUntil(K::kConverged, 200, onPeg1), 0);
+  r.run(static_cast<int>(p.estimator.W_s / r.scene.dt_s) + 10, onPeg1);
+  EXPECT_LT((r.book.contacts[0].estimate_B - kPeg1).norm(), 1e-3);
+  r.scene.moveBy(kOnToPeg2);
+  const auto sweep = [&] {
+    r.scene.moveBy(V(0.006 * r.scene.dt_s, 0.0, 0.0));
+    return r.scene.ctx(aim(r.scene.p_R, kPeg1, kPeg2), aim(r.scene.p_L, kPeg2, kPeg1));
+  };
+  ASSERT_GT(r.runUntil(K::kConverged, 3000, sweep), 0);
+  ASSERT_EQ(r.book.contacts.size(), 2u);
+  const V miss = r.book.contacts[1].estimate_B - kPeg2;
+  EXPECT_LT(miss.norm(), 1e-3) << miss.transpose();
 }
 
 TEST(ContactTracker, AChainedContactIsTriangulatedFromTheLinesAfterItsSpanTurnedOffTheChainsEnd) {
