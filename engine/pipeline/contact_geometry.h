@@ -182,6 +182,12 @@ class NearLineTriangulation {
     kept_ = 0;
   }
   const std::optional<Eigen::Vector3d>& reference() const { return reference_; }
+  /// Drops the reference (the lines it moved stay moved); lines added from
+  /// now on are kept for the next one.
+  void clearReference() {
+    reference_.reset();
+    kept_ = 0;
+  }
 
  private:
   std::optional<Eigen::Vector3d> reference_;

@@ -129,6 +129,10 @@ void ContactTracker::estimateAgain(ContactBook& book, bool retest_span) {
   book.mon.reset();
   if (!retest_span) return;
   // The lines this contact gave so far carry on if its span is chosen again.
+  // The span test adds its lines unmoved: they are kept, and moved by the
+  // elastica's offset from a new reference once the span is chosen
+  // (nearLineShift); the estimate that was dropped placed the old one.
+  tri_.clearReference();
   startSideTest();
   const bool right = book.chain_side == Arm::kRight;
   (right ? side_.tri_R : side_.tri_L) = tri_;
@@ -169,8 +173,8 @@ Eigen::Vector3d ContactTracker::nearLineShift(const Eigen::Vector3d& f_near, con
   // with the bend there as the motion turns the span about it: the lines'
   // crossing moved along them towards the gripper by the offset's growth per
   // radian (on the tuning cells, generator seeds 1 and 4, the chained
-  // estimates lay 6 to 9 mm towards the near gripper, 96 to 100 % of them on
-  // that side). The bend needs the contact's place along the line: the near
+  // estimates lay 6 to 9 mm towards the near gripper against the running
+  // mean of the contact point, 95 to 100 % of them on that side). The bend needs the contact's place along the line: the near
   // lines' crossing once they have turned by kReferenceSpread, then held,
   // so the shift does not feed back into the crossing it moves; the lines
   // from before are moved then. The side the shift takes does not depend on

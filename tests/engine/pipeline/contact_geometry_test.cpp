@@ -100,6 +100,40 @@ TEST(ContactGeometry, NearLineTriangulationCrossesAtTheKnownPoint) {
   EXPECT_EQ(tri.spread_rad(), 0.0);
 }
 
+TEST(ContactGeometry, TheReferenceMovesTheLinesKeptBeforeItAndAfterItWasCleared) {
+  // Lines pivoting about q, each passing it 1 mm off on its left: the
+  // shift the reference applies (1 mm back across each line) puts the
+  // crossing on q, for the lines added before the reference as for those
+  // added after it was cleared; unmoved they cross off q.
+  const V q(0.36, 0.06, 0.03);
+  const auto across = [](const V& u) { return V(V::UnitZ().cross(u).normalized()); };
+  const auto back = [&](const V& u, const V&) { return V(-0.001 * across(u)); };
+  const auto addLines = [&](NearLineTriangulation& tri, int from, int to, bool moved) {
+    for (int k = from; k <= to; ++k) {
+      const double a = 0.02 * k;
+      const V p_n = q + 0.12 * V(std::sin(a), std::cos(a), 0.0);
+      const V u = (q - p_n).normalized();
+      const V off = p_n + 0.001 * across(u);
+      tri.add(u, moved ? V(off + back(u, off)) : off);
+    }
+  };
+  NearLineTriangulation tri;
+  addLines(tri, 0, 4, false);
+  ASSERT_FALSE(tri.reference().has_value());
+  tri.setReference(q, back);
+  ASSERT_TRUE(tri.reference().has_value());
+  addLines(tri, 5, 10, true);  // after the reference: the caller moves them
+  EXPECT_LT((*tri.crossing() - q).norm(), 1e-9);
+  tri.clearReference();
+  EXPECT_FALSE(tri.reference().has_value());
+  addLines(tri, 11, 15, false);
+  EXPECT_GT((*tri.crossing() - q).norm(), 1e-4);  // the unmoved ones pull it off
+  tri.setReference(q, back);
+  EXPECT_LT((*tri.crossing() - q).norm(), 1e-9);
+  tri.reset();
+  EXPECT_FALSE(tri.reference().has_value());
+}
+
 TEST(ContactGeometry, NearLineTriangulationIsTheLeastSquaresPointOfSkewLines) {
   // The x axis and a line along y through (0, 0, 1) never meet: the point
   // nearest both is the middle of their common perpendicular.
