@@ -66,6 +66,7 @@ Params readParams(YamlMap& root) {
     p.pipeline.turn_back_fraction = m.numberIn("turn_back_fraction", 0.1, 1.0);
     p.pipeline.probe_turn_rad = m.numberIn("probe_turn_deg", 0.0, 60.0) * kDeg;
     p.pipeline.two_peg_refine_s = m.nonNegative("two_peg_refine_s");
+    p.pipeline.two_peg_leave_rad = m.numberIn("two_peg_leave_deg", 0.5, 90.0) * kDeg;
     p.pipeline.slot_pairing_m = m.positive("slot_pairing_m");
     p.pipeline.release_ticks = m.integer("release_ticks", 1);
     p.pipeline.slack_release_s = m.nonNegative("slack_release_s");
@@ -164,6 +165,7 @@ std::string toYamlString(const Params& p) {
   out << YAML::Key << "turn_back_fraction" << YAML::Value << p.pipeline.turn_back_fraction;
   out << YAML::Key << "probe_turn_deg" << YAML::Value << p.pipeline.probe_turn_rad / kDeg;
   out << YAML::Key << "two_peg_refine_s" << YAML::Value << p.pipeline.two_peg_refine_s;
+  out << YAML::Key << "two_peg_leave_deg" << YAML::Value << p.pipeline.two_peg_leave_rad / kDeg;
   out << YAML::Key << "slot_pairing_m" << YAML::Value << p.pipeline.slot_pairing_m;
   out << YAML::Key << "release_ticks" << YAML::Value << p.pipeline.release_ticks;
   out << YAML::Key << "slack_release_s" << YAML::Value << p.pipeline.slack_release_s;

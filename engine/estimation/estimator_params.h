@@ -98,6 +98,12 @@ struct PipelineParams {
   /// How long the peg left by the two-peg manoeuvre is refined after it
   /// converged before the arms move on [s].
   double two_peg_refine_s = 1.0;
+  /// How far the two-peg manoeuvre circles p_i with the arm whose span it
+  /// turns off the pegs (backwards on a leg that met them forwards, forwards
+  /// on one that met them backwards); the other arm circles theta_d.
+  /// Ours: theta_d on both swung a hook's span onto the slot's far post
+  /// [rad] (10 deg).
+  double two_peg_leave_rad = 0.17453292519943295;
   /// A forward and a backward contact this close in the horizontal plane are
   /// the two sides of one slot (bilateral) [m].
   double slot_pairing_m = 0.05;

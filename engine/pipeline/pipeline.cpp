@@ -253,7 +253,7 @@ void Pipeline::step(const TickContext& ctx, MotionPort& port) {
           tracker_.clearTwoPegs();
           search_.markTwoPegsDone();
           state_ = State::kTwoPegs;
-          two_pegs_.start(ctx, tracker_, book_, port);
+          two_pegs_.start(ctx, search_.leg(), tracker_, book_, port);
           break;
         case SearchBehaviour::Result::kRoute:
           state_ = State::kRoute;

@@ -4,6 +4,7 @@
 #include "engine/pipeline/contact_geometry.h"
 #include "engine/primitives/circle_around.h"
 
+#include <cstdio>
 #include <numbers>
 
 namespace capstan::engine {
@@ -11,6 +12,12 @@ namespace {
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 // How far (in theta_d) a C stopped near the tension limit turns back.
 constexpr double kBackOffTurns = 0.25;
+
+std::string degText(double rad) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.0f deg", rad * kRadToDeg);
+  return buf;
+}
 
 int fixedCount(const ContactBook& book) {
   int n = 0;
@@ -27,7 +34,7 @@ std::string TwoPegBehaviour::stateName() const {
          (st.turns > 0 ? "forwards" : "backwards") + (st.back_off ? " (C, off the tension limit)" : " (C)");
 }
 
-void TwoPegBehaviour::start(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port) {
+void TwoPegBehaviour::start(const TickContext& ctx, int leg, ContactTracker& tracker, ContactBook& book, MotionPort& port) {
   // p_i as the monitor accepted it (the peg met first): the arms circle it.
   pivot_B_ = book.mon.accepted().value_or(book.active >= 0 ? book.contacts[book.active].estimate_B
                                                            : Eigen::Vector3d(0.5 * (ctx.X_R.translation() +
@@ -40,14 +47,24 @@ void TwoPegBehaviour::start(const TickContext& ctx, ContactTracker& tracker, Con
   tracker.leaveContact();
   first_record_ = book.contacts.size();
   using M = Move;
-  moves_ = {M{Arm::kRight, +1.0}, M{Arm::kLeft, -1.0}, M{std::nullopt, 0.0},
-            M{Arm::kRight, -2.0}, M{Arm::kLeft, +2.0}, M{std::nullopt, 0.0},
-            M{Arm::kRight, +1.0}, M{Arm::kLeft, -1.0}};
+  // The paper turns both arms by theta_d. Ours: the arm whose span turns
+  // off the pegs (backwards where a forward leg met them: L first, then R
+  // in the mirror; forwards where a backward leg did) circles only
+  // two_peg_leave. On a hook's two slots met at once (each slot's near
+  // post) theta_d swung that span onto the slot's far post, 16 to 26 mm
+  // behind: two_peg_leave_deg / method.md "Two pegs at once". A peg is
+  // left as soon as its span turns off it at all.
+  const double b = pipeline_.theta_d_rad > 0.0 ? pipeline_.two_peg_leave_rad / pipeline_.theta_d_rad : 0.0;
+  const double r1 = leg > 0 ? 1.0 : b, l1 = leg > 0 ? b : 1.0;  // the hold's turns: R forwards, L backwards
+  moves_ = {M{Arm::kRight, +r1}, M{Arm::kLeft, -l1}, M{std::nullopt, 0.0},
+            M{Arm::kRight, -(1.0 + b)}, M{Arm::kLeft, +(1.0 + b)}, M{std::nullopt, 0.0},
+            M{Arm::kRight, +l1}, M{Arm::kLeft, -r1}};
   // Each C may be followed by one back-off off the tension limit (step):
   // the room for them is taken here, so that step never allocates.
   moves_.reserve(2 * moves_.size());
   book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1,
-                   "two pegs: R forwards and L backwards by theta_d about " + mmText(pivot_B_) +
+                   "two pegs: R forwards and L backwards by " + degText(r1 * pipeline_.theta_d_rad) + " and " +
+                       degText(l1 * pipeline_.theta_d_rad) + " about " + mmText(pivot_B_) +
                        ", estimate, then the mirror");
   port.abort("two pegs at once");
   index_ = 0;

@@ -9,8 +9,11 @@
 namespace capstan::engine {
 
 /// Algorithm 3's manoeuvre for two pegs met at once (lines 6-11): R
-/// forwards and L backwards by theta_d about p_i (C) turns the DLO off one
-/// peg, and the peg left is estimated with eq. (5) holding still; ours, to
+/// forwards and L backwards about p_i (C) turns the DLO off one peg, and
+/// the peg left is estimated with eq. (5) holding still. The paper turns
+/// both by theta_d; ours, the arm whose span turns off the pegs (L, then R
+/// in the mirror, on a leg that met them forwards) by two_peg_leave only,
+/// so that a hook's span is not swung onto its slot's far post. Ours, to
 /// estimate each peg with both wrists' forces rather than one through the
 /// propagated force: then the mirror (R backwards, L forwards by theta_d
 /// from where the pegs were met) for the other peg, and back to that
@@ -30,8 +33,9 @@ class TwoPegBehaviour {
   TwoPegBehaviour(const EstimatorParams& estimator, const PipelineParams& pipeline)
       : estimator_(estimator), pipeline_(pipeline) {}
 
-  /// Drops what was estimated (it leans on both pegs) and starts the first move.
-  void start(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port);
+  /// Drops what was estimated (it leans on both pegs) and starts the first
+  /// move; `leg` is the search leg's direction (+1 forwards) that met them.
+  void start(const TickContext& ctx, int leg, ContactTracker& tracker, ContactBook& book, MotionPort& port);
   Result step(const TickContext& ctx, const SearchBehaviour& search, ContactTracker& tracker, ContactBook& book,
               MotionPort& port);
   /// The probe a hold handed its contact to is done: the hold ends as it

@@ -32,6 +32,8 @@ class CircleAround : public Primitive {
  public:
   explicit CircleAround(CircleAroundParams p) : p_(std::move(p)) {}
   std::string name() const override { return "C"; }
+  /// What it was asked: the mover, the centre, the signed angle to span.
+  const CircleAroundParams& params() const { return p_; }
   /// Signed angle spanned so far [rad].
   double spanned_rad() const { return spanned_rad_; }
   /// Starting radius [m].

@@ -60,7 +60,14 @@ TEST(Params, RoundTripsThroughYaml) {
   EXPECT_DOUBLE_EQ(q.estimator.sigma_N2m, p.estimator.sigma_N2m);
   EXPECT_EQ(q.estimator.T_n, p.estimator.T_n);
   EXPECT_NEAR(q.pipeline.theta_d_rad, p.pipeline.theta_d_rad, 1e-12);
+  EXPECT_NEAR(q.pipeline.two_peg_leave_rad, p.pipeline.two_peg_leave_rad, 1e-12);
   EXPECT_DOUBLE_EQ(q.model.mass_per_length_kg_per_m, p.model.mass_per_length_kg_per_m);
+}
+
+TEST(Params, TheTwoPegLeaveAngleIsTenDegreesAndOneOfZeroIsRejected) {
+  EXPECT_NEAR(loadParams(defaultParamsPath()).pipeline.two_peg_leave_rad, std::numbers::pi / 18.0, 1e-12);
+  expectError(withLine(defaultText(), "two_peg_leave_deg", "two_peg_leave_deg: 0"),
+              {"bad.yaml", "pipeline.two_peg_leave_deg", "0"});
 }
 
 TEST(Params, NegativeSigmaIsRejectedNamingFileFieldAndValue) {

@@ -6,6 +6,7 @@
 #include "engine/pipeline/two_peg_behaviour.h"
 
 #include "engine/pipeline/contact_geometry.h"
+#include "engine/primitives/circle_around.h"
 
 #include "fake_port.h"
 
@@ -13,6 +14,10 @@
 
 #include <algorithm>
 #include <functional>
+#include <numbers>
+#include <optional>
+#include <utility>
+#include <vector>
 
 namespace capstan::engine {
 namespace {
@@ -52,7 +57,7 @@ struct Rig {
   }
   /// The search's tracker until two pegs are pending, then the manoeuvre
   /// starts as the pipeline starts it.
-  void meetTwoPegs() {
+  void meetTwoPegs(std::optional<int> leg = std::nullopt) {
     ContactTracker::Mode m = search.trackerMode(true, false);
     for (int k = 0; k < 60; ++k, scene.advance()) tracker.step(ctx(scene.peg(kPeg1)), m, book, port);
     scene.moveBy(V(0.06, 0, 0));
@@ -63,7 +68,7 @@ struct Rig {
     tracker.clearTwoPegs();
     search.markTwoPegsDone();
     const TickContext c = ctx(scene.pegs(kPeg1, kPeg2));
-    two_pegs.start(c, tracker, book, port);
+    two_pegs.start(c, leg.value_or(search.leg()), tracker, book, port);
     twists = port.tick(c);
     scene.advance();
   }
@@ -110,6 +115,55 @@ TEST(TwoPegBehaviour, StartDropsTheEstimateOnBothPegsAndTurnsTheRightArmForwards
   EXPECT_EQ(r.port.started, (std::vector<std::string>{"C"}));
   EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm forwards (C)");
   EXPECT_GT(r.twists.V_R.x(), 0.0);
+}
+
+/// The manoeuvre's Cs as (mover, signed angle in deg, + counterclockwise),
+/// each ended as soon as it starts, the holds given up on their 2 W.
+std::vector<std::pair<Arm, double>> manoeuvreCs(Rig& r) {
+  std::vector<std::pair<Arm, double>> cs;
+  for (int k = 0; k < 20000 && cs.size() < 6; ++k) {
+    if (const CircleAround* c = r.port.activeAs<CircleAround>()) {
+      cs.emplace_back(c->params().mover, c->params().angle_rad * 180.0 / std::numbers::pi);
+      r.endMove(r.straight());
+    } else {
+      r.tick(r.straight());
+    }
+  }
+  return cs;
+}
+
+TEST(TwoPegBehaviour, TheArmTurningItsSpanOffThePegsCirclesTwoPegLeaveTheOtherThetaD) {
+  // Met on a forward leg: L backwards (and R backwards in the mirror) turns
+  // its span off the pegs, by two_peg_leave (10 deg); R forwards (and L
+  // forwards) by theta_d (20 deg); each arm back where it started. The right
+  // arm stands at -y of p_i, so forwards (+x) is counterclockwise about it
+  // for the right arm (a positive angle) and clockwise for the left.
+  Rig r;
+  r.meetTwoPegs(+1);
+  const std::vector<std::pair<Arm, double>> fwd = manoeuvreCs(r);
+  ASSERT_EQ(fwd.size(), 6u);
+  const std::vector<std::pair<Arm, double>> want = {{Arm::kRight, 20.0}, {Arm::kLeft, 10.0},  {Arm::kRight, -30.0},
+                                                    {Arm::kLeft, -30.0}, {Arm::kRight, 10.0}, {Arm::kLeft, 20.0}};
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    EXPECT_EQ(fwd[i].first, want[i].first) << "C " << i;
+    EXPECT_NEAR(fwd[i].second, want[i].second, 1e-9) << "C " << i;
+  }
+  // Met on a backward leg the other arms leave: R forwards by 10 deg first.
+  Rig b;
+  b.meetTwoPegs(-1);
+  const std::vector<std::pair<Arm, double>> bwd = manoeuvreCs(b);
+  ASSERT_EQ(bwd.size(), 6u);
+  EXPECT_NEAR(bwd[0].second, 10.0, 1e-9);
+  EXPECT_NEAR(bwd[1].second, 20.0, 1e-9);
+  EXPECT_NEAR(bwd[2].second, -30.0, 1e-9);
+  EXPECT_NEAR(bwd[3].second, -30.0, 1e-9);
+  EXPECT_NEAR(bwd[4].second, 20.0, 1e-9);
+  EXPECT_NEAR(bwd[5].second, 10.0, 1e-9);
+  // The event says so.
+  const std::vector<PipelineEvent>& ev = b.book.events.all();
+  EXPECT_TRUE(std::any_of(ev.begin(), ev.end(), [](const PipelineEvent& e) {
+    return e.text.rfind("two pegs: R forwards and L backwards by 10 deg and 20 deg about", 0) == 0;
+  }));
 }
 
 TEST(TwoPegBehaviour, MovesThenEstimatesThePegLeftAndFixesItBeforeTheMirror) {
