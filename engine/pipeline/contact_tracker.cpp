@@ -541,8 +541,16 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
     }
     // Within W: the estimate of two pegs at once (the crossing of lines
     // that each pass one peg) drifts as the DLO moves, a peg's does not.
+    // Seen from either wrist (ours, stop 37; the left's alone before): a
+    // leg that meets a hook's two slots at once meets two posts that stand
+    // in one line along the DLO, and the crossing slides along the left
+    // line, where the left wrist does not see it move. Four tuning runs
+    // fixed that crossing, between the posts, as a point (two-slot cells
+    // 15, 16 and 18 of generator seed 1, 12 of seed 4; on a backward leg in
+    // the first two, a forward one in the others).
     const bool drifted = in_window && window_ref_n_ >= estimator_.T_n &&
-                         planarAngle(fL, window_ref_B_ - lines.o_L) > pipeline_.new_contact_angle_rad;
+                         std::max(planarAngle(fL, window_ref_B_ - lines.o_L),
+                                  planarAngle(fR, window_ref_B_ - lines.o_R)) > pipeline_.new_contact_angle_rad;
     if (ev == EstimateEvent::kNewContact || bent || (drifted && mode.two_pegs_allowed)) {
       if (in_window && mode.searching && mode.two_pegs_allowed) {
         const char* why = ev == EstimateEvent::kNewContact ? "the estimate jumped beyond T_c1"

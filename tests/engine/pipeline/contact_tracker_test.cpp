@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <numbers>
 
 #include <cmath>
@@ -362,6 +364,35 @@ TEST(ContactTracker, SecondContactWithinWWhileSearchingIsTwoPegs) {
   EXPECT_FALSE(r.book.contacts[0].fixed);  // the caller's manoeuvre drops it
   r.tracker.clearTwoPegs();
   EXPECT_FALSE(r.tracker.twoPegsPending());
+}
+
+// A hook's two slots met at once: two posts in one line along the DLO, the
+// right span on one and the left on the other. With the left gripper still
+// and the right moving on, the right line turns about its post and the
+// lines' crossing slides along the left line: the left wrist sees no drift,
+// the right does, and within W it is two pegs, not a point between them.
+TEST(ContactTracker, TwoPostsInOneLineMetAtOnceDriftAlongTheLeftLineAndTheRightWristSeesIt) {
+  Rig r;
+  r.mode.searching = true;
+  r.mode.two_pegs_allowed = true;
+  const V a(0.37, -0.05, 0.03), b(0.37, 0.05, 0.03);
+  ASSERT_GT(r.runUntil(K::kConverged, 300, r.pegs(a, b)), 0);
+  ASSERT_FALSE(r.tracker.twoPegsPending());
+  const V crossing0 = r.book.contacts.at(0).estimate_B;
+  int ticks = 0;
+  for (; ticks < 600 && !r.tracker.twoPegsPending(); ++ticks) {
+    r.scene.p_R.x() += 2e-5;  // 5 mm/s
+    r.tick(r.pegs(a, b));
+  }
+  ASSERT_TRUE(r.tracker.twoPegsPending()) << "the crossing moved " << 1e3 * (r.book.contacts.at(0).estimate_B - crossing0).norm() << " mm";
+  EXPECT_LT(ticks * r.scene.dt_s, r.params.estimator.W_s);
+  const std::vector<PipelineEvent>& ev = r.book.events.all();
+  EXPECT_TRUE(std::any_of(ev.begin(), ev.end(), [](const PipelineEvent& e) {
+    return e.kind == K::kTwoPegs && e.text.find("the estimate drifted from its first T_n values") != std::string::npos;
+  }));
+  EXPECT_EQ(countEvents(r.book.events, K::kNewContact), 0);
+  EXPECT_TRUE(r.port.graph().points().size() >= 2u);
+  EXPECT_TRUE(std::none_of(r.book.contacts.begin(), r.book.contacts.end(), [](const ContactRecord& c) { return c.fixed; }));
 }
 
 // The left wrist's line runs to p_i from where its torque puts it, 8 mm
