@@ -548,14 +548,18 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
     // fixed that crossing, between the posts, as a point (two-slot cells
     // 15, 16 and 18 of generator seed 1, 12 of seed 4; on a backward leg in
     // the first two, a forward one in the others).
-    const bool drifted = in_window && window_ref_n_ >= estimator_.T_n &&
-                         std::max(planarAngle(fL, window_ref_B_ - lines.o_L),
-                                  planarAngle(fR, window_ref_B_ - lines.o_R)) > pipeline_.new_contact_angle_rad;
+    const bool drift_ready = in_window && window_ref_n_ >= estimator_.T_n;
+    const bool drifted_L =
+        drift_ready && planarAngle(fL, window_ref_B_ - lines.o_L) > pipeline_.new_contact_angle_rad;
+    const bool drifted_R =
+        drift_ready && planarAngle(fR, window_ref_B_ - lines.o_R) > pipeline_.new_contact_angle_rad;
+    const bool drifted = drifted_L || drifted_R;
     if (ev == EstimateEvent::kNewContact || bent || (drifted && mode.two_pegs_allowed)) {
       if (in_window && mode.searching && mode.two_pegs_allowed) {
         const char* why = ev == EstimateEvent::kNewContact ? "the estimate jumped beyond T_c1"
                           : bent                           ? "the left wrist's line turned off p_i"
-                                                           : "the estimate drifted from its first T_n values";
+                          : drifted_L ? "the estimate drifted from its first T_n values, seen from the left wrist"
+                                      : "the estimate drifted from its first T_n values, seen from the right wrist";
         // What the operator sees of the decision: how far each wrist's line
         // passes the accepted p_i and how far the estimate went from it.
         const Eigen::Vector3d& acc = *book.mon.accepted();

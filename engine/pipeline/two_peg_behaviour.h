@@ -15,10 +15,11 @@ namespace capstan::engine {
 /// in the mirror, on a leg that met them forwards) by two_peg_leave only,
 /// so that a hook's span is not swung onto its slot's far post. Ours, to
 /// estimate each peg with both wrists' forces rather than one through the
-/// propagated force: then the mirror (R backwards, L forwards by theta_d
-/// from where the pegs were met) for the other peg, and back to that
-/// recovery pose, where the search resumes. A peg left is fixed once
-/// refined for two_peg_refine_s after it converged, or given up after 2 W;
+/// propagated force: then the mirror (R backwards, L forwards, each arm as
+/// far past where the pegs were met as the other went) for the other peg,
+/// and back to that recovery pose, where the search resumes. A peg left is
+/// fixed once refined for two_peg_refine_s after it converged, or given up
+/// after 2 W;
 /// a hold whose contact is one this leg already has, or that fixed its peg
 /// and saw the estimate move on, ends at once; a C near the tension limit
 /// stops there, its mover turns back a quarter of theta_d, and the manoeuvre

@@ -64,10 +64,10 @@ TEST(Params, RoundTripsThroughYaml) {
   EXPECT_DOUBLE_EQ(q.model.mass_per_length_kg_per_m, p.model.mass_per_length_kg_per_m);
 }
 
-TEST(Params, TheTwoPegLeaveAngleIsTenDegreesAndOneOfZeroIsRejected) {
+TEST(Params, TheTwoPegLeaveAngleIsTenDegreesAndOneBelowHalfADegreeIsRejected) {
   EXPECT_NEAR(loadParams(defaultParamsPath()).pipeline.two_peg_leave_rad, std::numbers::pi / 18.0, 1e-12);
-  expectError(withLine(defaultText(), "two_peg_leave_deg", "two_peg_leave_deg: 0"),
-              {"bad.yaml", "pipeline.two_peg_leave_deg", "0"});
+  expectError(withLine(defaultText(), "two_peg_leave_deg", "two_peg_leave_deg: 0.25"),
+              {"bad.yaml", "pipeline.two_peg_leave_deg", "0.25"});
 }
 
 TEST(Params, NegativeSigmaIsRejectedNamingFileFieldAndValue) {

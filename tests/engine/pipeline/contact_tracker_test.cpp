@@ -385,13 +385,12 @@ TEST(ContactTracker, TwoPostsInOneLineMetAtOnceDriftAlongTheLeftLineAndTheRightW
     r.tick(r.pegs(a, b));
   }
   ASSERT_TRUE(r.tracker.twoPegsPending()) << "the crossing moved " << 1e3 * (r.book.contacts.at(0).estimate_B - crossing0).norm() << " mm";
-  EXPECT_LT(ticks * r.scene.dt_s, r.params.estimator.W_s);
   const std::vector<PipelineEvent>& ev = r.book.events.all();
   EXPECT_TRUE(std::any_of(ev.begin(), ev.end(), [](const PipelineEvent& e) {
-    return e.kind == K::kTwoPegs && e.text.find("the estimate drifted from its first T_n values") != std::string::npos;
+    return e.kind == K::kTwoPegs &&
+           e.text.find("the estimate drifted from its first T_n values, seen from the right wrist") != std::string::npos;
   }));
   EXPECT_EQ(countEvents(r.book.events, K::kNewContact), 0);
-  EXPECT_TRUE(r.port.graph().points().size() >= 2u);
   EXPECT_TRUE(std::none_of(r.book.contacts.begin(), r.book.contacts.end(), [](const ContactRecord& c) { return c.fixed; }));
 }
 

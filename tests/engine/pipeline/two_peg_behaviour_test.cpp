@@ -153,6 +153,7 @@ TEST(TwoPegBehaviour, TheArmTurningItsSpanOffThePegsCirclesTwoPegLeaveTheOtherTh
   b.meetTwoPegs(-1);
   const std::vector<std::pair<Arm, double>> bwd = manoeuvreCs(b);
   ASSERT_EQ(bwd.size(), 6u);
+  for (std::size_t i = 0; i < want.size(); ++i) EXPECT_EQ(bwd[i].first, want[i].first) << "C " << i;
   EXPECT_NEAR(bwd[0].second, 10.0, 1e-9);
   EXPECT_NEAR(bwd[1].second, 20.0, 1e-9);
   EXPECT_NEAR(bwd[2].second, -30.0, 1e-9);
