@@ -174,10 +174,11 @@ Eigen::Vector3d ContactTracker::nearLineShift(const Eigen::Vector3d& f_near, con
   // crossing moved along them towards the gripper by the offset's growth per
   // radian (on the tuning cells, generator seeds 1 and 4, the chained
   // estimates lay 6 to 9 mm towards the near gripper against the running
-  // mean of the contact point, 95 to 100 % of them on that side). The bend needs the contact's place along the line: the near
-  // lines' crossing once they have turned by kReferenceSpread, then held,
-  // so the shift does not feed back into the crossing it moves; the lines
-  // from before are moved then. The side the shift takes does not depend on
+  // mean of the contact point, 95 to 100 % of them on that side). The bend
+  // needs the contact's place along the line: the near lines' crossing once
+  // they have turned by kReferenceSpread, then held, so the shift does not
+  // feed back into the crossing it moves; the lines from before are moved
+  // then. The side the shift takes does not depend on
   // that place (p_{i-1} lies on one side of the line), and the offset grows
   // nearly linearly with the bend, so an error in the place moves the lines
   // alike and the crossing little along them.
@@ -548,12 +549,12 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
     // fixed that crossing, between the posts, as a point (two-slot cells
     // 15, 16 and 18 of generator seed 1, 12 of seed 4; on a backward leg in
     // the first two, a forward one in the others).
-    const bool drift_ready = in_window && window_ref_n_ >= estimator_.T_n;
-    const bool drifted_L =
-        drift_ready && planarAngle(fL, window_ref_B_ - lines.o_L) > pipeline_.new_contact_angle_rad;
-    const bool drifted_R =
-        drift_ready && planarAngle(fR, window_ref_B_ - lines.o_R) > pipeline_.new_contact_angle_rad;
-    const bool drifted = drifted_L || drifted_R;
+    const auto driftSeen = [&](const Eigen::Vector3d& f, const Eigen::Vector3d& o) {
+      return in_window && window_ref_n_ >= estimator_.T_n &&
+             planarAngle(f, window_ref_B_ - o) > pipeline_.new_contact_angle_rad;
+    };
+    const bool drifted_L = driftSeen(fL, lines.o_L);
+    const bool drifted = drifted_L || driftSeen(fR, lines.o_R);
     if (ev == EstimateEvent::kNewContact || bent || (drifted && mode.two_pegs_allowed)) {
       if (in_window && mode.searching && mode.two_pegs_allowed) {
         const char* why = ev == EstimateEvent::kNewContact ? "the estimate jumped beyond T_c1"

@@ -10,8 +10,8 @@
 namespace capstan::engine {
 namespace {
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-// How far (in theta_d) a C stopped near the tension limit turns back.
-constexpr double kBackOffTurns = 0.25;
+// How far (a fraction of theta_d) a C stopped near the tension limit turns back.
+constexpr double kBackOffFraction = 0.25;
 
 std::string degText(double rad) {
   char buf[32];
@@ -31,7 +31,7 @@ std::string TwoPegBehaviour::stateName() const {
   const Move& st = moves_[index_];
   if (!st.arm) return "two pegs: estimate the peg left (eq. 5)";
   return std::string("two pegs: ") + (*st.arm == Arm::kRight ? "right" : "left") + " arm " +
-         (st.turns > 0 ? "forwards" : "backwards") + (st.back_off ? " (C, off the tension limit)" : " (C)");
+         (st.angle_rad > 0 ? "forwards" : "backwards") + (st.back_off ? " (C, off the tension limit)" : " (C)");
 }
 
 void TwoPegBehaviour::start(const TickContext& ctx, int leg, ContactTracker& tracker, ContactBook& book, MotionPort& port) {
@@ -54,17 +54,16 @@ void TwoPegBehaviour::start(const TickContext& ctx, int leg, ContactTracker& tra
   // post) theta_d swung that span onto the slot's far post, 16 to 26 mm
   // behind: two_peg_leave_deg / method.md "Two pegs at once". A peg is
   // left as soon as its span turns off it at all.
-  const double b = pipeline_.theta_d_rad > 0.0 ? pipeline_.two_peg_leave_rad / pipeline_.theta_d_rad : 0.0;
-  const double r1 = leg > 0 ? 1.0 : b, l1 = leg > 0 ? b : 1.0;  // the hold's turns: R forwards, L backwards
-  moves_ = {M{Arm::kRight, +r1}, M{Arm::kLeft, -l1}, M{std::nullopt, 0.0},
-            M{Arm::kRight, -(1.0 + b)}, M{Arm::kLeft, +(1.0 + b)}, M{std::nullopt, 0.0},
-            M{Arm::kRight, +l1}, M{Arm::kLeft, -r1}};
+  const double press = pipeline_.theta_d_rad, leave = pipeline_.two_peg_leave_rad;
+  const double a_R = leg > 0 ? press : leave, a_L = leg > 0 ? leave : press;  // the first hold: R forwards, L backwards
+  moves_ = {M{Arm::kRight, +a_R}, M{Arm::kLeft, -a_L}, M{std::nullopt, 0.0},
+            M{Arm::kRight, -(press + leave)}, M{Arm::kLeft, +(press + leave)}, M{std::nullopt, 0.0},
+            M{Arm::kRight, +a_L}, M{Arm::kLeft, -a_R}};
   // Each C may be followed by one back-off off the tension limit (step):
   // the room for them is taken here, so that step never allocates.
   moves_.reserve(2 * moves_.size());
   book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1,
-                   "two pegs: R forwards and L backwards by " + degText(r1 * pipeline_.theta_d_rad) + " and " +
-                       degText(l1 * pipeline_.theta_d_rad) + " about " + mmText(pivot_B_) +
+                   "two pegs: R forwards and L backwards by " + degText(a_R) + " and " + degText(a_L) + " about " + mmText(pivot_B_) +
                        ", estimate, then the mirror");
   port.abort("two pegs at once");
   index_ = 0;
@@ -103,7 +102,7 @@ TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, Conta
   c.center_B = pivot_B_;
   const Eigen::Vector3d r = ctx.pose(c.mover).translation() - pivot_B_;
   const double ccw_x = -r.y();  // x of z_B x r: where the counterclockwise tangent points
-  c.angle_rad = (ccw_x >= 0.0 ? 1.0 : -1.0) * st.turns * pipeline_.theta_d_rad;
+  c.angle_rad = (ccw_x >= 0.0 ? 1.0 : -1.0) * st.angle_rad;
   c.angular_speed_rad_s = pipeline_.circle_speed_rad_s;
   c.tension_N = pipeline_.tension_N;
   port.run(std::make_unique<CircleAround>(c));
@@ -177,7 +176,8 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
                                   "theta_d; the manoeuvre goes on"
                                 : "two pegs: tension near the limit, the back-off stops there");
       if (back_off) {
-        const Move back{st.arm, st.turns > 0.0 ? -kBackOffTurns : kBackOffTurns, true};
+        const double back_rad = kBackOffFraction * pipeline_.theta_d_rad;
+        const Move back{st.arm, st.angle_rad > 0.0 ? -back_rad : back_rad, true};
         moves_.insert(moves_.begin() + static_cast<std::ptrdiff_t>(index_) + 1, back);
       }
       ++index_;

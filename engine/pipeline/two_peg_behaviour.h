@@ -45,12 +45,11 @@ class TwoPegBehaviour {
   std::string stateName() const;
 
  private:
-  /// One step: an arm circling p_i (C) by a multiple of theta_d, forwards
-  /// (+x_B) when positive; or, with no arm, estimating the one peg the DLO
-  /// is left on.
+  /// One step: an arm circling p_i (C) by an angle, forwards (+x_B) when
+  /// positive; or, with no arm, estimating the one peg the DLO is left on.
   struct Move {
     std::optional<Arm> arm;  // nullopt: estimate
-    double turns = 0.0;      // signed multiple of theta_d, + forwards
+    double angle_rad = 0.0;  // signed, + forwards [rad]
     bool back_off = false;   // a C stopped near the tension limit turning back
   };
   /// Starts moves_[index_]; kResume past the last.
