@@ -104,6 +104,11 @@ struct PipelineParams {
   /// Ours: theta_d on both swung a hook's span onto the slot's far post
   /// [rad] (10 deg).
   double two_peg_leave_rad = 0.17453292519943295;
+  /// How far an outward search leg goes on past sweep_distance when, as it
+  /// ends, a span's line has turned off every contact it could run to by
+  /// more than new_contact_angle: a contact met in the leg's last mm (ours;
+  /// the leg goes on once) [m]; 0: the legs end at sweep_distance.
+  double leg_extension_m = 0.015;
   /// A forward and a backward contact this close in the horizontal plane are
   /// the two sides of one slot (bilateral) [m].
   double slot_pairing_m = 0.05;

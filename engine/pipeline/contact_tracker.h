@@ -82,6 +82,14 @@ class ContactTracker {
   /// chained contact on that span, met off the known ones, for the probe;
   /// true when one was. Not when both spans are bent (no span to tell).
   bool openBentSpan(const TickContext& ctx, ContactBook& book, int leg);
+  /// At a leg's end with no contact in hand but a chain, no span bent as
+  /// far as openBentSpan's test (ours): a span whose wrist's line passes
+  /// every known contact it could run to (its chain's end, each converged
+  /// contact ahead of the gripper) by more than new_contact_angle and by
+  /// more than T_c1 / 4 is turning off them, a contact met in the leg's last
+  /// mm. The span whose line turned most, with that angle in *angle_rad;
+  /// nullopt when neither (or for the one-sensor baseline). Changes nothing.
+  std::optional<Arm> spanTurningOff(const TickContext& ctx, const ContactBook& book, double* angle_rad) const;
   /// The contact in hand, not converged, is a chained one on `near`'s span
   /// past the known point `end` the other span runs to (ours: a two-peg
   /// hold whose other span still lies on the post an earlier hold fixed);

@@ -70,6 +70,32 @@ bool ContactTracker::openBentSpan(const TickContext& ctx, ContactBook& book, int
   return true;
 }
 
+std::optional<Arm> ContactTracker::spanTurningOff(const TickContext& ctx, const ContactBook& book,
+                                                  double* angle_rad) const {
+  if (book.active >= 0 || !in_contact_ || !book.chain_end_R || !book.chain_end_L || kind_ == EstimatorKind::kOneSensor) {
+    return std::nullopt;
+  }
+  // The smallest angle the wrist's line passes a known contact ahead by
+  // (-1: one it runs to, or none ahead).
+  const auto least = [&](Arm arm) {
+    const Eigen::Vector3d& f = arm == Arm::kRight ? ctx.f_R_B : ctx.f_L_B;
+    const Eigen::Vector3d p = ctx.pose(arm).translation();
+    if (f.head<2>().norm() < 1e-9) return -1.0;
+    LineOffset best = lineOffset(f, *book.chainEnd(arm) - p);
+    for (const ContactRecord& c : book.contacts) {
+      if (!c.converged) continue;
+      const LineOffset o = lineOffset(f, c.estimate_B - p);
+      if (o.along_m > 0.0 && (best.along_m <= 0.0 || o.angle_rad < best.angle_rad)) best = o;
+    }
+    if (best.along_m <= 0.0 || best.runsTo(pipeline_.new_contact_angle_rad, 0.25 * estimator_.T_c1_m)) return -1.0;
+    return best.angle_rad;
+  };
+  const double a_R = least(Arm::kRight), a_L = least(Arm::kLeft);
+  if (a_R < 0.0 && a_L < 0.0) return std::nullopt;
+  if (angle_rad) *angle_rad = std::max(a_R, a_L);
+  return a_R > a_L ? Arm::kRight : Arm::kLeft;
+}
+
 bool ContactTracker::chainActive(ContactBook& book, Arm near, const Eigen::Vector3d& end,
                                  const Eigen::Vector3d& hint) {
   ContactRecord* rec = book.activeRecord();

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 namespace capstan::engine {
 namespace {
@@ -124,6 +125,7 @@ SearchBehaviour::Result SearchBehaviour::step(const TickContext& ctx, ContactTra
   // 3 lost its two remaining legs in the tick after the first turned back).
   if (turn_back_.due(ctx, port, pipeline_.turn_back_fraction)) {
     port.abort("tension near the limit");
+    turned_back_leg_ = sweep_index_;
     book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, "tension near the limit: the search leg turns back");
   }
   if (!primitiveEnded(port)) return Result::kRunning;
@@ -149,6 +151,37 @@ SearchBehaviour::Result SearchBehaviour::step(const TickContext& ctx, ContactTra
     if (bent) {
       probed_key_ = bent->key;
       return Result::kProbe;
+    }
+    // Ours: a span turning off its known contacts as the leg ends, not yet
+    // as far as the bent test's angle, met a contact in the leg's last mm:
+    // the leg goes on leg_extension_m, once, and its end looks again (mixed
+    // cell 65 of generator seed 17 touched a peg behind the hook 0.3 s
+    // before the backward leg ended, its right line 2.0 deg off the hook's
+    // posts, and never again). Not a leg that turned back at the tension
+    // limit: going on pulls the DLO tighter still (three tuning runs ended
+    // on the force limit 0.4 s into the extension).
+    double turned = 0.0;
+    const std::optional<Arm> turning = pipeline_.leg_extension_m > 0.0 && extended_leg_ != sweep_index_ &&
+                                               turned_back_leg_ != sweep_index_
+                                           ? tracker.spanTurningOff(ctx, book, &turned)
+                                           : std::nullopt;
+    if (turning) {
+      extended_leg_ = sweep_index_;
+      bent_checked_leg_ = -1;
+      char buf[192];
+      std::snprintf(buf, sizeof buf,
+                    "as the leg ends the %s wrist's line passes the known contacts by %.1f deg: a contact met in its "
+                    "last mm, the leg goes on %.0f mm",
+                    *turning == Arm::kRight ? "right" : "left", turned * 180.0 / std::numbers::pi,
+                    1e3 * pipeline_.leg_extension_m);
+      book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1, buf);
+      CoordinatedMoveParams a;
+      a.direction_B = Eigen::Vector3d::UnitX() * static_cast<double>(leg_);
+      a.distance_m = pipeline_.leg_extension_m;
+      a.speed_m_s = pipeline_.sweep_speed_m_s;
+      a.tension_N = pipeline_.tension_N;
+      port.run(std::make_unique<CoordinatedMove>(a));
+      return Result::kRunning;
     }
   }
   if (sweep_index_ < 2) {

@@ -67,6 +67,8 @@ class SearchBehaviour {
   double hanging_R_m_ = 0.0, hanging_L_m_ = 0.0;  // the free ends beyond the grasps [m]
   int leg_ = 1;
   int bent_checked_leg_ = -1;             // the sweep index whose end looked for a bent span
+  int extended_leg_ = -1;                 // the sweep index whose leg went on past its end
+  int turned_back_leg_ = -1;              // the sweep index whose leg turned back at the tension limit
   TurnBack turn_back_{true};              // a leg may turn back at the tension limit (re-armed under it)
   int sweep_index_ = 0;                   // 0, 1, 2
   double sweep_origin_x_m_ = 0.0;         // x of the absolute TCP pose at the start [m]

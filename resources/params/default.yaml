@@ -61,6 +61,7 @@ pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
                                     # near span this far about it (2x triangulation_spread; 0: no probe)
   two_peg_refine_s: 1.0             # the peg left by the two-peg manoeuvre is refined this long [s]
   two_peg_leave_deg: 10.0           # the span the two-peg manoeuvre turns off the pegs circles this far, the other theta_d [deg]
+  leg_extension_m: 0.015            # an outward leg ending as a span turns off its known contacts goes on this far, once [m] (0: never)
   slot_pairing_m: 0.05              # forward and backward contacts this close are one slot (B) [m]
   release_ticks: 50                 # ticks both wrists line up again before a contact is released
   slack_release_s: 1.0              # a DLO slack this long in a search leg has left its contacts [s]

@@ -61,6 +61,7 @@ TEST(Params, RoundTripsThroughYaml) {
   EXPECT_EQ(q.estimator.T_n, p.estimator.T_n);
   EXPECT_NEAR(q.pipeline.theta_d_rad, p.pipeline.theta_d_rad, 1e-12);
   EXPECT_NEAR(q.pipeline.two_peg_leave_rad, p.pipeline.two_peg_leave_rad, 1e-12);
+  EXPECT_DOUBLE_EQ(q.pipeline.leg_extension_m, p.pipeline.leg_extension_m);
   EXPECT_DOUBLE_EQ(q.model.mass_per_length_kg_per_m, p.model.mass_per_length_kg_per_m);
 }
 
@@ -68,6 +69,12 @@ TEST(Params, TheTwoPegLeaveAngleIsTenDegreesAndOneBelowHalfADegreeIsRejected) {
   EXPECT_NEAR(loadParams(defaultParamsPath()).pipeline.two_peg_leave_rad, std::numbers::pi / 18.0, 1e-12);
   expectError(withLine(defaultText(), "two_peg_leave_deg", "two_peg_leave_deg: 0.25"),
               {"bad.yaml", "pipeline.two_peg_leave_deg", "0.25"});
+}
+
+TEST(Params, TheLegExtensionIsFifteenMillimetresAndOneOverFiveCentimetresIsRejected) {
+  EXPECT_DOUBLE_EQ(loadParams(defaultParamsPath()).pipeline.leg_extension_m, 0.015);
+  expectError(withLine(defaultText(), "leg_extension_m", "leg_extension_m: 0.06"),
+              {"bad.yaml", "pipeline.leg_extension_m", "0.06"});
 }
 
 TEST(Params, NegativeSigmaIsRejectedNamingFileFieldAndValue) {

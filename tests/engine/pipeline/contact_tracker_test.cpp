@@ -675,6 +675,32 @@ TEST(ContactTracker, NoSpanOffItsChainsEndOrBothIsNoContactAtTheLegsEnd) {
   }
 }
 
+// As a leg ends, a line turned off every known contact by more than
+// new_contact_angle (1.5 deg) but not as far as the bent test's is a span
+// turning off them (the search goes on to see it); it changes nothing.
+TEST(ContactTracker, ALineTurnedOffItsKnownContactsAsTheLegEndsIsASpanTurningOffThem) {
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  Rig r;
+  fixedOnPeg1(r);
+  const V end = *r.book.chain_end_L;
+  double angle = 0.0;
+  const auto turning = r.tracker.spanTurningOff(turnedOff(r, end, 2.5 * kDeg, 0.0), r.book, &angle);
+  ASSERT_EQ(turning, Arm::kLeft);
+  EXPECT_NEAR(angle, 2.5 * kDeg, 0.1 * kDeg);
+  EXPECT_FALSE(r.tracker.openBentSpan(turnedOff(r, end, 2.5 * kDeg, 0.0), r.book, +1));  // not bent that far
+  EXPECT_EQ(r.tracker.spanTurningOff(turnedOff(r, end, 0.0, -2.5 * kDeg), r.book, &angle), Arm::kRight);
+  // On the chain's end, or within new_contact_angle of it: none.
+  EXPECT_FALSE(r.tracker.spanTurningOff(turnedOff(r, end, 0.0, 0.0), r.book, &angle));
+  EXPECT_FALSE(r.tracker.spanTurningOff(turnedOff(r, end, 1.0 * kDeg, 0.0), r.book, &angle));
+  EXPECT_EQ(r.book.active, -1);
+  // A line running to another converged contact ahead is on it, not off.
+  ContactRecord other;
+  other.key = 99;
+  other.converged = true;
+  other.estimate_B = r.scene.p_L + 0.7 * (Eigen::AngleAxisd(2.5 * kDeg, V::UnitZ()) * (end - r.scene.p_L));
+  r.book.contacts.push_back(other);
+  EXPECT_FALSE(r.tracker.spanTurningOff(turnedOff(r, end, 2.5 * kDeg, 0.0), r.book, &angle));
+}
 
 TEST(ContactTracker, AnEstimateBehindAGripperIsNotAPoint) {
   // Both lines pass through q, 3 cm beyond the left gripper: the right

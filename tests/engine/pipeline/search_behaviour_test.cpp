@@ -222,9 +222,47 @@ void fixedOnPegAtLegEnd(Rig& r) {
   ASSERT_TRUE(r.tracker.inContact());
 }
 
-TickContext leftBentOff(const Rig& r, const V& end) {
-  const V to_L = Eigen::AngleAxisd(8.0 * std::numbers::pi / 180.0, V::UnitZ()) * (end - r.scene.p_L);
+TickContext leftBentOff(const Rig& r, const V& end, double deg = 8.0) {
+  const V to_L = Eigen::AngleAxisd(deg * std::numbers::pi / 180.0, V::UnitZ()) * (end - r.scene.p_L);
   return r.scene.ctx(end, r.scene.p_L + to_L);
+}
+
+// A leg ending as a span turns off the chain (2.5 deg: more than
+// new_contact_angle, less than the bent test's twice it) met a contact in
+// its last mm: it goes on leg_extension_m once, then reverses.
+TEST(SearchBehaviour, ALegEndingAsASpanTurnsOffTheChainGoesOnOnceThenReverses) {
+  Rig r;
+  fixedOnPegAtLegEnd(r);
+  const V end = *r.book.chain_end_L;
+  const int legs = r.port.countStarted("A");
+  EXPECT_EQ(r.endLeg([&] { return leftBentOff(r, end, 2.5); }), R::kRunning);
+  EXPECT_EQ(r.search.leg(), +1);
+  EXPECT_EQ(r.port.countStarted("A"), legs + 1);
+  EXPECT_NE(r.book.events.all().back().text.find("the leg goes on 15 mm"), std::string::npos);
+  EXPECT_EQ(r.endLeg([&] { return leftBentOff(r, end, 2.5); }), R::kRunning);
+  EXPECT_EQ(r.search.leg(), -1);
+  EXPECT_EQ(r.port.countStarted("A"), legs + 2);
+}
+
+// Not a leg that turned back near the tension limit (going on would pull the
+// DLO tighter), nor with leg_extension_m = 0.
+TEST(SearchBehaviour, ALegThatTurnedBackOrWithNoExtensionReversesAtOnce) {
+  for (const double extension_m : {0.015, 0.0}) {
+    Params p = test::defaultParams();
+    p.pipeline.leg_extension_m = extension_m;
+    Rig r(p);
+    fixedOnPegAtLegEnd(r);
+    const V end = *r.book.chain_end_L;
+    if (extension_m > 0.0) {
+      r.scene.tension_N = 1.05 * p.pipeline.turn_back_fraction * r.safety.max_tension_N;
+      r.tick([&] { return leftBentOff(r, end, 2.5); });
+      ASSERT_TRUE(r.port.wasAborted("tension near the limit"));
+    } else {
+      r.endLeg([&] { return leftBentOff(r, end, 2.5); });
+    }
+    EXPECT_EQ(r.search.leg(), -1) << extension_m;
+    for (const PipelineEvent& e : r.book.events.all()) EXPECT_EQ(e.text.find("goes on"), std::string::npos) << e.text;
+  }
 }
 
 TEST(SearchBehaviour, ALegEndingWithASpanBentOffTheChainProbesIt) {
