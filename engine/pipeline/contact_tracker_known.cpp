@@ -38,12 +38,17 @@ bool ContactTracker::openBentSpan(const TickContext& ctx, ContactBook& book, int
     // else (mixed cell 18 of tuning seed 4: a peg bent the right span 3.8
     // deg, 12 mm, off the hook's post, the left line 1.4 deg, 4 mm).
     o.bent = !o.line.runsTo(2.0 * pipeline_.new_contact_angle_rad, 0.5 * estimator_.T_c1_m);
-    // Nor when it runs to another contact in the graph: the DLO lies on it
-    // (pegs cell 6 of the tuning seed: a peg estimated, then met again as
-    // the same contact, was opened once more here and gained a second point).
+    // Nor when it passes within T_c1 / 4 of another contact in the graph:
+    // the DLO lies on it (pegs cell 6 of the tuning seed: a peg estimated,
+    // then met again as the same contact, was opened once more here and
+    // gained a second point). Until stop 38 within the contact angle (4
+    // deg) or T_c1 / 2: a hook's slot seen along the span has its other
+    // post within that of the line to the post the span lies on (two-slot
+    // cell 42 of generator seed 18 passed it at 8.8 mm and 2.9 deg, 18 mm
+    // from it, and never estimated the post).
     for (const ContactRecord& c : book.contacts) {
       if (o.bent && c.converged && c.estimate_B != *book.chainEnd(arm) &&
-          lineRunsTo(f, c.estimate_B - p, pipeline_.contact_angle_rad, 0.5 * estimator_.T_c1_m)) {
+          lineOffset(f, c.estimate_B - p).passesWithin(0.25 * estimator_.T_c1_m)) {
         o.bent = false;
       }
     }

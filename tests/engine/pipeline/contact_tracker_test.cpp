@@ -675,6 +675,26 @@ TEST(ContactTracker, NoSpanOffItsChainsEndOrBothIsNoContactAtTheLegsEnd) {
   }
 }
 
+// A bent line that runs within T_c1 / 4 of another contact in the graph lies
+// on it (no new contact); one passing it by 9 mm does not (a hook's other
+// post, 18 mm from the post the span then lay on, two-slot cell 42 of
+// generator seed 18, was passed at 8.8 mm and 2.9 deg).
+TEST(ContactTracker, ABentLineIsOnAnotherKnownContactOnlyWithinAQuarterOfTc1OfIt) {
+  const double a = 8.0 * std::numbers::pi / 180.0;
+  for (const double across_m : {0.003, 0.009}) {
+    Rig r;
+    fixedOnPeg1(r);
+    const V end = *r.book.chain_end_L;
+    const V dir = (Eigen::AngleAxisd(a, V::UnitZ()) * (end - r.scene.p_L)).normalized();
+    ContactRecord other;
+    other.key = 99;
+    other.converged = true;
+    other.estimate_B = r.scene.p_L + 0.17 * dir + across_m * V::UnitZ().cross(dir);
+    r.book.contacts.push_back(other);
+    EXPECT_EQ(r.tracker.openBentSpan(turnedOff(r, end, a, 0.0), r.book, +1), across_m > 0.005) << across_m;
+  }
+}
+
 // As a leg ends, a line turned off every known contact by more than
 // new_contact_angle (1.5 deg) but not as far as the bent test's is a span
 // turning off them (the search goes on to see it); it changes nothing.
