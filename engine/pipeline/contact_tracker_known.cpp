@@ -77,23 +77,32 @@ bool ContactTracker::openBentSpan(const TickContext& ctx, ContactBook& book, int
 
 std::optional<Arm> ContactTracker::spanTurningOff(const TickContext& ctx, const ContactBook& book,
                                                   double* angle_rad) const {
-  if (book.active >= 0 || !in_contact_ || !book.chain_end_R || !book.chain_end_L || kind_ == EstimatorKind::kOneSensor) {
+  // Without the DLO's length the bent test after the extension opens
+  // nothing (openBentSpan), so the leg need not go on.
+  if (book.active >= 0 || !in_contact_ || !book.chain_end_R || !book.chain_end_L || dlo_length_m_ <= 0.0 ||
+      kind_ == EstimatorKind::kOneSensor) {
     return std::nullopt;
   }
-  // The smallest angle the wrist's line passes a known contact ahead by
-  // (-1: one it runs to, or none ahead).
+  // The smallest angle the wrist's line passes the known contacts ahead by
+  // (-1: it runs to one of them, within new_contact_angle or T_c1 / 4, or
+  // none lies ahead).
   const auto least = [&](Arm arm) {
     const Eigen::Vector3d& f = arm == Arm::kRight ? ctx.f_R_B : ctx.f_L_B;
     const Eigen::Vector3d p = ctx.pose(arm).translation();
     if (f.head<2>().norm() < 1e-9) return -1.0;
-    LineOffset best = lineOffset(f, *book.chainEnd(arm) - p);
+    double angle = -1.0;
+    const auto pass = [&](const Eigen::Vector3d& q) {
+      const LineOffset o = lineOffset(f, q - p);
+      if (o.along_m <= 0.0) return true;
+      if (o.runsTo(pipeline_.new_contact_angle_rad, 0.25 * estimator_.T_c1_m)) return false;
+      angle = angle < 0.0 ? o.angle_rad : std::min(angle, o.angle_rad);
+      return true;
+    };
+    if (!pass(*book.chainEnd(arm))) return -1.0;
     for (const ContactRecord& c : book.contacts) {
-      if (!c.converged) continue;
-      const LineOffset o = lineOffset(f, c.estimate_B - p);
-      if (o.along_m > 0.0 && (best.along_m <= 0.0 || o.angle_rad < best.angle_rad)) best = o;
+      if (c.converged && !pass(c.estimate_B)) return -1.0;
     }
-    if (best.along_m <= 0.0 || best.runsTo(pipeline_.new_contact_angle_rad, 0.25 * estimator_.T_c1_m)) return -1.0;
-    return best.angle_rad;
+    return angle;
   };
   const double a_R = least(Arm::kRight), a_L = least(Arm::kLeft);
   if (a_R < 0.0 && a_L < 0.0) return std::nullopt;

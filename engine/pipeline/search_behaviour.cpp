@@ -58,10 +58,15 @@ void SearchBehaviour::startLeg(const TickContext& ctx, MotionPort& port) {
   const PipelineParams& pp = pipeline_;
   const double targets[3] = {pp.sweep_distance_m, -pp.sweep_distance_m, 0.0};
   const double x = 0.5 * (ctx.X_R.translation().x() + ctx.X_L.translation().x());
-  const double togo = sweep_origin_x_m_ + targets[std::clamp(sweep_index_, 0, 2)] - x;
+  double togo = sweep_origin_x_m_ + targets[std::clamp(sweep_index_, 0, 2)] - x;
   leg_ = sweep_index_ == 1 ? -1 : +1;
+  // A leg resumed (after the two-peg manoeuvre or a route) once it went on
+  // past its end (leg_extension_m) has its target behind it: it ends where
+  // it is, in its own direction, rather than turn back along it.
+  const bool past_end = extended_leg_ == sweep_index_ && togo * leg_ < 0.0;
+  if (past_end) togo = 0.0;
   CoordinatedMoveParams a;
-  a.direction_B = Eigen::Vector3d::UnitX() * (togo >= 0.0 ? 1.0 : -1.0);
+  a.direction_B = Eigen::Vector3d::UnitX() * (past_end ? static_cast<double>(leg_) : togo >= 0.0 ? 1.0 : -1.0);
   a.distance_m = std::max(std::abs(togo), kMinLeg_m);
   a.speed_m_s = pp.sweep_speed_m_s;
   a.tension_N = pp.tension_N;
@@ -160,6 +165,10 @@ SearchBehaviour::Result SearchBehaviour::step(const TickContext& ctx, ContactTra
     // posts, and never again). Not a leg that turned back at the tension
     // limit: going on pulls the DLO tighter still (three tuning runs ended
     // on the force limit 0.4 s into the extension).
+    // (Not also a leg that ends with the pull within the turn-back's re-arm
+    // band of its level: tried in review, it lost mixed cell 0 of seed 1,
+    // whose backward leg then started over the level and turned back at
+    // once, never reaching the slot's other post.)
     double turned = 0.0;
     const std::optional<Arm> turning = pipeline_.leg_extension_m > 0.0 && extended_leg_ != sweep_index_ &&
                                                turned_back_leg_ != sweep_index_
@@ -174,7 +183,7 @@ SearchBehaviour::Result SearchBehaviour::step(const TickContext& ctx, ContactTra
                     "last mm, the leg goes on %.0f mm",
                     *turning == Arm::kRight ? "right" : "left", turned * 180.0 / std::numbers::pi,
                     1e3 * pipeline_.leg_extension_m);
-      book.events.push(PipelineEvent::Kind::kContactDetected, ctx.t_s, -1, buf);
+      book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
       CoordinatedMoveParams a;
       a.direction_B = Eigen::Vector3d::UnitX() * static_cast<double>(leg_);
       a.distance_m = pipeline_.leg_extension_m;

@@ -31,6 +31,7 @@ class CoordinatedMove : public Primitive {
   double travelled_m() const { return travelled_m_; }
   /// Sign of the current leg: +1 out, -1 back.
   int leg() const { return leg_; }
+  const CoordinatedMoveParams& params() const { return p_; }
 
  protected:
   void onStart(const TickContext& ctx) override;

@@ -720,6 +720,17 @@ TEST(ContactTracker, ALineTurnedOffItsKnownContactsAsTheLegEndsIsASpanTurningOff
   other.estimate_B = r.scene.p_L + 0.7 * (Eigen::AngleAxisd(2.5 * kDeg, V::UnitZ()) * (end - r.scene.p_L));
   r.book.contacts.push_back(other);
   EXPECT_FALSE(r.tracker.spanTurningOff(turnedOff(r, end, 2.5 * kDeg, 0.0), r.book, &angle));
+  // So is one near the gripper 3 mm off the line, at a larger angle (3.4
+  // deg) than the chain's end's: every known contact is tested, not the
+  // one at the smallest angle.
+  r.book.contacts.back().estimate_B = r.scene.p_L + 0.05 * (Eigen::AngleAxisd(2.5 * kDeg, V::UnitZ()) * (end - r.scene.p_L)).normalized() +
+                                      0.003 * V::UnitZ().cross((end - r.scene.p_L).normalized());
+  EXPECT_FALSE(r.tracker.spanTurningOff(turnedOff(r, end, 2.5 * kDeg, 0.0), r.book, &angle));
+  // Without the DLO's length the bent test could open nothing: none.
+  r.book.contacts.pop_back();
+  ASSERT_TRUE(r.tracker.spanTurningOff(turnedOff(r, end, 2.5 * kDeg, 0.0), r.book, &angle));
+  r.tracker.setDloLength(0.0, 0.0);
+  EXPECT_FALSE(r.tracker.spanTurningOff(turnedOff(r, end, 2.5 * kDeg, 0.0), r.book, &angle));
 }
 
 TEST(ContactTracker, AnEstimateBehindAGripperIsNotAPoint) {

@@ -4,6 +4,7 @@
 
 #include "engine/pipeline/search_behaviour.h"
 
+#include "engine/primitives/coordinated_move.h"
 #include "fake_port.h"
 
 #include <gtest/gtest.h>
@@ -242,6 +243,22 @@ TEST(SearchBehaviour, ALegEndingAsASpanTurnsOffTheChainGoesOnOnceThenReverses) {
   EXPECT_EQ(r.endLeg([&] { return leftBentOff(r, end, 2.5); }), R::kRunning);
   EXPECT_EQ(r.search.leg(), -1);
   EXPECT_EQ(r.port.countStarted("A"), legs + 2);
+}
+
+// A leg resumed past its end after it went on (the two-peg manoeuvre or a
+// route moved the DLO there) ends where it is, in its own direction.
+TEST(SearchBehaviour, ALegResumedPastItsEndAfterItWentOnDoesNotTurnBackAlongIt) {
+  Rig r;
+  fixedOnPegAtLegEnd(r);
+  const V end = *r.book.chain_end_L;
+  ASSERT_EQ(r.endLeg([&] { return leftBentOff(r, end, 2.5); }), R::kRunning);
+  ASSERT_EQ(r.search.leg(), +1);
+  r.scene.moveBy(V(r.params.pipeline.sweep_distance_m + 0.02, 0, 0));
+  r.search.startLeg(r.ctx(r.scene.straight()), r.port);
+  const auto* a = dynamic_cast<const CoordinatedMove*>(r.port.active());
+  ASSERT_NE(a, nullptr);
+  EXPECT_GT(a->params().direction_B.x(), 0.0);
+  EXPECT_LE(a->params().distance_m, 1e-3);
 }
 
 // Not a leg that turned back near the tension limit (going on would pull the
