@@ -65,11 +65,15 @@ void SearchBehaviour::startLeg(const TickContext& ctx, MotionPort& port) {
   // it is, in its own direction, rather than turn back along it.
   const bool past_end = extended_leg_ == sweep_index_ && togo * leg_ < 0.0;
   if (past_end) togo = 0.0;
+  runAlongX(past_end ? static_cast<double>(leg_) : togo >= 0.0 ? 1.0 : -1.0, std::max(std::abs(togo), kMinLeg_m), port);
+}
+
+void SearchBehaviour::runAlongX(double sign, double distance_m, MotionPort& port) const {
   CoordinatedMoveParams a;
-  a.direction_B = Eigen::Vector3d::UnitX() * (past_end ? static_cast<double>(leg_) : togo >= 0.0 ? 1.0 : -1.0);
-  a.distance_m = std::max(std::abs(togo), kMinLeg_m);
-  a.speed_m_s = pp.sweep_speed_m_s;
-  a.tension_N = pp.tension_N;
+  a.direction_B = Eigen::Vector3d::UnitX() * sign;
+  a.distance_m = distance_m;
+  a.speed_m_s = pipeline_.sweep_speed_m_s;
+  a.tension_N = pipeline_.tension_N;
   port.run(std::make_unique<CoordinatedMove>(a));
 }
 
@@ -184,12 +188,7 @@ SearchBehaviour::Result SearchBehaviour::step(const TickContext& ctx, ContactTra
                     *turning == Arm::kRight ? "right" : "left", turned * 180.0 / std::numbers::pi,
                     1e3 * pipeline_.leg_extension_m);
       book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
-      CoordinatedMoveParams a;
-      a.direction_B = Eigen::Vector3d::UnitX() * static_cast<double>(leg_);
-      a.distance_m = pipeline_.leg_extension_m;
-      a.speed_m_s = pipeline_.sweep_speed_m_s;
-      a.tension_N = pipeline_.tension_N;
-      port.run(std::make_unique<CoordinatedMove>(a));
+      runAlongX(static_cast<double>(leg_), pipeline_.leg_extension_m, port);
       return Result::kRunning;
     }
   }

@@ -59,6 +59,9 @@ class SearchBehaviour {
   }
 
  private:
+  /// A of the search along x_B (`sign` +1 forwards), at the search's speed.
+  void runAlongX(double sign, double distance_m, MotionPort& port) const;
+
   EstimatorParams estimator_;
   PipelineParams pipeline_;
   bool lowering_ = true;
