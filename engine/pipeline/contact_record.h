@@ -71,6 +71,10 @@ struct ContactRecord {
   /// The DLO's bend at the contact at convergence, and whether p_i now holds
   /// because it bends more (EstimatorParams::hold_bend_rad) [rad].
   double bend_at_convergence_rad = 0.0;
+  /// The grippers' positions at convergence: how far they moved since, the
+  /// estimate staying, tells a peg from two pegs' crossing (TwoPegBehaviour) [m].
+  Eigen::Vector3d p_R_at_convergence_B = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_L_at_convergence_B = Eigen::Vector3d::Zero();
   bool held = false;
   int hold_ticks = 0;                      ///< consecutive ticks past the hold bend.
   /// The sum and count of the estimates from convergence until p_i holds

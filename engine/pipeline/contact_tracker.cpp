@@ -489,6 +489,8 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
     rec.converged = true;
     rec.converged_s = ctx.t_s;
     rec.bend_at_convergence_rad = bend;
+    rec.p_R_at_convergence_B = ctx.X_R.translation();
+    rec.p_L_at_convergence_B = ctx.X_L.translation();
     insertContactPoint(ctx, book, port, rec);
     std::string how;
     if (last_fixed && !one_sensor) {

@@ -4,6 +4,7 @@
 #include "engine/pipeline/contact_geometry.h"
 #include "engine/primitives/circle_around.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <numbers>
 
@@ -39,7 +40,15 @@ void TwoPegBehaviour::start(const TickContext& ctx, int leg, ContactTracker& tra
   pivot_B_ = book.mon.accepted().value_or(book.active >= 0 ? book.contacts[book.active].estimate_B
                                                            : Eigen::Vector3d(0.5 * (ctx.X_R.translation() +
                                                                                     ctx.X_L.translation())));
-  // What was estimated leans on both pegs: not a feature point.
+  // What was estimated leans on both pegs: not a feature point. Unless it
+  // was a peg of its own that the others joined (keepFirstPeg): what the
+  // test saw is kept for that.
+  first_.reset();
+  if (const ContactRecord* rec = book.activeRecord(); rec && rec->converged && book.mon.accepted()) {
+    if (const FeaturePoint* fp = port.graph().find(rec->point_id)) {
+      first_ = FirstEstimate{*rec, *fp, ctx.X_R.translation(), ctx.f_R_B, ctx.X_L.translation(), ctx.f_L_B};
+    }
+  }
   if (book.active >= 0) {
     if (book.contacts[book.active].point_id >= 0) port.graph().remove(book.contacts[book.active].point_id);
     book.eraseActive();
@@ -77,6 +86,7 @@ TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, Conta
   fixed_at_start_ = fixedCount(book);
   if (index_ >= moves_.size()) {
     mergeOneWrap(ctx, book, port);
+    keepFirstPeg(ctx, book, port);
     // Algorithm 3, line 11: the search goes on from the recovery pose; the
     // DLO still lies on the two pegs just estimated.
     tracker.leaveContact();
@@ -148,6 +158,75 @@ void TwoPegBehaviour::mergeOneWrap(const TickContext& ctx, ContactBook& book, Mo
   port.graph().remove(other.point_id);
   book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, keep.point_id, buf);
   book.contacts.erase(book.contacts.begin() + static_cast<std::ptrdiff_t>(fixed[1]));
+}
+
+void TwoPegBehaviour::keepFirstPeg(const TickContext& ctx, ContactBook& book, MotionPort& port) {
+  if (!first_ || book.active >= 0) return;
+  std::vector<const ContactRecord*> fixed;
+  for (std::size_t i = first_record_; i < book.contacts.size(); ++i) {
+    if (book.contacts[i].fixed) fixed.push_back(&book.contacts[i]);
+  }
+  if (fixed.size() != 2) return;
+  // Three pegs in a row, the middle one met first: the estimate converged
+  // on it alone, then an outer peg joined within W and the test dropped it
+  // as two pegs' crossing; the manoeuvre found the two outer ones, and the
+  // middle one, which neither wrist's line passes while the DLO lies on all
+  // three, was never estimated again (pegs cells 29 and 48 of generator
+  // seed 19, 34 of seed 18: the first estimate 1 to 5 mm off the peg).
+  // Two pegs' crossing is where the lines through them meet: at the test
+  // each wrist's line passed one of the points the manoeuvre fixed. A peg
+  // of its own lies between them along the DLO, and one line passed
+  // neither (the other may pass the outer peg that joined, just touched).
+  const FirstEstimate& f = *first_;
+  const Eigen::Vector3d p = pivot_B_;
+  const double near_m = 0.25 * estimator_.T_c1_m;
+  const auto passes = [&](const Eigen::Vector3d& o, const Eigen::Vector3d& force, const ContactRecord* c) {
+    return lineOffset(force, c->estimate_B - o).passesWithin(near_m);
+  };
+  const bool crossing = (passes(f.p_R, f.f_R, fixed[0]) && passes(f.p_L, f.f_L, fixed[1])) ||
+                        (passes(f.p_R, f.f_R, fixed[1]) && passes(f.p_L, f.f_L, fixed[0]));
+  if (crossing) return;
+  // And it stayed while the grippers moved on: a crossing of lines through
+  // pegs 2 T_c1 or more away moves with them, and the drift test saw it
+  // within 1 to 9 mm of travel on the logged runs of generator seeds 4 and
+  // 17 to 19; the three middle pegs stayed through 13 to 15 mm. T_c1 / 2
+  // (10 mm). Without it the rule kept an estimate 45 mm off the one peg it
+  // lay on, 3 mm after convergence (pegs cell 3 of tuning seed 4).
+  const double travel_m = std::max((f.p_R - f.rec.p_R_at_convergence_B).norm(),
+                                   (f.p_L - f.rec.p_L_at_convergence_B).norm());
+  if (travel_m < 0.5 * estimator_.T_c1_m) return;
+  const Eigen::Vector3d u = (f.p_L - f.p_R).normalized();
+  const double s0 = (fixed[0]->estimate_B - f.p_R).dot(u), s1 = (fixed[1]->estimate_B - f.p_R).dot(u);
+  const double s = (p - f.p_R).dot(u);
+  if (s <= std::min(s0, s1) || s >= std::max(s0, s1)) return;
+  // Not a known contact again (round its wrap: 2 T_c1, as the tracker's).
+  for (const ContactRecord& c : book.contacts) {
+    if (c.fixed && (c.estimate_B - p).norm() < 2.0 * estimator_.T_c1_m) return;
+  }
+  // In its place along the DLO: between the two points just fixed.
+  DloGraph& g = port.graph();
+  const auto path = g.pathIndices();
+  std::size_t k = 1;
+  while (k + 1 < path.size() && (g.points()[path[k]].p_B - f.p_R).dot(u) < s) ++k;
+  ContactRecord rec = f.rec;
+  rec.estimate_B = p;
+  rec.fixed = true;
+  rec.fixed_s = ctx.t_s;
+  FeaturePoint fp = f.point;
+  fp.p_B = p;
+  fp.surface_B = rec.surfaceB();
+  fp.fixed = true;
+  const auto id = g.insertBetween(g.points()[path[k - 1]].id, g.points()[path[k]].id, fp);
+  if (!id) return;
+  rec.point_id = *id;
+  book.contacts.push_back(rec);
+  char moved[32];
+  std::snprintf(moved, sizeof moved, "%.0f mm", 1e3 * travel_m);
+  book.events.push(PipelineEvent::Kind::kFixed, ctx.t_s, rec.point_id,
+                   "two pegs: the first estimate " + mmText(p) + " kept, fixed: it stayed while the grippers moved " +
+                       std::string(moved) + " and at the test a wrist's line passed neither " + mmText(fixed[0]->estimate_B) +
+                       " nor " + mmText(fixed[1]->estimate_B) + ", so it was a peg of its own between them, not their crossing");
+  first_.reset();
 }
 
 TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const SearchBehaviour& search,

@@ -60,6 +60,10 @@ class TwoPegBehaviour {
   /// The hold's contact is chained off the point an earlier hold fixed:
   /// exactly one wrist's line runs to that point, both spans taut (ours).
   bool chainOffFixed(const TickContext& ctx, ContactTracker& tracker, ContactBook& book) const;
+  /// The first estimate, dropped as leaning on both pegs, was a peg of its
+  /// own: the manoeuvre fixed two points, and at the two-peg test one
+  /// wrist's line passed neither of them (ours). It is fixed again.
+  void keepFirstPeg(const TickContext& ctx, ContactBook& book, MotionPort& port);
   /// The hold ends: its contact fixed if converged, dropped if not, and the
   /// next move starts.
   Result endHold(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port);
@@ -73,6 +77,14 @@ class TwoPegBehaviour {
   int fixed_at_start_ = 0;     // the contacts fixed when this move started
   std::size_t first_record_ = 0;  // book.contacts' size as the manoeuvre started
   TurnBack turn_back_{false};  // this C may stop near the tension limit once it was under it
+  /// What the two-peg test saw (start): the converged first estimate it
+  /// dropped, with its graph point, and each wrist's line then.
+  struct FirstEstimate {
+    ContactRecord rec;
+    FeaturePoint point;
+    Eigen::Vector3d p_R, f_R, p_L, f_L;
+  };
+  std::optional<FirstEstimate> first_;
 };
 
 }  // namespace capstan::engine

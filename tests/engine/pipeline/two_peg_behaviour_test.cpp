@@ -57,10 +57,12 @@ struct Rig {
   }
   /// The search's tracker until two pegs are pending, then the manoeuvre
   /// starts as the pipeline starts it.
-  void meetTwoPegs(std::optional<int> leg = std::nullopt) {
+  /// `move_m`: how far the grippers go on from the first estimate's
+  /// convergence to the second peg.
+  void meetTwoPegs(std::optional<int> leg = std::nullopt, double move_m = 0.06) {
     ContactTracker::Mode m = search.trackerMode(true, false);
     for (int k = 0; k < 60; ++k, scene.advance()) tracker.step(ctx(scene.peg(kPeg1)), m, book, port);
-    scene.moveBy(V(0.06, 0, 0));
+    scene.moveBy(V(move_m, 0, 0));
     for (int k = 0; k < 3 && !tracker.twoPegsPending(); ++k, scene.advance()) {
       tracker.step(ctx(scene.pegs(kPeg1, kPeg2)), m, book, port);
     }
@@ -333,8 +335,8 @@ TEST(TwoPegBehaviour, FullManoeuvreGivesUpPegsNotFoundAndResumesTheSearch) {
 // Two points fixed by one manoeuvre within 2 T_c1 of each other, with no S
 // between them, are one thick post seen from its two sides: one point at
 // their midpoint. Two pegs farther apart stay two.
-void runToResumeWithTwoFixed(Rig& r, const V& a, const V& b) {
-  r.meetTwoPegs();
+void runToResumeWithTwoFixed(Rig& r, const V& a, const V& b, double move_m = 0.06) {
+  r.meetTwoPegs(std::nullopt, move_m);
   for (const V& p : {a, b}) {
     const auto& pts = r.port.graph().points();
     FeaturePoint fp;
@@ -379,7 +381,9 @@ TEST(TwoPegBehaviour, TwoPointsOfOneManoeuvreWithinTwoTc1AreOnePostSeenFromItsTw
 
 TEST(TwoPegBehaviour, TwoPointsOfOneManoeuvreFartherThanTwoTc1StayTwo) {
   Rig r;
-  const V a(0.45, -0.03, 0.03), b(0.45, 0.03, 0.03);  // 60 mm: configuration 3's front posts
+  // 60 mm (configuration 3's front posts), both to the left of the first
+  // estimate (kPeg1): that is no middle peg between them (keepFirstPeg).
+  const V a(0.45, 0.0, 0.03), b(0.45, 0.06, 0.03);
   runToResumeWithTwoFixed(r, a, b);
   EXPECT_EQ(r.book.contacts.size(), 2u);
   int contacts_in_graph = 0;
@@ -387,6 +391,77 @@ TEST(TwoPegBehaviour, TwoPointsOfOneManoeuvreFartherThanTwoTc1StayTwo) {
   EXPECT_EQ(contacts_in_graph, 2);
 }
 
+
+// Three pegs in a row, the middle one met first (kPeg1: the estimate
+// converged on it alone, then kPeg2 joined within W). The manoeuvre fixed two
+// outer points, neither on the left wrist's line at the test: the first
+// estimate was a peg of its own, and it is fixed again between them.
+int pathPosition(const DloGraph& g, int id) {
+  const auto path = g.pathIndices();
+  for (std::size_t k = 0; k < path.size(); ++k) {
+    if (g.points()[path[k]].id == id) return static_cast<int>(k);
+  }
+  return -1;
+}
+
+TEST(TwoPegBehaviour, AFirstEstimateBetweenTheTwoFixedPointsThatNoLinePassedIsKeptInItsPlace) {
+  Rig r;
+  const V a(0.40, -0.12, 0.03), b(0.40, 0.12, 0.03);  // 30 and 24 mm off the lines at the test
+  runToResumeWithTwoFixed(r, a, b);
+  ASSERT_EQ(r.book.contacts.size(), 3u);
+  const ContactRecord& kept = r.book.contacts.back();
+  EXPECT_TRUE(kept.fixed);
+  EXPECT_LT((kept.estimate_B - kPeg1).norm(), 2e-3);
+  const DloGraph& g = r.port.graph();
+  const FeaturePoint* fp = g.find(kept.point_id);
+  ASSERT_NE(fp, nullptr);
+  EXPECT_TRUE(fp->fixed);
+  EXPECT_TRUE(fp->p_B.isApprox(kept.estimate_B, 1e-12));
+  // Along the DLO between the two outer points.
+  const int at_a = pathPosition(g, r.book.contacts[0].point_id), at_b = pathPosition(g, r.book.contacts[1].point_id);
+  const int at_kept = pathPosition(g, kept.point_id);
+  EXPECT_GT(at_kept, std::min(at_a, at_b));
+  EXPECT_LT(at_kept, std::max(at_a, at_b));
+  bool said = false;
+  for (const PipelineEvent& e : r.book.events.all()) {
+    said = said || (e.kind == K::kFixed && e.text.find("a peg of its own") != std::string::npos);
+  }
+  EXPECT_TRUE(said);
+}
+
+TEST(TwoPegBehaviour, AFirstEstimateWhereTheLinesThroughTheTwoFixedPointsCrossedIsNotKept) {
+  // Each wrist's line at the test passed one of the points fixed: the first
+  // estimate was their crossing, and stays dropped.
+  Rig r;
+  const V on_right_line = r.scene.p_R + V(0.06, 0.0, 0.0) + 0.5 * (kPeg1 - (r.scene.p_R + V(0.06, 0.0, 0.0)));
+  runToResumeWithTwoFixed(r, on_right_line, kPeg2);
+  EXPECT_EQ(r.book.contacts.size(), 2u);
+  int contacts_in_graph = 0;
+  for (const FeaturePoint& p : r.port.graph().points()) contacts_in_graph += p.cls == FeatureClass::kUnilateral;
+  EXPECT_EQ(contacts_in_graph, 2);
+}
+
+TEST(TwoPegBehaviour, AFirstEstimateTheGrippersMovedLittleFromIsNotKept) {
+  // The second peg joined 6 mm of travel after convergence: under T_c1 / 2,
+  // too soon to tell a peg that stays from a crossing that moves.
+  // Both points 29 to 33 mm off the lines at the test either way.
+  const V a(0.43, -0.12, 0.03), b(0.43, 0.12, 0.03);
+  Rig r;
+  runToResumeWithTwoFixed(r, a, b, 0.006);
+  EXPECT_EQ(r.book.contacts.size(), 2u);
+  for (const PipelineEvent& e : r.book.events.all()) EXPECT_EQ(e.text.find("a peg of its own"), std::string::npos);
+  Rig far;  // 60 mm on: kept
+  runToResumeWithTwoFixed(far, a, b, 0.06);
+  EXPECT_EQ(far.book.contacts.size(), 3u);
+}
+
+TEST(TwoPegBehaviour, AFirstEstimateOutsideTheTwoFixedPointsIsNotKept) {
+  // Not between them along the DLO: the first estimate is no middle peg.
+  Rig r;
+  const V a(0.40, 0.02, 0.03), b(0.40, 0.12, 0.03);
+  runToResumeWithTwoFixed(r, a, b);
+  EXPECT_EQ(r.book.contacts.size(), 2u);
+}
 
 // The mirror's hold on a hook's two slots: the right span still runs to the
 // post the first hold fixed, the left one lies on a post of the other slot.
