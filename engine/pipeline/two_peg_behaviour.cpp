@@ -187,9 +187,10 @@ void TwoPegBehaviour::keepFirstPeg(const TickContext& ctx, ContactBook& book, Mo
                         (passes(f.p_R, f.f_R, fixed[1]) && passes(f.p_L, f.f_L, fixed[0]));
   if (crossing) return;
   // And it stayed while the grippers moved on: a crossing of lines through
-  // pegs 2 T_c1 or more away moves with them, and the drift test saw it
-  // within 1 to 9 mm of travel on the logged runs of generator seeds 4 and
-  // 17 to 19; the three middle pegs stayed through 13 to 15 mm. T_c1 / 2
+  // pegs 2 T_c1 or more away moves with them: on the logged runs of
+  // generator seeds 4 and 17 to 19 the eight first estimates 29 mm or more
+  // from every contact drifted past the test within 1 to 8 mm of travel;
+  // the three middle pegs stayed through 13 to 15 mm. T_c1 / 2
   // (10 mm). Without it the rule kept an estimate 45 mm off the one peg it
   // lay on, 3 mm after convergence (pegs cell 3 of tuning seed 4).
   const double travel_m = std::max((f.p_R - f.rec.p_R_at_convergence_B).norm(),
