@@ -46,7 +46,8 @@ void TwoPegBehaviour::start(const TickContext& ctx, int leg, ContactTracker& tra
   first_.reset();
   if (const ContactRecord* rec = book.activeRecord(); rec && rec->converged && book.mon.accepted()) {
     if (const FeaturePoint* fp = port.graph().find(rec->point_id)) {
-      first_ = FirstEstimate{*rec, *fp, ctx.X_R.translation(), ctx.f_R_B, ctx.X_L.translation(), ctx.f_L_B};
+      first_ = FirstEstimate{*rec, *fp, book.pointOf(*rec), ctx.X_R.translation(), ctx.f_R_B, ctx.X_L.translation(),
+                             ctx.f_L_B};
     }
   }
   if (book.active >= 0) {
@@ -162,11 +163,14 @@ void TwoPegBehaviour::mergeOneWrap(const TickContext& ctx, ContactBook& book, Mo
 
 void TwoPegBehaviour::keepFirstPeg(const TickContext& ctx, ContactBook& book, MotionPort& port) {
   if (!first_ || book.active >= 0) return;
-  std::vector<const ContactRecord*> fixed;
+  std::vector<std::size_t> fixed;
   for (std::size_t i = first_record_; i < book.contacts.size(); ++i) {
-    if (book.contacts[i].fixed) fixed.push_back(&book.contacts[i]);
+    if (book.contacts[i].fixed) fixed.push_back(i);
   }
   if (fixed.size() != 2) return;
+  // Copies: the record kept is inserted into book.contacts below.
+  const Eigen::Vector3d a = book.contacts[fixed[0]].estimate_B, b = book.contacts[fixed[1]].estimate_B;
+  const int id_a = book.contacts[fixed[0]].point_id, id_b = book.contacts[fixed[1]].point_id;
   // Three pegs in a row, the middle one met first: the estimate converged
   // on it alone, then an outer peg joined within W and the test dropped it
   // as two pegs' crossing; the manoeuvre found the two outer ones, and the
@@ -174,41 +178,52 @@ void TwoPegBehaviour::keepFirstPeg(const TickContext& ctx, ContactBook& book, Mo
   // three, was never estimated again (pegs cells 29 and 48 of generator
   // seed 19, 34 of seed 18: the first estimate 1 to 5 mm off the peg).
   // Two pegs' crossing is where the lines through them meet: at the test
-  // each wrist's line passed one of the points the manoeuvre fixed. A peg
-  // of its own lies between them along the DLO, and one line passed
-  // neither (the other may pass the outer peg that joined, just touched).
+  // each wrist's line passed one of the points the manoeuvre fixed, a
+  // different one. At a peg of its own, between them along the DLO, the
+  // line of the span the outer peg did not join passes neither.
   const FirstEstimate& f = *first_;
-  const Eigen::Vector3d p = pivot_B_;
+  const Eigen::Vector3d& p = f.point_B;
   const double near_m = 0.25 * estimator_.T_c1_m;
-  const auto passes = [&](const Eigen::Vector3d& o, const Eigen::Vector3d& force, const ContactRecord* c) {
-    return lineOffset(force, c->estimate_B - o).passesWithin(near_m);
+  const auto passes = [&](const Eigen::Vector3d& o, const Eigen::Vector3d& force, const Eigen::Vector3d& c) {
+    return lineOffset(force, c - o).passesWithin(near_m);
   };
-  const bool crossing = (passes(f.p_R, f.f_R, fixed[0]) && passes(f.p_L, f.f_L, fixed[1])) ||
-                        (passes(f.p_R, f.f_R, fixed[1]) && passes(f.p_L, f.f_L, fixed[0]));
+  const bool crossing = (passes(f.p_R, f.f_R, a) && passes(f.p_L, f.f_L, b)) ||
+                        (passes(f.p_R, f.f_R, b) && passes(f.p_L, f.f_L, a));
   if (crossing) return;
-  // And it stayed while the grippers moved on: a crossing of lines through
-  // pegs 2 T_c1 or more away moves with them: on the logged runs of
-  // generator seeds 4 and 17 to 19 the eight first estimates 29 mm or more
-  // from every contact drifted past the test within 1 to 8 mm of travel;
-  // the three middle pegs stayed through 13 to 15 mm. T_c1 / 2
-  // (10 mm). Without it the rule kept an estimate 45 mm off the one peg it
-  // lay on, 3 mm after convergence (pegs cell 3 of tuning seed 4).
+  // And it stayed while the grippers moved on (the drift test fires at the
+  // first drift): a crossing of lines through pegs 2 T_c1 or more away
+  // moves with them. On the logged runs of generator seeds 4 and 17 to 19
+  // the eight first estimates 29 mm or more from every contact drifted
+  // past the test within 1 to 8 mm of travel; the three middle pegs stayed
+  // through 13 to 15 mm. T_c1 / 2 (10 mm). Without it the rule kept an
+  // estimate 45 mm off the one peg it lay on, 3 mm after convergence (pegs
+  // cell 3 of tuning seed 4).
   const double travel_m = std::max((f.p_R - f.rec.p_R_at_convergence_B).norm(),
                                    (f.p_L - f.rec.p_L_at_convergence_B).norm());
   if (travel_m < 0.5 * estimator_.T_c1_m) return;
   const Eigen::Vector3d u = (f.p_L - f.p_R).normalized();
-  const double s0 = (fixed[0]->estimate_B - f.p_R).dot(u), s1 = (fixed[1]->estimate_B - f.p_R).dot(u);
-  const double s = (p - f.p_R).dot(u);
-  if (s <= std::min(s0, s1) || s >= std::max(s0, s1)) return;
+  const double s = (p - f.p_R).dot(u), s_a = (a - f.p_R).dot(u), s_b = (b - f.p_R).dot(u);
+  if (s <= std::min(s_a, s_b) || s >= std::max(s_a, s_b)) return;
   // Not a known contact again (round its wrap: 2 T_c1, as the tracker's).
   for (const ContactRecord& c : book.contacts) {
     if (c.fixed && (c.estimate_B - p).norm() < 2.0 * estimator_.T_c1_m) return;
   }
-  // In its place along the DLO: between the two points just fixed.
+  // In its place along the DLO: between the two points just fixed where
+  // they are neighbours in the graph, else by its projection on the
+  // grippers' line among the points between the grippers.
   DloGraph& g = port.graph();
   const auto path = g.pathIndices();
+  std::optional<std::size_t> at_a, at_b;
+  for (std::size_t k = 0; k < path.size(); ++k) {
+    if (g.points()[path[k]].id == id_a) at_a = k;
+    if (g.points()[path[k]].id == id_b) at_b = k;
+  }
   std::size_t k = 1;
-  while (k + 1 < path.size() && (g.points()[path[k]].p_B - f.p_R).dot(u) < s) ++k;
+  if (at_a && at_b && (*at_a + 1 == *at_b || *at_b + 1 == *at_a)) {
+    k = std::max(*at_a, *at_b);
+  } else {
+    while (k + 1 < path.size() && (g.points()[path[k]].p_B - f.p_R).dot(u) < s) ++k;
+  }
   ContactRecord rec = f.rec;
   rec.estimate_B = p;
   rec.fixed = true;
@@ -220,13 +235,15 @@ void TwoPegBehaviour::keepFirstPeg(const TickContext& ctx, ContactBook& book, Mo
   const auto id = g.insertBetween(g.points()[path[k - 1]].id, g.points()[path[k]].id, fp);
   if (!id) return;
   rec.point_id = *id;
-  book.contacts.push_back(rec);
+  // Where it was in the book (the order the contacts were met, which the
+  // classification's slot pairing reads).
+  book.contacts.insert(book.contacts.begin() + static_cast<std::ptrdiff_t>(first_record_), rec);
   char moved[32];
   std::snprintf(moved, sizeof moved, "%.0f mm", 1e3 * travel_m);
   book.events.push(PipelineEvent::Kind::kFixed, ctx.t_s, rec.point_id,
                    "two pegs: the first estimate " + mmText(p) + " kept, fixed: it stayed while the grippers moved " +
-                       std::string(moved) + " and at the test a wrist's line passed neither " + mmText(fixed[0]->estimate_B) +
-                       " nor " + mmText(fixed[1]->estimate_B) + ", so it was a peg of its own between them, not their crossing");
+                       moved + ", and at the test the wrists' lines did not each pass one of " + mmText(a) + " and " +
+                       mmText(b) + ", so it was a peg of its own between them, not their crossing");
   first_.reset();
 }
 

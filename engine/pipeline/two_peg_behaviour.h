@@ -61,8 +61,10 @@ class TwoPegBehaviour {
   /// exactly one wrist's line runs to that point, both spans taut (ours).
   bool chainOffFixed(const TickContext& ctx, ContactTracker& tracker, ContactBook& book) const;
   /// The first estimate, dropped as leaning on both pegs, was a peg of its
-  /// own: the manoeuvre fixed two points, and at the two-peg test one
-  /// wrist's line passed neither of them (ours). It is fixed again.
+  /// own (ours): the manoeuvre fixed two points with it between them, 2 T_c1
+  /// or more from every fixed contact; at the two-peg test the wrists' lines
+  /// did not each pass a different one of them (their crossing), and the
+  /// grippers had moved T_c1 / 2 since it converged. It is fixed again.
   void keepFirstPeg(const TickContext& ctx, ContactBook& book, MotionPort& port);
   /// The hold ends: its contact fixed if converged, dropped if not, and the
   /// next move starts.
@@ -82,6 +84,7 @@ class TwoPegBehaviour {
   struct FirstEstimate {
     ContactRecord rec;
     FeaturePoint point;
+    Eigen::Vector3d point_B;  // where it would have been fixed (ContactBook::pointOf) [m]
     Eigen::Vector3d p_R, f_R, p_L, f_L;
   };
   std::optional<FirstEstimate> first_;

@@ -409,7 +409,8 @@ TEST(TwoPegBehaviour, AFirstEstimateBetweenTheTwoFixedPointsThatNoLinePassedIsKe
   const V a(0.40, -0.12, 0.03), b(0.40, 0.12, 0.03);  // 30 and 24 mm off the lines at the test
   runToResumeWithTwoFixed(r, a, b);
   ASSERT_EQ(r.book.contacts.size(), 3u);
-  const ContactRecord& kept = r.book.contacts.back();
+  // Where it was in the book: met first.
+  const ContactRecord& kept = r.book.contacts.front();
   EXPECT_TRUE(kept.fixed);
   EXPECT_LT((kept.estimate_B - kPeg1).norm(), 2e-3);
   const DloGraph& g = r.port.graph();
@@ -418,7 +419,7 @@ TEST(TwoPegBehaviour, AFirstEstimateBetweenTheTwoFixedPointsThatNoLinePassedIsKe
   EXPECT_TRUE(fp->fixed);
   EXPECT_TRUE(fp->p_B.isApprox(kept.estimate_B, 1e-12));
   // Along the DLO between the two outer points.
-  const int at_a = pathPosition(g, r.book.contacts[0].point_id), at_b = pathPosition(g, r.book.contacts[1].point_id);
+  const int at_a = pathPosition(g, r.book.contacts[1].point_id), at_b = pathPosition(g, r.book.contacts[2].point_id);
   const int at_kept = pathPosition(g, kept.point_id);
   EXPECT_GT(at_kept, std::min(at_a, at_b));
   EXPECT_LT(at_kept, std::max(at_a, at_b));
@@ -439,6 +440,22 @@ TEST(TwoPegBehaviour, AFirstEstimateWhereTheLinesThroughTheTwoFixedPointsCrossed
   int contacts_in_graph = 0;
   for (const FeaturePoint& p : r.port.graph().points()) contacts_in_graph += p.cls == FeatureClass::kUnilateral;
   EXPECT_EQ(contacts_in_graph, 2);
+  // Whichever of the two the manoeuvre fixed first.
+  Rig swapped;
+  runToResumeWithTwoFixed(swapped, kPeg2, on_right_line);
+  EXPECT_EQ(swapped.book.contacts.size(), 2u);
+}
+
+TEST(TwoPegBehaviour, AFirstEstimateWithin2Tc1OfAFixedPointIsThatPointNotAPegOfItsOwn) {
+  // 35 mm from the right one (off both lines at the test, between them):
+  // that contact round its wrap. At 45 mm it is kept.
+  const V b(0.40, 0.12, 0.03);
+  Rig r;
+  runToResumeWithTwoFixed(r, V(0.37, -0.065, 0.03), b);
+  EXPECT_EQ(r.book.contacts.size(), 2u);
+  Rig farther;
+  runToResumeWithTwoFixed(farther, V(0.37, -0.075, 0.03), b);
+  EXPECT_EQ(farther.book.contacts.size(), 3u);
 }
 
 TEST(TwoPegBehaviour, AFirstEstimateTheGrippersMovedLittleFromIsNotKept) {
