@@ -53,6 +53,15 @@ std::optional<int> DloGraph::insertBetween(int lower_id, int upper_id, FeaturePo
   return point.id;
 }
 
+std::optional<int> DloGraph::insertAlong(const Eigen::Vector3d& origin, const Eigen::Vector3d& u, FeaturePoint point) {
+  const std::vector<int> path = pathIndices();
+  if (path.size() < 2) return std::nullopt;
+  const double s = (point.p_B - origin).dot(u);
+  std::size_t k = 1;  // before path[k]
+  while (k + 1 < path.size() && (points_[path[k]].p_B - origin).dot(u) < s) ++k;
+  return insertBetween(points_[path[k - 1]].id, points_[path[k]].id, std::move(point));
+}
+
 bool DloGraph::remove(int id) {
   const int i = indexOf(id);
   if (i < 0) return false;

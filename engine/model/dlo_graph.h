@@ -44,6 +44,11 @@ class DloGraph {
   /// order) and re-indexes. Returns the new id, or nullopt when the ids are
   /// unknown or not neighbours.
   std::optional<int> insertBetween(int lower_id, int upper_id, FeaturePoint point);
+  /// Inserts a contact among the linked points between the DLO's two ends,
+  /// ordered by the projection of their positions on `u` from `origin` (the
+  /// gripper-gripper line). Returns the new id, or nullopt with fewer than
+  /// two linked points.
+  std::optional<int> insertAlong(const Eigen::Vector3d& origin, const Eigen::Vector3d& u, FeaturePoint point);
   /// Removes a point (e.g. a contact discarded by a recovery). False if unknown.
   bool remove(int id);
 

@@ -742,20 +742,18 @@ void ContactTracker::insertContactPoint(const TickContext& ctx, ContactBook& boo
   // gripper-gripper line among the points between the grippers (a chained
   // contact lies between the point just fixed and its near gripper).
   DloGraph& g = port.graph();
-  const auto path = g.pathIndices();
   const Eigen::Vector3d p_R = ctx.X_R.translation();
-  const Eigen::Vector3d u = (ctx.X_L.translation() - p_R).normalized();
-  const double s_new = (rec.estimate_B - p_R).dot(u);
-  size_t k = 1;  // insert before path[k]
-  if (book.last_fixed) {
-    // Between the fixed point and the gripper whose span it bends.
-    for (size_t j = 1; j + 1 < path.size(); ++j) {
-      if ((g.points()[path[j]].p_B - *book.last_fixed).norm() < 1e-9) k = book.chain_side == Arm::kRight ? j : j + 1;
-    }
-    if (k == 1 && book.chain_side == Arm::kLeft) k = path.size() - 1;
-  } else {
-    while (k + 1 < path.size() && (g.points()[path[k]].p_B - p_R).dot(u) < s_new) ++k;
+  if (!book.last_fixed) {
+    rec.point_id = g.insertAlong(p_R, (ctx.X_L.translation() - p_R).normalized(), fp).value_or(-1);
+    return;
   }
+  // Between the fixed point and the gripper whose span it bends.
+  const auto path = g.pathIndices();
+  size_t k = 1;  // insert before path[k]
+  for (size_t j = 1; j + 1 < path.size(); ++j) {
+    if ((g.points()[path[j]].p_B - *book.last_fixed).norm() < 1e-9) k = book.chain_side == Arm::kRight ? j : j + 1;
+  }
+  if (k == 1 && book.chain_side == Arm::kLeft) k = path.size() - 1;
   const auto id = g.insertBetween(g.points()[path[k - 1]].id, g.points()[path[k]].id, fp);
   rec.point_id = id.value_or(-1);
 }

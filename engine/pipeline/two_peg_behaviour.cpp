@@ -120,12 +120,17 @@ TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, Conta
   return Result::kRunning;
 }
 
-void TwoPegBehaviour::mergeOneWrap(const TickContext& ctx, ContactBook& book, MotionPort& port) const {
-  if (book.active >= 0) return;
+std::vector<std::size_t> TwoPegBehaviour::fixedByThisManoeuvre(const ContactBook& book) const {
   std::vector<std::size_t> fixed;
   for (std::size_t i = first_record_; i < book.contacts.size(); ++i) {
     if (book.contacts[i].fixed) fixed.push_back(i);
   }
+  return fixed;
+}
+
+void TwoPegBehaviour::mergeOneWrap(const TickContext& ctx, ContactBook& book, MotionPort& port) const {
+  if (book.active >= 0) return;
+  const std::vector<std::size_t> fixed = fixedByThisManoeuvre(book);
   if (fixed.size() != 2) return;
   ContactRecord& keep = book.contacts[fixed[0]];
   const ContactRecord& other = book.contacts[fixed[1]];
@@ -163,10 +168,7 @@ void TwoPegBehaviour::mergeOneWrap(const TickContext& ctx, ContactBook& book, Mo
 
 void TwoPegBehaviour::keepFirstPeg(const TickContext& ctx, ContactBook& book, MotionPort& port) {
   if (!first_ || book.active >= 0) return;
-  std::vector<std::size_t> fixed;
-  for (std::size_t i = first_record_; i < book.contacts.size(); ++i) {
-    if (book.contacts[i].fixed) fixed.push_back(i);
-  }
+  const std::vector<std::size_t> fixed = fixedByThisManoeuvre(book);
   if (fixed.size() != 2) return;
   // Copies: the record kept is inserted into book.contacts below.
   const Eigen::Vector3d a = book.contacts[fixed[0]].estimate_B, b = book.contacts[fixed[1]].estimate_B;
@@ -208,22 +210,6 @@ void TwoPegBehaviour::keepFirstPeg(const TickContext& ctx, ContactBook& book, Mo
   for (const ContactRecord& c : book.contacts) {
     if (c.fixed && (c.estimate_B - p).norm() < 2.0 * estimator_.T_c1_m) return;
   }
-  // In its place along the DLO: between the two points just fixed where
-  // they are neighbours in the graph, else by its projection on the
-  // grippers' line among the points between the grippers.
-  DloGraph& g = port.graph();
-  const auto path = g.pathIndices();
-  std::optional<std::size_t> at_a, at_b;
-  for (std::size_t k = 0; k < path.size(); ++k) {
-    if (g.points()[path[k]].id == id_a) at_a = k;
-    if (g.points()[path[k]].id == id_b) at_b = k;
-  }
-  std::size_t k = 1;
-  if (at_a && at_b && (*at_a + 1 == *at_b || *at_b + 1 == *at_a)) {
-    k = std::max(*at_a, *at_b);
-  } else {
-    while (k + 1 < path.size() && (g.points()[path[k]].p_B - f.p_R).dot(u) < s) ++k;
-  }
   ContactRecord rec = f.rec;
   rec.estimate_B = p;
   rec.fixed = true;
@@ -232,7 +218,13 @@ void TwoPegBehaviour::keepFirstPeg(const TickContext& ctx, ContactBook& book, Mo
   fp.p_B = p;
   fp.surface_B = rec.surfaceB();
   fp.fixed = true;
-  const auto id = g.insertBetween(g.points()[path[k - 1]].id, g.points()[path[k]].id, fp);
+  // In its place along the DLO: between the two points just fixed where
+  // they are neighbours in the graph, else by its projection on the
+  // grippers' line among the points between the grippers.
+  DloGraph& g = port.graph();
+  std::optional<int> id = g.insertBetween(id_a, id_b, fp);
+  if (!id) id = g.insertBetween(id_b, id_a, fp);
+  if (!id) id = g.insertAlong(f.p_R, u, fp);
   if (!id) return;
   rec.point_id = *id;
   // Where it was in the book (the order the contacts were met, which the

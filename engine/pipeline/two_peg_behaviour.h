@@ -54,6 +54,8 @@ class TwoPegBehaviour {
   };
   /// Starts moves_[index_]; kResume past the last.
   Result startMove(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port);
+  /// Indices into book.contacts of the records fixed since the manoeuvre started.
+  std::vector<std::size_t> fixedByThisManoeuvre(const ContactBook& book) const;
   /// The two points this manoeuvre fixed, when they are one post seen from
   /// its two sides (oneWrap), become one at their midpoint (ours).
   void mergeOneWrap(const TickContext& ctx, ContactBook& book, MotionPort& port) const;

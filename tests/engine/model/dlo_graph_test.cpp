@@ -57,6 +57,26 @@ TEST(DloGraph, InsertBetweenNeighboursReindexesAndKeepsEdgesConsistent) {
   expectEdgesConsistent(g);
 }
 
+TEST(DloGraph, InsertAlongOrdersContactsByTheirProjectionBetweenTheEnds) {
+  ModelParams mp;
+  const Eigen::Vector3d p_R(0, -0.15, 0.1), p_L(0, 0.15, 0.1);
+  auto g = DloGraph::betweenGrippers(mp, p_R, kI, p_L, kI);
+  const Eigen::Vector3d u = (p_L - p_R).normalized();
+  const auto mid = g.insertAlong(p_R, u, contact(FeatureClass::kUnilateral, {0.05, 0.0, 0.05}));
+  const auto right = g.insertAlong(p_R, u, contact(FeatureClass::kUnilateral, {0.05, -0.08, 0.05}));
+  const auto left = g.insertAlong(p_R, u, contact(FeatureClass::kUnilateral, {0.05, 0.08, 0.05}));
+  // Past the left gripper's projection: still before the left gripper.
+  const auto beyond = g.insertAlong(p_R, u, contact(FeatureClass::kUnilateral, {0.05, 0.30, 0.05}));
+  ASSERT_TRUE(mid && right && left && beyond);
+  EXPECT_EQ(g.indexOf(*right), 1);
+  EXPECT_EQ(g.indexOf(*mid), 2);
+  EXPECT_EQ(g.indexOf(*left), 3);
+  EXPECT_EQ(g.indexOf(*beyond), 4);
+  EXPECT_EQ(g.indexOf(g.points().back().id), 5);
+  EXPECT_EQ(g.points().back().cls, FeatureClass::kGripper);
+  expectEdgesConsistent(g);
+}
+
 TEST(DloGraph, BilateralLinkingRule) {
   auto g = DloGraph::betweenGrippers({}, {0, -0.15, 0.1}, kI, {0, 0.15, 0.1}, kI);
   int lower = g.points()[0].id;
