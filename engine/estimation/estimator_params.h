@@ -104,6 +104,10 @@ struct PipelineParams {
   /// Ours: theta_d on both swung a hook's span onto the slot's far post
   /// [rad] (10 deg).
   double two_peg_leave_rad = 0.17453292519943295;
+  /// The two-peg manoeuvre skips its first hold when a C before it stopped
+  /// near the tension limit (its span pressed on a contact the test had not
+  /// seen; ours).
+  bool two_peg_skip_pressed = true;
   /// How far an outward search leg goes on past sweep_distance when, as it
   /// ends, a span's line has turned off every contact it could run to by
   /// more than new_contact_angle: a contact met in the leg's last mm (ours;

@@ -23,7 +23,10 @@ namespace capstan::engine {
 /// a hold whose contact is one this leg already has, or that fixed its peg
 /// and saw the estimate move on, ends at once; a C near the tension limit
 /// stops there, its mover turns back a quarter of theta_d, and the manoeuvre
-/// goes on (ours). A hold whose contact is
+/// goes on (ours); when a C before the manoeuvre's first hold stopped so,
+/// that hold is skipped: the span it pressed met a peg the test had not
+/// seen, and a hold on two pegs fixes their lines' crossing (ours,
+/// two_peg_skip_pressed; the mirror's hold always runs). A hold whose contact is
 /// met while one wrist's line still runs to the post an earlier hold fixed
 /// (a hook's two slots: the DLO lies on a post of each) is a chained contact
 /// on the other span, handed to the probe (kProbe); afterProbe() goes on.
@@ -81,6 +84,8 @@ class TwoPegBehaviour {
   int fixed_at_start_ = 0;     // the contacts fixed when this move started
   std::size_t first_record_ = 0;  // book.contacts' size as the manoeuvre started
   TurnBack turn_back_{false};  // this C may stop near the tension limit once it was under it
+  bool first_hold_done_ = false;  // the first hold (or its skip) is behind
+  bool pressed_to_limit_ = false; // a C before the first hold stopped near the tension limit
   /// What the two-peg test saw (start): the converged first estimate it
   /// dropped, with its graph point, and each wrist's line then.
   struct FirstEstimate {

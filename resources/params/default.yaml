@@ -60,6 +60,7 @@ pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
   probe_turn_deg: 20.05352282957881  # a leg ending on an unestimated chained contact first turns the
                                     # near span this far about it (2x triangulation_spread; 0: no probe)
   two_peg_refine_s: 1.0             # the peg left by the two-peg manoeuvre is refined this long [s]
+  two_peg_skip_pressed: true        # the two-peg manoeuvre's first hold is skipped after a C stopped near the tension limit
   two_peg_leave_deg: 10.0           # the span the two-peg manoeuvre turns off the pegs circles this far, the other theta_d [deg]
   leg_extension_m: 0.015            # an outward leg ending as a span turns off its known contacts goes on this far, once [m] (0: never)
   slot_pairing_m: 0.05              # forward and backward contacts this close are one slot (B) [m]

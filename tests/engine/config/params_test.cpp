@@ -61,6 +61,7 @@ TEST(Params, RoundTripsThroughYaml) {
   EXPECT_EQ(q.estimator.T_n, p.estimator.T_n);
   EXPECT_NEAR(q.pipeline.theta_d_rad, p.pipeline.theta_d_rad, 1e-12);
   EXPECT_NEAR(q.pipeline.two_peg_leave_rad, p.pipeline.two_peg_leave_rad, 1e-12);
+  EXPECT_EQ(q.pipeline.two_peg_skip_pressed, p.pipeline.two_peg_skip_pressed);
   EXPECT_DOUBLE_EQ(q.pipeline.leg_extension_m, p.pipeline.leg_extension_m);
   EXPECT_DOUBLE_EQ(q.model.mass_per_length_kg_per_m, p.model.mass_per_length_kg_per_m);
 }
@@ -69,6 +70,15 @@ TEST(Params, TheTwoPegLeaveAngleIsTenDegreesAndOneBelowHalfADegreeIsRejected) {
   EXPECT_NEAR(loadParams(defaultParamsPath()).pipeline.two_peg_leave_rad, std::numbers::pi / 18.0, 1e-12);
   expectError(withLine(defaultText(), "two_peg_leave_deg", "two_peg_leave_deg: 0.25"),
               {"bad.yaml", "pipeline.two_peg_leave_deg", "0.25"});
+}
+
+TEST(Params, TheTwoPegSkipIsOnRoundTripsOffAndANonBooleanIsRejected) {
+  Params p = loadParams(defaultParamsPath());
+  EXPECT_TRUE(p.pipeline.two_peg_skip_pressed);
+  p.pipeline.two_peg_skip_pressed = false;
+  EXPECT_FALSE(parseParams(toYamlString(p), "roundtrip").pipeline.two_peg_skip_pressed);
+  expectError(withLine(defaultText(), "two_peg_skip_pressed", "two_peg_skip_pressed: sometimes"),
+              {"bad.yaml", "pipeline.two_peg_skip_pressed", "sometimes"});
 }
 
 TEST(Params, TheLegExtensionIsFifteenMillimetresAndOneOverFiveCentimetresIsRejected) {

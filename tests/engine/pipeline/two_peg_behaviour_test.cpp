@@ -232,14 +232,24 @@ TEST(TwoPegBehaviour, AHoldOnAPegThisLegAlreadyFixedEndsAtOnce) {
   EXPECT_EQ(countEvents(r.book.events, K::kFixed), 1);
 }
 
+// A limit the scene's force on kPeg2 is 0.94 of: past the turn-back
+// fraction (0.85), under the limit itself (C would fail there and end the run).
+SafetyLimits tightLimits(Rig& r) {
+  const TickContext at_peg = r.scene.peg(kPeg2);
+  SafetyLimits tight;
+  tight.max_tension_N = std::max(at_peg.f_R_B.norm(), at_peg.f_L_B.norm()) / 0.94;
+  return tight;
+}
+
 TEST(TwoPegBehaviour, ACNearTheTensionLimitStopsTurnsBackAQuarterAndTheManoeuvreGoesOn) {
   Rig r;
+  // The first hold as it is without the skip (the next test has it).
+  r.params.pipeline.two_peg_skip_pressed = false;
+  r.two_pegs = TwoPegBehaviour(r.params.estimator, r.params.pipeline);
   r.meetTwoPegs();
-  // A limit the scene's force is 0.94 of: past the turn-back fraction (0.85),
-  // under the limit itself (C would fail there and end the run).
   const TickContext at_peg = r.scene.peg(kPeg2);
-  SafetyLimits roomy, tight;
-  tight.max_tension_N = std::max(at_peg.f_R_B.norm(), at_peg.f_L_B.norm()) / 0.94;
+  SafetyLimits roomy;
+  const SafetyLimits tight = tightLimits(r);
   ASSERT_GT(std::max(at_peg.f_R_B.norm(), at_peg.f_L_B.norm()),
             r.params.pipeline.turn_back_fraction * tight.max_tension_N);
   auto under = [&r](const SafetyLimits* limits) {
@@ -285,6 +295,58 @@ TEST(TwoPegBehaviour, ACNearTheTensionLimitStopsTurnsBackAQuarterAndTheManoeuvre
   int back_offs = 0;
   for (const PipelineEvent& e : r.book.events.all()) back_offs += e.text.find("turns back a quarter") != std::string::npos;
   EXPECT_EQ(back_offs, 2);
+}
+
+TEST(TwoPegBehaviour, TheFirstHoldAfterACStoppedNearTheTensionLimitIsSkipped) {
+  // The pressed span met a contact the test had not seen: the hold would
+  // lean on two and fix their lines' crossing. The mirror goes on, and its
+  // hold is not skipped.
+  Rig r;
+  ASSERT_TRUE(r.params.pipeline.two_peg_skip_pressed);  // the default
+  r.meetTwoPegs();
+  const int converged_before = countEvents(r.book.events, K::kConverged);
+  SafetyLimits roomy;
+  const SafetyLimits tight = tightLimits(r);
+  auto under = [&r](const SafetyLimits* limits) {
+    return [&r, limits] {
+      TickContext c = r.scene.peg(kPeg2);
+      c.safety = limits;
+      return c;
+    };
+  };
+  EXPECT_EQ(r.tick(under(&roomy)), R::kRunning);
+  EXPECT_EQ(r.tick(under(&tight)), R::kRunning);
+  ASSERT_EQ(r.two_pegs.stateName(), "two pegs: right arm backwards (C, off the tension limit)");
+  r.endMove(under(&roomy));
+  ASSERT_EQ(r.two_pegs.stateName(), "two pegs: left arm backwards (C)");
+  r.endMove(under(&roomy));
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm backwards (C)");
+  EXPECT_TRUE(r.book.contacts.empty());
+  EXPECT_EQ(countEvents(r.book.events, K::kConverged), converged_before);
+  bool said = false;
+  for (const PipelineEvent& e : r.book.events.all()) said |= e.text.find("the hold would lean on two, skipped") != std::string::npos;
+  EXPECT_TRUE(said);
+  // The mirror's C stopping at the limit too: it turns back, and its hold
+  // runs and fixes the peg the DLO is left on.
+  EXPECT_EQ(r.tick(under(&roomy)), R::kRunning);
+  EXPECT_EQ(r.tick(under(&tight)), R::kRunning);
+  ASSERT_EQ(r.two_pegs.stateName(), "two pegs: right arm forwards (C, off the tension limit)");
+  r.endMove(under(&roomy));
+  ASSERT_EQ(r.two_pegs.stateName(), "two pegs: left arm forwards (C)");
+  r.endMove(under(&roomy));
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: estimate the peg left (eq. 5)");
+  for (int ticks = 0; ticks < 2000 && r.two_pegs.stateName() == "two pegs: estimate the peg left (eq. 5)"; ++ticks) {
+    r.tick(under(&roomy));
+  }
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm forwards (C)");
+  ASSERT_EQ(r.book.contacts.size(), 1u);
+  EXPECT_TRUE(r.book.contacts[0].fixed);
+  EXPECT_LT((r.book.contacts[0].estimate_B - kPeg2).norm(), 0.5e-3);
+  // The last two Cs, and the search resumes with the one point.
+  EXPECT_EQ(r.endMove(under(&roomy)), R::kRunning);
+  EXPECT_EQ(r.endMove(under(&roomy)), R::kResume);
+  EXPECT_EQ(r.book.contacts.size(), 1u);
+  EXPECT_EQ(test::contactPoints(r.port.graph()).size(), 1u);
 }
 
 TEST(TwoPegBehaviour, FullManoeuvreGivesUpPegsNotFoundAndResumesTheSearch) {
