@@ -77,7 +77,6 @@ void TwoPegBehaviour::start(const TickContext& ctx, int leg, ContactTracker& tra
                        ", estimate, then the mirror");
   port.abort("two pegs at once");
   index_ = 0;
-  first_hold_done_ = false;
   pressed_to_limit_ = false;
   startMove(ctx, tracker, book, port);
 }
@@ -99,7 +98,7 @@ TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, Conta
     return Result::kResume;
   }
   const Move& st = moves_[index_];
-  if (!st.arm && !first_hold_done_ && pressed_to_limit_ && pipeline_.two_peg_skip_pressed) {
+  if (!st.arm && pressed_to_limit_ && firstHoldAhead() && pipeline_.two_peg_skip_pressed) {
     // Ours (stop 40): the first hold after a C that stopped near the
     // tension limit is skipped. C keeps the mover's span at its tension
     // about p_i; the tension rose to the limit because the pressed span met
@@ -108,17 +107,12 @@ TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, Conta
     // on two, fixed their lines' crossing: 28 to 33 mm off every peg on
     // pegs cells 14, 24 and 37 of generator seed 19 and 12 of seed 20.
     // The mirror goes on; the contact pressed on is the search's to meet.
-    first_hold_done_ = true;
     book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1,
                      "two pegs: a C stopped near the tension limit, its span pressed on a contact the test had not "
                      "seen: the hold would lean on two, skipped; the mirror goes on");
-    book.endChain();
-    tracker.leaveContact();
-    ++index_;
-    return startMove(ctx, tracker, book, port);
+    return endHold(ctx, tracker, book, port);  // nothing estimated yet: it only moves on
   }
   if (!st.arm) {
-    first_hold_done_ = true;
     // Estimate again from here, holding still (Algorithm 3, line 11).
     book.est.reset();
     book.mon.reset();
@@ -139,6 +133,11 @@ TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, Conta
   c.tension_N = pipeline_.tension_N;
   port.run(std::make_unique<CircleAround>(c));
   return Result::kRunning;
+}
+
+bool TwoPegBehaviour::firstHoldAhead() const {
+  return std::none_of(moves_.begin(), moves_.begin() + static_cast<std::ptrdiff_t>(index_),
+                      [](const Move& m) { return !m.arm; });
 }
 
 std::vector<std::size_t> TwoPegBehaviour::fixedByThisManoeuvre(const ContactBook& book) const {
@@ -271,7 +270,7 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
     // is dropped with it: left as the active primitive, failed, through a
     // hold (which runs none) the pipeline would end the run on it.
     if (turn_back_.due(ctx, port, pipeline_.turn_back_fraction)) {
-      if (!first_hold_done_) pressed_to_limit_ = true;
+      if (firstHoldAhead()) pressed_to_limit_ = true;
       port.abort("tension near the limit");
       port.run(nullptr);
       // Ours: the mover first turns back by a quarter of theta_d, so that

@@ -94,6 +94,14 @@ struct Rig {
   auto straight() {
     return [this] { return scene.straight(); };
   }
+  /// The DLO on kPeg2, the tension limit `limits` gives.
+  auto onPeg2Under(const SafetyLimits* limits) {
+    return [this, limits] {
+      TickContext c = scene.peg(kPeg2);
+      c.safety = limits;
+      return c;
+    };
+  }
 
   Params params;
   test::Scene scene;
@@ -252,13 +260,7 @@ TEST(TwoPegBehaviour, ACNearTheTensionLimitStopsTurnsBackAQuarterAndTheManoeuvre
   const SafetyLimits tight = tightLimits(r);
   ASSERT_GT(std::max(at_peg.f_R_B.norm(), at_peg.f_L_B.norm()),
             r.params.pipeline.turn_back_fraction * tight.max_tension_N);
-  auto under = [&r](const SafetyLimits* limits) {
-    return [&r, limits] {
-      TickContext c = r.scene.peg(kPeg2);
-      c.safety = limits;
-      return c;
-    };
-  };
+  auto under = [&r](const SafetyLimits* limits) { return r.onPeg2Under(limits); };
   const auto aborts = [&r] { return std::count(r.port.aborted.begin(), r.port.aborted.end(), "tension near the limit"); };
   EXPECT_EQ(r.tick(under(&roomy)), R::kRunning);
   EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm forwards (C)");
@@ -307,13 +309,7 @@ TEST(TwoPegBehaviour, TheFirstHoldAfterACStoppedNearTheTensionLimitIsSkipped) {
   const int converged_before = countEvents(r.book.events, K::kConverged);
   SafetyLimits roomy;
   const SafetyLimits tight = tightLimits(r);
-  auto under = [&r](const SafetyLimits* limits) {
-    return [&r, limits] {
-      TickContext c = r.scene.peg(kPeg2);
-      c.safety = limits;
-      return c;
-    };
-  };
+  auto under = [&r](const SafetyLimits* limits) { return r.onPeg2Under(limits); };
   EXPECT_EQ(r.tick(under(&roomy)), R::kRunning);
   EXPECT_EQ(r.tick(under(&tight)), R::kRunning);
   ASSERT_EQ(r.two_pegs.stateName(), "two pegs: right arm backwards (C, off the tension limit)");
