@@ -65,6 +65,7 @@ Params readParams(YamlMap& root) {
     p.pipeline.triangulation_spread_rad = m.numberIn("triangulation_spread_deg", 0.0, 90.0) * kDeg;
     p.pipeline.turn_back_fraction = m.numberIn("turn_back_fraction", 0.1, 1.0);
     p.pipeline.probe_turn_rad = m.numberIn("probe_turn_deg", 0.0, 60.0) * kDeg;
+    p.pipeline.probe_fresh_lines = m.flag("probe_fresh_lines");
     p.pipeline.two_peg_refine_s = m.nonNegative("two_peg_refine_s");
     p.pipeline.two_peg_leave_rad = m.numberIn("two_peg_leave_deg", 0.5, 90.0) * kDeg;
     p.pipeline.two_peg_skip_pressed = m.flag("two_peg_skip_pressed");
@@ -166,6 +167,7 @@ std::string toYamlString(const Params& p) {
   out << YAML::Key << "triangulation_spread_deg" << YAML::Value << p.pipeline.triangulation_spread_rad / kDeg;
   out << YAML::Key << "turn_back_fraction" << YAML::Value << p.pipeline.turn_back_fraction;
   out << YAML::Key << "probe_turn_deg" << YAML::Value << p.pipeline.probe_turn_rad / kDeg;
+  out << YAML::Key << "probe_fresh_lines" << YAML::Value << p.pipeline.probe_fresh_lines;
   out << YAML::Key << "two_peg_refine_s" << YAML::Value << p.pipeline.two_peg_refine_s;
   out << YAML::Key << "two_peg_leave_deg" << YAML::Value << p.pipeline.two_peg_leave_rad / kDeg;
   out << YAML::Key << "two_peg_skip_pressed" << YAML::Value << p.pipeline.two_peg_skip_pressed;

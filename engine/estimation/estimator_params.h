@@ -95,6 +95,10 @@ struct PipelineParams {
   /// twice triangulation_spread so the near lines turn far enough to cross;
   /// 0: no probe, the leg ends what it found [rad].
   double probe_turn_rad = 0.35;
+  /// Each probe turn estimates the chained contact from its own near lines
+  /// (ours): the lines from before the turn, and the filter fed by them,
+  /// start over as it starts (ContactTracker::restartNearLines).
+  bool probe_fresh_lines = true;
   /// How long the peg left by the two-peg manoeuvre is refined after it
   /// converged before the arms move on [s].
   double two_peg_refine_s = 1.0;

@@ -140,6 +140,26 @@ void ContactTracker::estimateAgain(ContactBook& book, bool retest_span) {
   (right ? side_.off_R : side_.off_L) = true;
 }
 
+void ContactTracker::restartNearLines(ContactBook& book, Arm span) {
+  // Only the near lines' crossing is restarted: without it (--estimator
+  // two-sensor-length, --motion route) the filter runs on the force
+  // propagated from the chain's end, which the lines before did not bias.
+  if (!triangulate_ || !chainedPending(book)) return;
+  if (side_.pending) {
+    // The span test goes on (its own lines, side_.tri_R / tri_L, are the
+    // probe's plan); the lines kept for the triangulation of this span
+    // start here, and are kept from now whatever the turn's onset (but for
+    // those of a test restarted under kSideSmoothing_s before, which its
+    // smoothing takes: a few tenths of a degree of the turn).
+    (span == Arm::kRight ? side_.since_R : side_.since_L).reset();
+    (span == Arm::kRight ? side_.off_R : side_.off_L) = true;
+    return;
+  }
+  if (span != book.chain_side) return;
+  tri_.reset();
+  estimateAgain(book, false);
+}
+
 bool ContactTracker::beyondReach(const TickContext& ctx, const ContactBook& book, const Eigen::Vector3d& p,
                                  double* path_m, double* reach_m) const {
   if (dlo_length_m_ <= 0.0) return false;

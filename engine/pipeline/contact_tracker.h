@@ -110,6 +110,14 @@ class ContactTracker {
   /// (lengthConstrainedPoint) or halfway to it; nullopt without a length or
   /// a point ahead of the gripper.
   std::optional<Eigen::Vector3d> chainedGuess(const TickContext& ctx, const ContactBook& book, Arm span) const;
+  /// The probe's turn of `span` starts (ours, pipeline.probe_fresh_lines):
+  /// the pending chained contact's lines on that span start over from this
+  /// tick, and once the span test has chosen it so do the filter and its
+  /// monitor. The lines from before pivoted about the chain's end as much as
+  /// about the new contact; the turn's lines pivot about the contact alone.
+  /// Nothing changes when no chained contact is pending, or without the
+  /// near lines' crossing (the length's estimators).
+  void restartNearLines(ContactBook& book, Arm span);
   /// The information the near lines on `span` hold so far on the pending
   /// contact (NearLineTriangulation::planarInformation; zero for a span the
   /// test ruled out).

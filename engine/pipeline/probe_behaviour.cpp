@@ -120,11 +120,22 @@ bool ProbeBehaviour::startTurn(const TickContext& ctx, ContactTracker& tracker, 
   c.angle_rad = plan->angle_rad;
   c.angular_speed_rad_s = plan->angular_speed_rad_s;
   c.tension_N = pipeline_.tension_N;
-  port.run(std::make_unique<CircleAround>(c));
-  turns_.push_back({plan->arm, plan->center_B, ctx.pose(plan->arm).translation(), plan->angular_speed_rad_s, 0.0});
-  turn_back_ = TurnBack(false);
+  // What the plan weighed: the span's lines since the contact was met (the
+  // restart below drops them from the estimate, not from the plan).
   const double before = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(tracker.nearInformation(book, plan->arm))
                             .eigenvalues()(0);
+  port.run(std::make_unique<CircleAround>(c));
+  // Ours: the turn's lines alone place the contact. Those from before it
+  // pivoted about the chain's end as much as about the new contact (the
+  // DLO met it near the leg's end, or the leg turned back on it), and
+  // their crossing lay between the two: the filter, fed by it, crept from
+  // there towards the contact at more than chain_max_drift and the turn
+  // ended unconverged (mixed cell 33 of generator seed 21: the estimate 65
+  // mm off the peg's contact as the turn began, 20 mm as it ended; the
+  // turn's lines alone, recomputed from the log, crossed within 9 mm of it).
+  if (pipeline_.probe_fresh_lines) tracker.restartNearLines(book, plan->arm);
+  turns_.push_back({plan->arm, plan->center_B, ctx.pose(plan->arm).translation(), plan->angular_speed_rad_s, 0.0});
+  turn_back_ = TurnBack(false);
   char buf[224];
   std::snprintf(buf, sizeof buf,
                 "probe: the contact met at %.2f s is chained and not yet estimated; the %s span turns %.0f deg about "

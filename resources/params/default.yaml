@@ -59,6 +59,7 @@ pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
                                     # tension limit (configuration 1 peaks at 0.72) [-]
   probe_turn_deg: 20.05352282957881  # a leg ending on an unestimated chained contact first turns the
                                     # near span this far about it (2x triangulation_spread; 0: no probe)
+  probe_fresh_lines: true           # each probe turn estimates the contact from its own near lines only
   two_peg_refine_s: 1.0             # the peg left by the two-peg manoeuvre is refined this long [s]
   two_peg_skip_pressed: true        # the two-peg manoeuvre's first hold is skipped after a C stopped near the tension limit
   two_peg_leave_deg: 10.0           # the span the two-peg manoeuvre turns off the pegs circles this far, the other theta_d [deg]

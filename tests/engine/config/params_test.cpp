@@ -10,6 +10,8 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <string>
+#include <utility>
 
 namespace capstan::engine {
 namespace {
@@ -72,13 +74,19 @@ TEST(Params, TheTwoPegLeaveAngleIsTenDegreesAndOneBelowHalfADegreeIsRejected) {
               {"bad.yaml", "pipeline.two_peg_leave_deg", "0.25"});
 }
 
-TEST(Params, TheTwoPegSkipIsOnRoundTripsOffAndANonBooleanIsRejected) {
-  Params p = loadParams(defaultParamsPath());
-  EXPECT_TRUE(p.pipeline.two_peg_skip_pressed);
-  p.pipeline.two_peg_skip_pressed = false;
-  EXPECT_FALSE(parseParams(toYamlString(p), "roundtrip").pipeline.two_peg_skip_pressed);
-  expectError(withLine(defaultText(), "two_peg_skip_pressed", "two_peg_skip_pressed: sometimes"),
-              {"bad.yaml", "pipeline.two_peg_skip_pressed", "sometimes"});
+// The pipeline's switches: the two-peg skip and the probe's fresh lines.
+TEST(Params, ThePipelinesSwitchesAreOnRoundTripOffAndANonBooleanIsRejected) {
+  const std::pair<const char*, bool PipelineParams::*> switches[] = {
+      {"two_peg_skip_pressed", &PipelineParams::two_peg_skip_pressed},
+      {"probe_fresh_lines", &PipelineParams::probe_fresh_lines}};
+  for (const auto& [name, member] : switches) {
+    Params p = loadParams(defaultParamsPath());
+    EXPECT_TRUE(p.pipeline.*member) << name;
+    p.pipeline.*member = false;
+    EXPECT_FALSE(parseParams(toYamlString(p), "roundtrip").pipeline.*member) << name;
+    expectError(withLine(defaultText(), name, std::string(name) + ": sometimes"),
+                {"bad.yaml", std::string("pipeline.") + name, "sometimes"});
+  }
 }
 
 TEST(Params, TheLegExtensionIsFifteenMillimetresAndOneOverFiveCentimetresIsRejected) {

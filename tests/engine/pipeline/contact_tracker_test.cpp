@@ -15,6 +15,7 @@
 #include <numbers>
 
 #include <cmath>
+#include <utility>
 
 namespace capstan::engine {
 namespace {
@@ -324,6 +325,17 @@ TEST(ContactTracker, AChainedContactsNearLinesAreMovedByTheElasticasOffsetAsTheW
   EXPECT_LT(miss.norm(), 1e-3) << miss.transpose();
 }
 
+// The first contact converged on kPeg1, then a new contact met while the
+// left span runs to W, 8 mm across kPeg1, and is pulled on (a post's wrap
+// reads as one): returns W.
+V newContactBesidePeg1(Rig& r) {
+  EXPECT_GT(convergeOnPeg1(r), 0);
+  r.run(static_cast<int>(r.params.estimator.W_s / r.scene.dt_s) + 10, r.peg(kPeg1));
+  const V w = kPeg1 + 0.008 * (kPeg1 - r.scene.p_L).cross(V::UnitZ()).normalized();
+  EXPECT_GT(r.runUntil(K::kNewContact, 500, sweeping(r, kPeg1, w)), 0);
+  return w;
+}
+
 TEST(ContactTracker, AChainedContactIsTriangulatedFromTheLinesAfterItsSpanTurnedOffTheChainsEnd) {
   // A new contact detected seconds before the DLO meets it (a post's wrap
   // reads as one): meanwhile the left span still runs to just beside the
@@ -335,11 +347,7 @@ TEST(ContactTracker, AChainedContactIsTriangulatedFromTheLinesAfterItsSpanTurned
   Params p = test::defaultParams();
   p.model.bending_stiffness_Nm2 = 0.0;
   Rig r(p);
-  ASSERT_GT(convergeOnPeg1(r), 0);
-  r.run(static_cast<int>(p.estimator.W_s / r.scene.dt_s) + 10, r.peg(kPeg1));
-  const V across = (kPeg1 - r.scene.p_L).cross(V::UnitZ()).normalized();
-  const V w = kPeg1 + 0.008 * across;
-  ASSERT_GT(r.runUntil(K::kNewContact, 500, sweeping(r, kPeg1, w)), 0);
+  const V w = newContactBesidePeg1(r);
   r.run(750, sweeping(r, kPeg1, w));  // 3 s: no decision, the span still on W
   EXPECT_EQ(sideDecisions(r.book.events, "left"), 0);
   const V touched = r.scene.p_L + 0.09 * (w - r.scene.p_L).normalized();
@@ -348,6 +356,59 @@ TEST(ContactTracker, AChainedContactIsTriangulatedFromTheLinesAfterItsSpanTurned
   ASSERT_EQ(r.book.contacts.size(), 2u);
   EXPECT_LT((r.book.contacts[1].estimate_B - touched).norm(), 3e-3)
       << (r.book.contacts[1].estimate_B - touched).transpose();
+}
+
+// The probe's turn (pipeline.probe_fresh_lines): before it the left span's
+// lines pivoted about a point 25 mm beside the contact (the DLO still drawn
+// round the chain's end), turning less than triangulation_spread; the turn
+// then pivots them about the contact, the right span still. Whether the
+// span test chose the left span before the turn (`decided`) or decides it
+// as the turn goes: with the lines started over the estimate converges on
+// the contact; carried on, the earlier lines hold the crossing off it and
+// the turn ends unconverged (50 to 57 mm off). The result: converged, and
+// the estimate's distance to the contact [m].
+std::pair<bool, double> probeTurn(bool restart, bool decided) {
+  constexpr double kPi = std::numbers::pi;
+  Params p = test::defaultParams();
+  p.model.bending_stiffness_Nm2 = 0.0;
+  Rig r(p);
+  const V w = newContactBesidePeg1(r);
+  const V across = (w - kPeg1).normalized();
+  const V touched = r.scene.p_L + 0.09 * (w - r.scene.p_L).normalized();
+  const V beside = touched + 0.025 * across;
+  const V on_R = kPeg1;  // the right span stays on the chain's end
+  if (decided) {
+    for (int n = 0; n < 3000 && sideDecisions(r.book.events, "left") == 0; ++n) r.tick(sweeping(r, kPeg1, beside));
+    EXPECT_EQ(sideDecisions(r.book.events, "left"), 1);
+  }
+  r.run(250, sweeping(r, on_R, beside));  // 1 s on: undecided, or decided 1 s before
+  EXPECT_EQ(sideDecisions(r.book.events, "left"), decided ? 1 : 0);
+  EXPECT_EQ(sideDecisions(r.book.events, "right"), 0);
+  EXPECT_EQ(countEvents(r.book.events, K::kConverged), 1);  // not yet
+  if (restart) r.tracker.restartNearLines(r.book, Arm::kLeft);
+  // The left gripper turns 20 deg about the contact in 2 s.
+  const V arm = r.scene.p_L - touched;
+  const int ticks = 500;
+  for (int k = 1; k <= ticks; ++k) {
+    const double a = 20.0 * kPi / 180.0 * k / ticks;
+    r.scene.p_L = touched + Eigen::AngleAxisd(a, V::UnitZ()) * arm;
+    r.tick([&r, &on_R, &touched] { return r.scene.pegs(on_R, touched); });
+    if (r.book.contacts.size() > 1 && r.book.contacts[1].converged) break;
+  }
+  EXPECT_EQ(sideDecisions(r.book.events, "left"), 1);  // the turn decided it, if the sweep had not
+  EXPECT_EQ(r.book.contacts.size(), 2u);
+  if (r.book.contacts.size() < 2) return {false, 1.0};
+  return {r.book.contacts[1].converged, (r.book.contacts[1].estimate_B - touched).norm()};
+}
+
+TEST(ContactTracker, AProbeTurnsLinesStartedOverPlaceTheChainedContactWhereTheyPivot) {
+  for (bool decided : {true, false}) {
+    const auto [fresh_converged, fresh_error_m] = probeTurn(true, decided);
+    const auto [mixed_converged, mixed_error_m] = probeTurn(false, decided);
+      EXPECT_TRUE(fresh_converged) << decided;
+    EXPECT_LT(fresh_error_m, 2e-3) << decided;
+    EXPECT_TRUE(!mixed_converged || mixed_error_m > 5e-3) << decided << " " << mixed_error_m;
+  }
 }
 
 TEST(ContactTracker, SecondContactWithinWWhileSearchingIsTwoPegs) {
