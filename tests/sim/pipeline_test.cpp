@@ -4,6 +4,7 @@
 #include "engine/config/params.h"
 #include "eval/paper_figures.h"
 #include "sim/pipeline_run.h"
+#include "sim/scenario_generator.h"
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
@@ -208,6 +209,35 @@ TEST(PipelineEndToEnd, RoutingInASlotKeepsItsTwoBilateralPoints) {
 // 1.69 mm (hold_bend at 180 deg, the paper's estimator: never held; the
 // elastica's line shift on in both) to 0.67 and 0.67 (paper 1.1 and 2.4),
 // and the point fixed in the graph is the one held.
+// Mixed cell 33 of generator seed 21 (a hook, and past it a peg on the
+// right span), with the operator's knowledge: the peg is met near the leg's
+// end and probed. The turn's own lines place it (pipeline.probe_fresh_lines):
+// the probe converges and every contact is found. Carried on, the lines
+// from before the turn still ran round the hook, the estimate crept towards
+// the peg through the whole turn and never converged, and the peg was
+// missed (stop 40's code on this cell).
+TEST(PipelineEndToEnd, TheProbesOwnLinesLocateAPegMetPastAHookAtTheLegsEnd) {
+  const Scenario sc = generateCell(CellFamily::kMixed, 21, 33);
+  engine::Params params = engine::loadParams(engine::defaultParamsPath());
+  ASSERT_TRUE(params.pipeline.probe_fresh_lines);
+  const auto probeEnds = [](const runner::RunResult& r, const char* what) {
+    int n = 0;
+    for (const auto& e : r.events) n += e.text.rfind("probe: ", 0) == 0 && e.text.find(what) != std::string::npos ? 1 : 0;
+    return n;
+  };
+  const runner::RunResult fresh = runPipeline(sc, params, 1u, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kOperator);
+  params.pipeline.probe_fresh_lines = false;
+  const runner::RunResult mixed = runPipeline(sc, params, 1u, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kOperator);
+  std::string why;
+  for (const auto& f : fresh.verdict.failures) why += std::string(eval::toString(f.mode)) + ": " + f.detail + "; ";
+  EXPECT_TRUE(fresh.verdict.success) << why;
+  EXPECT_EQ(probeEnds(fresh, "into the probe"), 1);
+  EXPECT_EQ(probeEnds(fresh, "did not converge"), 0);
+  EXPECT_FALSE(mixed.verdict.success);
+  EXPECT_EQ(probeEnds(mixed, "into the probe"), 0);
+  EXPECT_EQ(probeEnds(mixed, "did not converge"), 1);
+}
+
 TEST(PipelineEndToEnd, APointHoldsOnceTheDloWrapsIt) {
   const Scenario sc = paperCell("config2");
   engine::Params params = engine::loadParams(engine::defaultParamsPath());
