@@ -77,7 +77,6 @@ void TwoPegBehaviour::start(const TickContext& ctx, int leg, ContactTracker& tra
                        ", estimate, then the mirror");
   port.abort("two pegs at once");
   index_ = 0;
-  pressed_to_limit_ = false;
   startMove(ctx, tracker, book, port);
 }
 
@@ -98,7 +97,7 @@ TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, Conta
     return Result::kResume;
   }
   const Move& st = moves_[index_];
-  if (!st.arm && pressed_to_limit_ && firstHoldAhead() && pipeline_.two_peg_skip_pressed) {
+  if (!st.arm && pressedBeforeFirstHold() && pipeline_.two_peg_skip_pressed) {
     // Ours (stop 40): the first hold after a C that stopped near the
     // tension limit is skipped. C keeps the mover's span at its tension
     // about p_i; the tension rose to the limit because the pressed span met
@@ -135,9 +134,12 @@ TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, Conta
   return Result::kRunning;
 }
 
-bool TwoPegBehaviour::firstHoldAhead() const {
-  return std::none_of(moves_.begin(), moves_.begin() + static_cast<std::ptrdiff_t>(index_),
-                      [](const Move& m) { return !m.arm; });
+bool TwoPegBehaviour::pressedBeforeFirstHold() const {
+  // A C that stops near the tension limit is followed by its back-off (a
+  // back-off that stops there too adds none): the moves made so far say it.
+  const auto done = moves_.begin() + static_cast<std::ptrdiff_t>(index_);
+  return std::none_of(moves_.begin(), done, [](const Move& m) { return !m.arm; }) &&
+         std::any_of(moves_.begin(), done, [](const Move& m) { return m.back_off; });
 }
 
 std::vector<std::size_t> TwoPegBehaviour::fixedByThisManoeuvre(const ContactBook& book) const {
@@ -270,7 +272,6 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
     // is dropped with it: left as the active primitive, failed, through a
     // hold (which runs none) the pipeline would end the run on it.
     if (turn_back_.due(ctx, port, pipeline_.turn_back_fraction)) {
-      if (firstHoldAhead()) pressed_to_limit_ = true;
       port.abort("tension near the limit");
       port.run(nullptr);
       // Ours: the mover first turns back by a quarter of theta_d, so that

@@ -57,8 +57,9 @@ class TwoPegBehaviour {
   };
   /// Starts moves_[index_]; kResume past the last.
   Result startMove(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port);
-  /// No hold among the moves before moves_[index_]: the first is still ahead.
-  bool firstHoldAhead() const;
+  /// No hold among the moves before moves_[index_], and a C among them
+  /// stopped near the tension limit (a back-off follows it).
+  bool pressedBeforeFirstHold() const;
   /// Indices into book.contacts of the records fixed since the manoeuvre started.
   std::vector<std::size_t> fixedByThisManoeuvre(const ContactBook& book) const;
   /// The two points this manoeuvre fixed, when they are one post seen from
@@ -86,7 +87,6 @@ class TwoPegBehaviour {
   int fixed_at_start_ = 0;     // the contacts fixed when this move started
   std::size_t first_record_ = 0;  // book.contacts' size as the manoeuvre started
   TurnBack turn_back_{false};  // this C may stop near the tension limit once it was under it
-  bool pressed_to_limit_ = false;  // a C before the first hold stopped near the tension limit
   /// What the two-peg test saw (start): the converged first estimate it
   /// dropped, with its graph point, and each wrist's line then.
   struct FirstEstimate {

@@ -310,12 +310,20 @@ TEST(TwoPegBehaviour, TheFirstHoldAfterACStoppedNearTheTensionLimitIsSkipped) {
   SafetyLimits roomy;
   const SafetyLimits tight = tightLimits(r);
   auto under = [&r](const SafetyLimits* limits) { return r.onPeg2Under(limits); };
-  EXPECT_EQ(r.tick(under(&roomy)), R::kRunning);
-  EXPECT_EQ(r.tick(under(&tight)), R::kRunning);
-  ASSERT_EQ(r.two_pegs.stateName(), "two pegs: right arm backwards (C, off the tension limit)");
-  r.endMove(under(&roomy));
-  ASSERT_EQ(r.two_pegs.stateName(), "two pegs: left arm backwards (C)");
-  r.endMove(under(&roomy));
+  // A C under room, then at the limit: its back-off (`off_limit`) and the
+  // next C (`next`) run to their ends. False if either state was not seen.
+  const auto stopsAtTheLimit = [&](const char* off_limit, const char* next) {
+    EXPECT_EQ(r.tick(under(&roomy)), R::kRunning);
+    EXPECT_EQ(r.tick(under(&tight)), R::kRunning);
+    if (r.two_pegs.stateName() != off_limit) return false;
+    r.endMove(under(&roomy));
+    if (r.two_pegs.stateName() != next) return false;
+    r.endMove(under(&roomy));
+    return true;
+  };
+  ASSERT_TRUE(stopsAtTheLimit("two pegs: right arm backwards (C, off the tension limit)",
+                              "two pegs: left arm backwards (C)"))
+      << r.two_pegs.stateName();
   EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm backwards (C)");
   EXPECT_TRUE(r.book.contacts.empty());
   EXPECT_EQ(countEvents(r.book.events, K::kConverged), converged_before);
@@ -324,12 +332,9 @@ TEST(TwoPegBehaviour, TheFirstHoldAfterACStoppedNearTheTensionLimitIsSkipped) {
   EXPECT_TRUE(said);
   // The mirror's C stopping at the limit too: it turns back, and its hold
   // runs and fixes the peg the DLO is left on.
-  EXPECT_EQ(r.tick(under(&roomy)), R::kRunning);
-  EXPECT_EQ(r.tick(under(&tight)), R::kRunning);
-  ASSERT_EQ(r.two_pegs.stateName(), "two pegs: right arm forwards (C, off the tension limit)");
-  r.endMove(under(&roomy));
-  ASSERT_EQ(r.two_pegs.stateName(), "two pegs: left arm forwards (C)");
-  r.endMove(under(&roomy));
+  ASSERT_TRUE(stopsAtTheLimit("two pegs: right arm forwards (C, off the tension limit)",
+                              "two pegs: left arm forwards (C)"))
+      << r.two_pegs.stateName();
   EXPECT_EQ(r.two_pegs.stateName(), "two pegs: estimate the peg left (eq. 5)");
   for (int ticks = 0; ticks < 2000 && r.two_pegs.stateName() == "two pegs: estimate the peg left (eq. 5)"; ++ticks) {
     r.tick(under(&roomy));
