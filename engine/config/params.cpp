@@ -69,6 +69,7 @@ Params readParams(YamlMap& root) {
     p.pipeline.two_peg_refine_s = m.nonNegative("two_peg_refine_s");
     p.pipeline.two_peg_leave_rad = m.numberIn("two_peg_leave_deg", 0.5, 90.0) * kDeg;
     p.pipeline.two_peg_skip_pressed = m.flag("two_peg_skip_pressed");
+    p.pipeline.two_peg_hold_check = m.flag("two_peg_hold_check");
     p.pipeline.leg_extension_m = m.numberIn("leg_extension_m", 0.0, 0.05);
     p.pipeline.slot_pairing_m = m.positive("slot_pairing_m");
     p.pipeline.release_ticks = m.integer("release_ticks", 1);
@@ -171,6 +172,7 @@ std::string toYamlString(const Params& p) {
   out << YAML::Key << "two_peg_refine_s" << YAML::Value << p.pipeline.two_peg_refine_s;
   out << YAML::Key << "two_peg_leave_deg" << YAML::Value << p.pipeline.two_peg_leave_rad / kDeg;
   out << YAML::Key << "two_peg_skip_pressed" << YAML::Value << p.pipeline.two_peg_skip_pressed;
+  out << YAML::Key << "two_peg_hold_check" << YAML::Value << p.pipeline.two_peg_hold_check;
   out << YAML::Key << "leg_extension_m" << YAML::Value << p.pipeline.leg_extension_m;
   out << YAML::Key << "slot_pairing_m" << YAML::Value << p.pipeline.slot_pairing_m;
   out << YAML::Key << "release_ticks" << YAML::Value << p.pipeline.release_ticks;

@@ -112,6 +112,11 @@ struct PipelineParams {
   /// near the tension limit (its span pressed on a contact the test had not
   /// seen; ours).
   bool two_peg_skip_pressed = true;
+  /// The two-peg manoeuvre's first hold does not fix its point when it lies
+  /// more than T_c1 / 2 from where the pressing span's lines crossed as its
+  /// C turned them by more than triangulation_spread (the DLO leans on two
+  /// contacts; ours).
+  bool two_peg_hold_check = true;
   /// How far an outward search leg goes on past sweep_distance when, as it
   /// ends, a span's line has turned off every contact it could run to by
   /// more than new_contact_angle: a contact met in the leg's last mm (ours;

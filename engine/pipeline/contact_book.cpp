@@ -21,6 +21,12 @@ void ContactBook::eraseActive() {
   active = -1;
 }
 
+void ContactBook::discardActive(MotionPort& port) {
+  if (active < 0) return;
+  if (contacts[active].point_id >= 0) port.graph().remove(contacts[active].point_id);
+  eraseActive();
+}
+
 Eigen::Vector3d ContactBook::pointOf(const ContactRecord& rec) const {
   // The monitor's accepted estimate, unless the point holds (the estimator
   // ran on under it as the DLO wrapped the contact).

@@ -39,6 +39,9 @@ struct ContactBook {
   ContactRecord& open(ContactRecord rec);
   /// Drops the active record (it never became a feature point, or leaned on two pegs).
   void eraseActive();
+  /// Drops the active record and the graph point it converged into (an
+  /// estimate that turned out to be no contact of its own).
+  void discardActive(MotionPort& port);
   /// p_i as the pipeline fixes it and routes about it: the monitor's
   /// accepted estimate, or the held one (EstimatorParams::hold_bend_rad).
   /// The new-contact and two-peg tests keep the monitor's: they ask whether

@@ -124,34 +124,42 @@ Eigen::Vector3d chainedLineShift(double EI_Nm2, const Eigen::Vector3d& u, double
   return elasticaLineShift(EI_Nm2, pull_N * u, pull_N * (contact - p_prev).normalized());
 }
 
-void NearLineTriangulation::reset() {
+void LineCrossing::reset() {
   A_.setZero();
   b_.setZero();
   u0_.setZero();
   n_ = 0;
   spread_rad_ = 0.0;
+}
+
+void LineCrossing::add(const Eigen::Vector3d& u_n, const Eigen::Vector3d& p_n) {
+  const Eigen::Matrix3d M = Eigen::Matrix3d::Identity() - u_n * u_n.transpose();  // G(f) / |f|^2
+  if (n_ == 0) u0_ = u_n;
+  A_ += M;
+  b_ += M * p_n;
+  ++n_;
+  spread_rad_ = std::max(spread_rad_, angleBetween(u_n, u0_));
+}
+
+std::optional<Eigen::Vector3d> LineCrossing::crossing() const {
+  const Eigen::Vector3d p = A_.ldlt().solve(b_);
+  if (!p.allFinite()) return std::nullopt;
+  return p;
+}
+
+void NearLineTriangulation::reset() {
+  sum_.reset();
   reference_.reset();
   kept_ = 0;
 }
 
 void NearLineTriangulation::add(const Eigen::Vector3d& u_n, const Eigen::Vector3d& p_n) {
-  const Eigen::Matrix3d M = Eigen::Matrix3d::Identity() - u_n * u_n.transpose();  // G(f) / |f|^2
-  if (n_ == 0) u0_ = u_n;
-  A_ += M;
-  b_ += M * p_n;
+  sum_.add(u_n, p_n);
   if (!reference_ && kept_ < kKept) {
     kept_u_[static_cast<std::size_t>(kept_)] = u_n;
     kept_p_[static_cast<std::size_t>(kept_)] = p_n;
     ++kept_;
   }
-  ++n_;
-  spread_rad_ = std::max(spread_rad_, angleBetween(u_n, u0_));
-}
-
-std::optional<Eigen::Vector3d> NearLineTriangulation::crossing() const {
-  const Eigen::Vector3d p = A_.ldlt().solve(b_);
-  if (!p.allFinite()) return std::nullopt;
-  return p;
 }
 
 }  // namespace capstan::engine

@@ -146,16 +146,18 @@ bool oneWrap(const TwoBends& bends, double max_chord_m, double s_bend_rad);
 Eigen::Vector3d chainedLineShift(double EI_Nm2, const Eigen::Vector3d& u, double pull_N, const Eigen::Vector3d& p_n,
                                  const Eigen::Vector3d& p_prev, const Eigen::Vector3d& reference, double min_along_m);
 
-/// The least-squares crossing of the near wrist's lines of eq. (4) since a
-/// chained contact was detected (ours): the span from the contact just
-/// fixed to the new one keeps its direction while the near span pivots
-/// about the new contact, so every near line passes through it. Normal
-/// equations sum(I - u u^T) p = sum((I - u u^T) p_n).
-class NearLineTriangulation {
+/// The least-squares crossing of a set of lines (ours): the normal
+/// equations sum(I - u u^T) p = sum((I - u u^T) p_n), one line a tick.
+class LineCrossing {
  public:
+  /// No lines.
   void reset();
-  /// One near line: unit direction u_n through p_n.
+  /// One line: unit direction u_n through p_n.
   void add(const Eigen::Vector3d& u_n, const Eigen::Vector3d& p_n);
+  /// Moves a line already added with direction u_n across it by `shift`.
+  void shiftLine(const Eigen::Vector3d& u_n, const Eigen::Vector3d& shift) {
+    b_ += (Eigen::Matrix3d::Identity() - u_n * u_n.transpose()) * shift;
+  }
   /// The widest angle of a line added from the first [rad].
   double spread_rad() const { return spread_rad_; }
   int lines() const { return n_; }
@@ -165,6 +167,33 @@ class NearLineTriangulation {
   /// the x-y block of sum(I - u u^T), one line a tick [1]. Its smallest
   /// eigenvalue grows with the turn of the lines (0 while they are parallel).
   Eigen::Matrix2d planarInformation() const { return A_.topLeftCorner<2, 2>(); }
+
+ private:
+  Eigen::Matrix3d A_ = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d u0_ = Eigen::Vector3d::Zero();
+  int n_ = 0;
+  double spread_rad_ = 0.0;
+};
+
+/// The least-squares crossing of the near wrist's lines of eq. (4) since a
+/// chained contact was detected (ours): the span from the contact just
+/// fixed to the new one keeps its direction while the near span pivots
+/// about the new contact, so every near line passes through it
+/// (LineCrossing), and the lines before the contact's place is known are
+/// kept to be moved by the elastica's offset once it is.
+class NearLineTriangulation {
+ public:
+  void reset();
+  /// One near line: unit direction u_n through p_n.
+  void add(const Eigen::Vector3d& u_n, const Eigen::Vector3d& p_n);
+  /// The widest angle of a line added from the first [rad].
+  double spread_rad() const { return sum_.spread_rad(); }
+  int lines() const { return sum_.lines(); }
+  /// The crossing (nullopt if not finite).
+  std::optional<Eigen::Vector3d> crossing() const { return sum_.crossing(); }
+  /// LineCrossing::planarInformation of the lines.
+  Eigen::Matrix2d planarInformation() const { return sum_.planarInformation(); }
   /// Lines kept until the reference is set, for it to move them.
   static constexpr int kKept = 1024;
   /// Fixes, once for this triangulation, the point the near lines' offsets
@@ -177,7 +206,7 @@ class NearLineTriangulation {
     reference_ = p;
     for (int i = 0; i < kept_; ++i) {
       const auto k = static_cast<std::size_t>(i);
-      b_ += (Eigen::Matrix3d::Identity() - kept_u_[k] * kept_u_[k].transpose()) * shift(kept_u_[k], kept_p_[k]);
+      sum_.shiftLine(kept_u_[k], shift(kept_u_[k], kept_p_[k]));
     }
     kept_ = 0;
   }
@@ -193,11 +222,7 @@ class NearLineTriangulation {
   std::optional<Eigen::Vector3d> reference_;
   std::array<Eigen::Vector3d, kKept> kept_u_{}, kept_p_{};
   int kept_ = 0;
-  Eigen::Matrix3d A_ = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d u0_ = Eigen::Vector3d::Zero();
-  int n_ = 0;
-  double spread_rad_ = 0.0;
+  LineCrossing sum_;
 };
 
 }  // namespace capstan::engine

@@ -56,7 +56,7 @@ Pipeline::Pipeline(const ModelParams& model, const EstimatorParams& estimator, c
       tare_(model, pipeline),
       fixture_(model, pipeline),
       search_(estimator, pipeline),
-      two_pegs_(estimator, pipeline),
+      two_pegs_(model, estimator, pipeline),
       route_(pipeline),
       probe_(estimator, pipeline) {}
 

@@ -202,8 +202,7 @@ ProbeBehaviour::Result ProbeBehaviour::step(const TickContext& ctx, const Search
                     "contact seen round its wrap, not a new one (dropped)",
                     detected_s_, 1e3 * from_end_m);
       book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
-      port.graph().remove(rec->point_id);  // inserted as it converged
-      book.eraseActive();
+      book.discardActive(port);  // its point was inserted as it converged
       return startReturn(port);
     }
   }

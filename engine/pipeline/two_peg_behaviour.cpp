@@ -50,12 +50,10 @@ void TwoPegBehaviour::start(const TickContext& ctx, int leg, ContactTracker& tra
                              ctx.f_L_B};
     }
   }
-  if (book.active >= 0) {
-    if (book.contacts[book.active].point_id >= 0) port.graph().remove(book.contacts[book.active].point_id);
-    book.eraseActive();
-  }
+  book.discardActive(port);
   tracker.leaveContact();
   first_record_ = book.contacts.size();
+  pressed_.reset();
   using M = Move;
   // The paper turns both arms by theta_d. Ours: the arm whose span turns
   // off the pegs (backwards where a forward leg met them: L first, then R
@@ -66,6 +64,7 @@ void TwoPegBehaviour::start(const TickContext& ctx, int leg, ContactTracker& tra
   // left as soon as its span turns off it at all.
   const double press = pipeline_.theta_d_rad, leave = pipeline_.two_peg_leave_rad;
   const double a_R = leg > 0 ? press : leave, a_L = leg > 0 ? leave : press;  // the first hold: R forwards, L backwards
+  press_arm_ = leg > 0 ? Arm::kRight : Arm::kLeft;
   moves_ = {M{Arm::kRight, +a_R}, M{Arm::kLeft, -a_L}, M{std::nullopt, 0.0},
             M{Arm::kRight, -(press + leave)}, M{Arm::kLeft, +(press + leave)}, M{std::nullopt, 0.0},
             M{Arm::kRight, +a_L}, M{Arm::kLeft, -a_R}};
@@ -97,7 +96,7 @@ TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, Conta
     return Result::kResume;
   }
   const Move& st = moves_[index_];
-  if (!st.arm && pressedBeforeFirstHold() && pipeline_.two_peg_skip_pressed) {
+  if (!st.arm && beforeFirstHold() && pressedSoFar() && pipeline_.two_peg_skip_pressed) {
     // Ours (stop 40): the first hold after a C that stopped near the
     // tension limit is skipped. C keeps the mover's span at its tension
     // about p_i; the tension rose to the limit because the pressed span met
@@ -134,12 +133,16 @@ TwoPegBehaviour::Result TwoPegBehaviour::startMove(const TickContext& ctx, Conta
   return Result::kRunning;
 }
 
-bool TwoPegBehaviour::pressedBeforeFirstHold() const {
+bool TwoPegBehaviour::beforeFirstHold() const {
+  const auto done = moves_.begin() + static_cast<std::ptrdiff_t>(index_);
+  return std::none_of(moves_.begin(), done, [](const Move& m) { return !m.arm; });
+}
+
+bool TwoPegBehaviour::pressedSoFar() const {
   // A C that stops near the tension limit is followed by its back-off (a
   // back-off that stops there too adds none): the moves made so far say it.
   const auto done = moves_.begin() + static_cast<std::ptrdiff_t>(index_);
-  return std::none_of(moves_.begin(), done, [](const Move& m) { return !m.arm; }) &&
-         std::any_of(moves_.begin(), done, [](const Move& m) { return m.back_off; });
+  return std::any_of(moves_.begin(), done, [](const Move& m) { return m.back_off; });
 }
 
 std::vector<std::size_t> TwoPegBehaviour::fixedByThisManoeuvre(const ContactBook& book) const {
@@ -266,6 +269,7 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
   if (index_ >= moves_.size()) return Result::kRunning;
   const Move& st = moves_[index_];
   if (st.arm) {
+    if (*st.arm == press_arm_ && beforeFirstHold()) addPressedLine(ctx);
     // As a search leg does (ours): C stops before the tension limit would
     // stop it and end the run, and the manoeuvre goes on from there. Two of
     // 64 tuning runs failed on the limit in the mirror's C. The stopped C
@@ -329,9 +333,66 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
   return Result::kRunning;
 }
 
+void TwoPegBehaviour::addPressedLine(const TickContext& ctx) {
+  // The lines eq. (5) takes (ContactTracker::estimate): through the point
+  // the wrist's torque puts them at, moved by the elastica's offset.
+  const double rho_g = model_.mass_per_length_kg_per_m * model_.gravity_m_per_s2;
+  const bool torque_origin = estimator_.torque_line_origin;
+  const SpanLines lines =
+      spanLines(ctx.X_R.translation(), ctx.X_L.translation(), ctx.f_R_B, ctx.f_L_B,
+                torque_origin ? ctx.tau_R_B : Eigen::Vector3d::Zero(), torque_origin ? ctx.tau_L_B : Eigen::Vector3d::Zero(),
+                pivot_B_, rho_g, model_.bending_stiffness_Nm2);
+  const bool right = press_arm_ == Arm::kRight;
+  const Eigen::Vector3d& f = right ? lines.f_R : lines.f_L;
+  if (f.norm() < model_.taut_tension_N) return;
+  pressed_.add(f.normalized(), right ? lines.o_R : lines.o_L);
+}
+
+bool TwoPegBehaviour::firstHoldOnTwo(const TickContext& ctx, ContactBook& book) const {
+  if (!pipeline_.two_peg_hold_check || !beforeFirstHold()) return false;
+  // A point the tracker fixed itself during the hold (a new contact's jump)
+  // is not checked: only the one the hold fixes as it ends.
+  const ContactRecord* rec = book.activeRecord();
+  if (!rec || !rec->converged || rec->fixed) return false;
+  const std::optional<Eigen::Vector3d> c = pressed_.crossing();
+  if (!c || pressed_.lines() < 2 || !(pressed_.spread_rad() > pipeline_.triangulation_spread_rad)) return false;
+  // Ours (stop 42): the pressing arm's C turns its span about the contact
+  // it leans on, so each of that wrist's lines over the C passes through
+  // it, and their least-squares crossing is that contact (as the near
+  // lines' triangulation of a chained one). Left on that peg alone, the
+  // DLO gives eq. (5) the same point. Still on the peg the leaving span was
+  // to turn off, its two lines cross off both pegs: on the first holds of
+  // the tuning cells and generator seed 21 (stop 41's code, the distances
+  // logged), the 161 holds whose point was a contact's lay 0.2 to 31 mm
+  // from the crossing (95 % within 7.8 mm, 6 beyond 10), the 10 that fixed
+  // a point matching none 8.8 to 44 mm (9 beyond 10): the two overlap, and
+  // T_c1 / 2 (as keepFirstPeg's travel) drops the few right holds beyond
+  // it too (docs/method.md "Two pegs at once"). The mirror's holds are not
+  // checked: each arm turns 30 deg across where the pegs were met, a hook's
+  // span passing from one post of its slot to the other on the way, and
+  // its right holds lay 0.8 to 87 mm from the crossing. The pressing spans
+  // turned 15 to 42 deg; under triangulation_spread the crossing says
+  // nothing.
+  const Eigen::Vector3d x = book.pointOf(*rec);
+  const double off_m = (*c - x).head<2>().norm();
+  if (off_m <= 0.5 * estimator_.T_c1_m) return false;
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "two pegs: the hold's point %s is %.0f mm from %s, where the %s span's lines crossed as its C turned "
+                "them %.0f deg: the DLO leans on two contacts, not fixed; the mirror goes on",
+                mmText(x).c_str(), 1e3 * off_m, mmText(*c).c_str(), press_arm_ == Arm::kRight ? "right" : "left",
+                pressed_.spread_rad() * kRadToDeg);
+  book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);  // its point is dropped
+  return true;
+}
+
 TwoPegBehaviour::Result TwoPegBehaviour::endHold(const TickContext& ctx, ContactTracker& tracker, ContactBook& book,
                                                  MotionPort& port) {
-  book.closeActive(ctx, port, "two pegs: the next move");
+  if (firstHoldOnTwo(ctx, book)) {
+    book.discardActive(port);
+  } else {
+    book.closeActive(ctx, port, "two pegs: the next move");
+  }
   book.endChain();
   tracker.leaveContact();
   ++index_;

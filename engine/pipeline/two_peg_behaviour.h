@@ -1,5 +1,7 @@
 #pragma once
 
+#include "engine/model/model_params.h"
+#include "engine/pipeline/contact_geometry.h"
 #include "engine/pipeline/search_behaviour.h"
 
 #include <optional>
@@ -26,7 +28,11 @@ namespace capstan::engine {
 /// goes on (ours); when a C before the manoeuvre's first hold stopped so,
 /// that hold is skipped: the span it pressed met a peg the test had not
 /// seen, and a hold on two pegs fixes their lines' crossing (ours,
-/// two_peg_skip_pressed; the mirror's hold always runs). A hold whose contact is
+/// two_peg_skip_pressed; the mirror's hold always runs). The first hold's
+/// point is not fixed when it lies over T_c1 / 2 from where the pressing
+/// span's lines crossed as its C turned them (by more than
+/// triangulation_spread): the DLO still leans on both pegs (ours,
+/// two_peg_hold_check). A hold whose contact is
 /// met while one wrist's line still runs to the post an earlier hold fixed
 /// (a hook's two slots: the DLO lies on a post of each) is a chained contact
 /// on the other span, handed to the probe (kProbe); afterProbe() goes on.
@@ -34,8 +40,8 @@ class TwoPegBehaviour {
  public:
   enum class Result { kRunning, kResume, kProbe };
 
-  TwoPegBehaviour(const EstimatorParams& estimator, const PipelineParams& pipeline)
-      : estimator_(estimator), pipeline_(pipeline) {}
+  TwoPegBehaviour(const ModelParams& model, const EstimatorParams& estimator, const PipelineParams& pipeline)
+      : model_(model), estimator_(estimator), pipeline_(pipeline) {}
 
   /// Drops what was estimated (it leans on both pegs) and starts the first
   /// move; `leg` is the search leg's direction (+1 forwards) that met them.
@@ -57,9 +63,11 @@ class TwoPegBehaviour {
   };
   /// Starts moves_[index_]; kResume past the last.
   Result startMove(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port);
-  /// No hold among the moves before moves_[index_], and a C among them
-  /// stopped near the tension limit (a back-off follows it).
-  bool pressedBeforeFirstHold() const;
+  /// No hold among the moves before moves_[index_].
+  bool beforeFirstHold() const;
+  /// A C among the moves before moves_[index_] stopped near the tension
+  /// limit (a back-off follows it).
+  bool pressedSoFar() const;
   /// Indices into book.contacts of the records fixed since the manoeuvre started.
   std::vector<std::size_t> fixedByThisManoeuvre(const ContactBook& book) const;
   /// The two points this manoeuvre fixed, when they are one post seen from
@@ -74,12 +82,25 @@ class TwoPegBehaviour {
   /// did not each pass a different one of them (their crossing), and the
   /// grippers had moved T_c1 / 2 since it converged. It is fixed again.
   void keepFirstPeg(const TickContext& ctx, ContactBook& book, MotionPort& port);
-  /// The hold ends: its contact fixed if converged, dropped if not, and the
-  /// next move starts.
+  /// The hold ends: its contact fixed if converged (unless firstHoldOnTwo),
+  /// dropped if not, and the next move starts.
   Result endHold(const TickContext& ctx, ContactTracker& tracker, ContactBook& book, MotionPort& port);
 
+  /// The pressing arm's line this tick into pressed_ (its C before the
+  /// first hold, or that C's back-off).
+  void addPressedLine(const TickContext& ctx);
+  /// Whether the first hold's converged point lies over T_c1 / 2 from where
+  /// the pressing span's lines crossed as its C turned them by more than
+  /// triangulation_spread (ours, two_peg_hold_check): the DLO leans on two
+  /// contacts, and eq. (5) crossed their lines. If so, pushes the event.
+  bool firstHoldOnTwo(const TickContext& ctx, ContactBook& book) const;
+  ModelParams model_;
   EstimatorParams estimator_;
   PipelineParams pipeline_;
+  /// The pressing arm's lines over its C before the first hold: its span
+  /// pivots about the contact it leans on.
+  LineCrossing pressed_;
+  Arm press_arm_ = Arm::kRight;  // the arm that turns theta_d before the first hold
   Eigen::Vector3d pivot_B_ = Eigen::Vector3d::Zero();  // p_i the arms circle [m]
   std::vector<Move> moves_;
   std::size_t index_ = 0;

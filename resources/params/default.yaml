@@ -62,6 +62,7 @@ pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
   probe_fresh_lines: true           # each probe turn estimates the contact from its own near lines only
   two_peg_refine_s: 1.0             # the peg left by the two-peg manoeuvre is refined this long [s]
   two_peg_skip_pressed: true        # the two-peg manoeuvre's first hold is skipped after a C stopped near the tension limit
+  two_peg_hold_check: true          # the first hold's point is dropped if over T_c1/2 from the pressing span's lines' crossing
   two_peg_leave_deg: 10.0           # the span the two-peg manoeuvre turns off the pegs circles this far, the other theta_d [deg]
   leg_extension_m: 0.015            # an outward leg ending as a span turns off its known contacts goes on this far, once [m] (0: never)
   slot_pairing_m: 0.05              # forward and backward contacts this close are one slot (B) [m]

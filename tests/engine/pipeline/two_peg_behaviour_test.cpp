@@ -49,7 +49,7 @@ struct Rig {
         book(params.estimator),
         tracker(params.model, params.estimator, params.pipeline, EstimatorKind::kTwoSensor),
         search(params.estimator, params.pipeline),
-        two_pegs(params.estimator, params.pipeline) {}
+        two_pegs(params.model, params.estimator, params.pipeline) {}
 
   TickContext ctx(TickContext c) {
     c.graph = &port.graph();
@@ -212,6 +212,92 @@ TEST(TwoPegBehaviour, MovesThenEstimatesThePegLeftAndFixesItBeforeTheMirror) {
   EXPECT_LT(r.twists.V_R.x(), 0.0);
 }
 
+// The first hold after the pressing arm's C turned its span by `turn_deg`
+// about the peg it leans on: on a forward leg (`leg` +1) the right gripper
+// circles kPeg1, its line passing kPeg1 all the way, while the left span
+// lies on `other_on`; on a backward one (-1) the left gripper circles kPeg2,
+// the right span on `other_on`. The leaving arm's C does not turn. Then the
+// hold, the DLO on the pressed peg alone or still on both pegs. Returns the
+// records after it.
+std::vector<ContactRecord> firstHoldAfterPressing(Rig& r, int leg, const V& other_on, bool hold_on_both,
+                                                   double turn_deg = 20.0) {
+  r.meetTwoPegs(leg);
+  const bool right = leg > 0;
+  const V& pressed = right ? kPeg1 : kPeg2;
+  const auto during = [&] { return right ? r.scene.pegs(kPeg1, other_on) : r.scene.pegs(other_on, kPeg2); };
+  if (!right) r.endMove(during);  // R's C, the leaving one on a backward leg
+  EXPECT_EQ(r.two_pegs.stateName(), right ? "two pegs: right arm forwards (C)" : "two pegs: left arm backwards (C)");
+  const double step = (turn_deg * std::numbers::pi / 180.0) / 100.0;
+  Eigen::Vector3d& mover = right ? r.scene.p_R : r.scene.p_L;
+  for (int k = 0; k < 100; ++k) {
+    const Eigen::Vector2d d = (mover - pressed).head<2>();
+    mover.head<2>() = pressed.head<2>() + Eigen::Rotation2Dd(step) * d;
+    r.tick(during);
+  }
+  r.endMove(during);
+  if (right) r.endMove(during);  // L's C, the leaving one on a forward leg
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: estimate the peg left (eq. 5)");
+  const auto hold = [&] { return hold_on_both ? r.scene.pegs(kPeg1, kPeg2) : r.scene.peg(pressed); };
+  for (int ticks = 0; r.two_pegs.stateName() == "two pegs: estimate the peg left (eq. 5)" && ticks < 2000; ++ticks) {
+    r.tick(hold);
+  }
+  EXPECT_EQ(r.two_pegs.stateName(), "two pegs: right arm backwards (C)");
+  return r.book.contacts;
+}
+
+bool saidLeansOnTwo(const Rig& r) {
+  for (const PipelineEvent& e : r.book.events.all()) {
+    if (e.text.find("the DLO leans on two contacts, not fixed") != std::string::npos) return true;
+  }
+  return false;
+}
+
+TEST(TwoPegBehaviour, TheFirstHoldFixesThePegItsPressingSpanTurnedAbout) {
+  for (const int leg : {+1, -1}) {
+    Rig r;
+    const V& pressed = leg > 0 ? kPeg1 : kPeg2;
+    const std::vector<ContactRecord> fixed = firstHoldAfterPressing(r, leg, pressed, false);
+    ASSERT_EQ(fixed.size(), 1u) << "leg " << leg;
+    EXPECT_TRUE(fixed[0].fixed);
+    EXPECT_LT((fixed[0].estimate_B - pressed).norm(), 0.5e-3) << "leg " << leg;
+    EXPECT_FALSE(saidLeansOnTwo(r));
+  }
+}
+
+TEST(TwoPegBehaviour, AFirstHoldStillOnBothPegsIsNotFixedWhereTheirLinesCross) {
+  // The leaving span did not turn off its peg: eq. (5)'s lines cross beyond
+  // both pegs, 5 cm and more from the one the pressing span's lines crossed
+  // at. The pressing arm is R on a forward leg, L on a backward one.
+  for (const int leg : {+1, -1}) {
+    Rig r;
+    const V& other = leg > 0 ? kPeg2 : kPeg1;
+    EXPECT_TRUE(firstHoldAfterPressing(r, leg, other, true).empty()) << "leg " << leg;
+    EXPECT_TRUE(saidLeansOnTwo(r));
+    EXPECT_EQ(countEvents(r.book.events, K::kFixed), 0);
+    EXPECT_EQ(r.port.graph().points().size(), 2u);  // the grippers only
+  }
+  // That crossing is what the hold fixes without the check, and where the
+  // pressing span turned less than triangulation_spread (here not at all),
+  // for its lines' crossing says nothing then.
+  const auto fixesTheCrossing = [](Rig& r, double turn_deg) {
+    const std::vector<ContactRecord> fixed = firstHoldAfterPressing(r, +1, kPeg2, true, turn_deg);
+    ASSERT_EQ(fixed.size(), 1u);
+    EXPECT_GT((fixed[0].estimate_B - kPeg1).norm(), 0.04);
+    EXPECT_GT((fixed[0].estimate_B - kPeg2).norm(), 0.04);
+    EXPECT_FALSE(saidLeansOnTwo(r));
+  };
+  {
+    Rig r;
+    r.params.pipeline.two_peg_hold_check = false;
+    r.two_pegs = TwoPegBehaviour(r.params.model, r.params.estimator, r.params.pipeline);
+    fixesTheCrossing(r, 20.0);
+  }
+  {
+    Rig r;
+    fixesTheCrossing(r, 0.0);
+  }
+}
+
 TEST(TwoPegBehaviour, AHoldOnAPegThisLegAlreadyFixedEndsAtOnce) {
   // A hook's post met as two pegs: after the mirror the DLO lies on the peg
   // the first hold fixed. The tracker drops it as the same contact again,
@@ -253,7 +339,7 @@ TEST(TwoPegBehaviour, ACNearTheTensionLimitStopsTurnsBackAQuarterAndTheManoeuvre
   Rig r;
   // The first hold as it is without the skip (the next test has it).
   r.params.pipeline.two_peg_skip_pressed = false;
-  r.two_pegs = TwoPegBehaviour(r.params.estimator, r.params.pipeline);
+  r.two_pegs = TwoPegBehaviour(r.params.model, r.params.estimator, r.params.pipeline);
   r.meetTwoPegs();
   const TickContext at_peg = r.scene.peg(kPeg2);
   SafetyLimits roomy;
