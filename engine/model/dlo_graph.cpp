@@ -308,7 +308,7 @@ void DloGraph::update(const Eigen::Vector3d& f_R_B, const Eigen::Vector3d& f_L_B
       tension_vectors_[k].setZero();
     }
     e.taut = e.tension_N > params_.taut_tension_N;
-    const double w = params_.mass_per_length_kg_per_m * params_.gravity_m_per_s2;
+    const double w = params_.weightPerLength_N_per_m();
     e.sag_m = e.tension_N > 1e-9 ? w * e.length_m * e.length_m / (8.0 * e.tension_N)
                                  : std::numeric_limits<double>::infinity();
     e.increase_tension = e.sag_m > params_.sag_threshold_m;

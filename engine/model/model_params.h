@@ -15,6 +15,9 @@ struct ModelParams {
   /// onto the contact by the elastica's offset (elasticaLineShift). 0: the
   /// paper's straight spans.
   double bending_stiffness_Nm2 = 2.0e-5;
+
+  /// rho g, the DLO's weight per unit length [N/m].
+  double weightPerLength_N_per_m() const { return mass_per_length_kg_per_m * gravity_m_per_s2; }
 };
 
 }  // namespace capstan::engine

@@ -74,9 +74,10 @@ bool oneWrap(const TwoBends& t, double max_chord_m, double s_bend_rad) {
   return t.chord_m <= max_chord_m && !s_bend;
 }
 
-SpanLines spanLines(const TickContext& ctx, const Eigen::Vector3d& p_mid, double rho_g, double EI) {
-  return spanLines(ctx.X_R.translation(), ctx.X_L.translation(), ctx.f_R_B, ctx.f_L_B, ctx.tau_R_B, ctx.tau_L_B, p_mid,
-                   rho_g, EI);
+SpanLines spanLines(const TickContext& ctx, const Eigen::Vector3d& p_mid, double rho_g, double EI, bool torque_origin) {
+  const Eigen::Vector3d none = Eigen::Vector3d::Zero();
+  return spanLines(ctx.X_R.translation(), ctx.X_L.translation(), ctx.f_R_B, ctx.f_L_B,
+                   torque_origin ? ctx.tau_R_B : none, torque_origin ? ctx.tau_L_B : none, p_mid, rho_g, EI);
 }
 
 SpanLines spanLines(const Eigen::Vector3d& p_R, const Eigen::Vector3d& p_L, const Eigen::Vector3d& f_R_B,

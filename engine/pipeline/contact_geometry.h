@@ -90,8 +90,10 @@ struct SpanLines {
 };
 /// p_mid: the span's far end (the contact's estimate, or the grippers'
 /// midpoint before it converged) [m]; rho_g: the DLO's weight per length
-/// [N/m]; EI [N m^2], 0 for the paper's straight spans.
-SpanLines spanLines(const TickContext& ctx, const Eigen::Vector3d& p_mid, double rho_g_N_per_m, double EI_Nm2);
+/// [N/m]; EI [N m^2], 0 for the paper's straight spans; torque_origin
+/// false puts the lines through the TCPs (estimator.torque_line_origin).
+SpanLines spanLines(const TickContext& ctx, const Eigen::Vector3d& p_mid, double rho_g_N_per_m, double EI_Nm2,
+                    bool torque_origin = true);
 /// The same from the grippers' positions p_R, p_L [m], the DLO's pulls
 /// f_R, f_L [N] and its torques about the TCPs tau_R, tau_L [N m], in {B}.
 SpanLines spanLines(const Eigen::Vector3d& p_R, const Eigen::Vector3d& p_L, const Eigen::Vector3d& f_R_B,

@@ -231,12 +231,10 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   // The one-sensor baseline gets the same line (origin and shift), hold and
   // convergence rule: the comparison is of the estimators alone.
   // estimator.torque_line_origin false puts the lines through the TCPs.
-  const double rho_g = model_.mass_per_length_kg_per_m * model_.gravity_m_per_s2;
+  const double rho_g = model_.weightPerLength_N_per_m();
   const Eigen::Vector3d p_mid = rec.converged ? rec.estimate_B : Eigen::Vector3d(0.5 * (p_R + p_L));
   const double EI = last_fixed ? 0.0 : model_.bending_stiffness_Nm2;
-  const bool torque_origin = estimator_.torque_line_origin;
-  const SpanLines lines = spanLines(p_R, p_L, ctx.f_R_B, ctx.f_L_B, torque_origin ? ctx.tau_R_B : Eigen::Vector3d::Zero(),
-                                    torque_origin ? ctx.tau_L_B : Eigen::Vector3d::Zero(), p_mid, rho_g, EI);
+  const SpanLines lines = spanLines(ctx, p_mid, rho_g, EI, estimator_.torque_line_origin);
   // A new contact after p_i: not estimated before the motion has said which
   // span it bent.
   if (last_fixed && side_.pending && !sideDecided(ctx, lines, book)) return;

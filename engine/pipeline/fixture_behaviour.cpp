@@ -113,7 +113,7 @@ FixtureBehaviour::Result FixtureBehaviour::stepCircle(const TickContext& ctx, Co
   // f_leader + f_follower - W_hanging - W_between. The estimator wants the
   // line through the leader along the fixture span's chord, which takes half
   // of that span's weight back out: the tension at its ends tilts down by it.
-  const double rho_g = model_.mass_per_length_kg_per_m * model_.gravity_m_per_s2;
+  const double rho_g = model_.weightPerLength_N_per_m();
   const double hang = follower == Arm::kRight ? hanging_right_m_ : hanging_left_m_;
   const double d_fix = rec.converged ? (rec.estimate_B - ctx.pose(leader_).translation()).norm()
                                      : pipeline_.fixture_guess_m;

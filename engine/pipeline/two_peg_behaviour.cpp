@@ -336,12 +336,8 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
 void TwoPegBehaviour::addPressedLine(const TickContext& ctx) {
   // The lines eq. (5) takes (ContactTracker::estimate): through the point
   // the wrist's torque puts them at, moved by the elastica's offset.
-  const double rho_g = model_.mass_per_length_kg_per_m * model_.gravity_m_per_s2;
-  const bool torque_origin = estimator_.torque_line_origin;
-  const SpanLines lines =
-      spanLines(ctx.X_R.translation(), ctx.X_L.translation(), ctx.f_R_B, ctx.f_L_B,
-                torque_origin ? ctx.tau_R_B : Eigen::Vector3d::Zero(), torque_origin ? ctx.tau_L_B : Eigen::Vector3d::Zero(),
-                pivot_B_, rho_g, model_.bending_stiffness_Nm2);
+  const SpanLines lines = spanLines(ctx, pivot_B_, model_.weightPerLength_N_per_m(), model_.bending_stiffness_Nm2,
+                                    estimator_.torque_line_origin);
   const bool right = press_arm_ == Arm::kRight;
   const Eigen::Vector3d& f = right ? lines.f_R : lines.f_L;
   if (f.norm() < model_.taut_tension_N) return;

@@ -53,7 +53,7 @@ WristTare::Result WristTare::step(const TickContext& ctx, ContactBook& book, Mot
   // What each wrist should read across the line: the DLO's weight it holds
   // (half the span, the end beyond the grasp), downwards.
   const Eigen::Matrix3d across = Eigen::Matrix3d::Identity() - u * u.transpose();
-  const double rho_g = model_.mass_per_length_kg_per_m * model_.gravity_m_per_s2;
+  const double rho_g = model_.weightPerLength_N_per_m();
   const Eigen::Vector3d w_R(0.0, 0.0, -rho_g * (0.5 * dlo_length_m_ + hanging_right_m_));
   const Eigen::Vector3d w_L(0.0, 0.0, -rho_g * (0.5 * dlo_length_m_ + hanging_left_m_));
   const Eigen::Vector3d res_f_R = across * (fR - w_R), res_f_L = across * (fL - w_L);
