@@ -122,6 +122,10 @@ struct PipelineParams {
   /// more than new_contact_angle: a contact met in the leg's last mm (ours;
   /// the leg goes on once) [m]; 0: the legs end at sweep_distance.
   double leg_extension_m = 0.015;
+  /// A search leg that turns back at the tension limit with no contact in
+  /// hand and the DLO straight backs off and runs on again instead, once
+  /// per leg (ours: the DLO stuck on a contact before it bent on it).
+  bool turn_back_retry = true;
   /// A forward and a backward contact this close in the horizontal plane are
   /// the two sides of one slot (bilateral) [m].
   double slot_pairing_m = 0.05;

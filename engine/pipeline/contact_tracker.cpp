@@ -57,14 +57,12 @@ void ContactTracker::begin(const TickContext& ctx, ContactBook& book, int leg) {
 }
 
 void ContactTracker::step(const TickContext& ctx, const Mode& mode, ContactBook& book, MotionPort& port) {
-  const Eigen::Vector3d p_R = ctx.X_R.translation(), p_L = ctx.X_L.translation();
-  const Eigen::Vector3d u = (p_L - p_R).normalized();
   // In the board's plane (ours): the posts bend the DLO about vertical axes,
   // and the weight a wrist holds (half the span, the end hanging beyond the
   // grasp) tilts its pull down by 3 deg and more on a heavy cable with a
   // long end, which in 3D kept both wrists from ever lining up within half
   // the contact angle again: no release, so no contact after the first leg.
-  const double a_R = planarAngle(ctx.f_R_B, u), a_L = planarAngle(ctx.f_L_B, -u);
+  const auto [a_R, a_L] = wristAngles(ctx);
   const bool taut = bothTaut(ctx.f_R_B, ctx.f_L_B, pipeline_.tension_N);
   const double on = pipeline_.contact_angle_rad;
   // Which way the contact pushes the DLO: against the net pull of the grippers.
@@ -122,6 +120,17 @@ void ContactTracker::step(const TickContext& ctx, const Mode& mode, ContactBook&
     if (quiet_ticks_ == 0) estimate(ctx, mode, book, port);
     book.publishConvergedEstimate();
   }
+}
+
+std::pair<double, double> ContactTracker::wristAngles(const TickContext& ctx) {
+  const Eigen::Vector3d u = (ctx.X_L.translation() - ctx.X_R.translation()).normalized();
+  return {planarAngle(ctx.f_R_B, u), planarAngle(ctx.f_L_B, -u)};
+}
+
+bool ContactTracker::linedUp(const TickContext& ctx) const {
+  const auto [a_R, a_L] = wristAngles(ctx);
+  return bothTaut(ctx.f_R_B, ctx.f_L_B, pipeline_.tension_N) && a_R < pipeline_.contact_angle_rad &&
+         a_L < pipeline_.contact_angle_rad;
 }
 
 void ContactTracker::estimateAgain(ContactBook& book, bool retest_span) {

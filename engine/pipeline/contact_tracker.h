@@ -5,6 +5,7 @@
 #include "engine/pipeline/contact_geometry.h"
 
 #include <array>
+#include <utility>
 
 namespace capstan::engine {
 
@@ -49,6 +50,10 @@ class ContactTracker {
   void begin(const TickContext& ctx, ContactBook& book, int leg);
 
   bool inContact() const { return in_contact_; }
+  /// Both spans taut and both wrists' pulls within contact_angle of the
+  /// gripper line, in the board's plane: the DLO lies straight, bent on
+  /// nothing the contact test would see.
+  bool linedUp(const TickContext& ctx) const;
   /// The DLO is taken as off every contact (a sweep reversed, the two-peg
   /// manoeuvre moved it).
   void leaveContact() {
@@ -124,6 +129,9 @@ class ContactTracker {
   Eigen::Matrix2d nearInformation(const ContactBook& book, Arm span) const;
 
  private:
+  /// Each wrist's pull off the gripper line in the board's plane (the
+  /// right one's off R -> L, the left one's off L -> R) [rad].
+  static std::pair<double, double> wristAngles(const TickContext& ctx);
   void estimate(const TickContext& ctx, const Mode& mode, ContactBook& book, MotionPort& port);
   void insertContactPoint(const TickContext& ctx, ContactBook& book, MotionPort& port, ContactRecord& rec);
   /// Which span a new contact bent, from the evidence of the motion (ours):

@@ -64,6 +64,9 @@ class TurnBack {
 
   explicit TurnBack(bool armed) : armed_(armed) {}
   void disarm() { armed_ = false; }
+  /// Whether it would fire now on the tension near the limit (the tension
+  /// fell under the re-arm level while a primitive ran since it last fired).
+  bool armed() const { return armed_; }
   bool due(const TickContext& ctx, const MotionPort& port, double fraction) {
     const bool near_limit = nearTensionLimit(ctx, port, fraction);
     const double rearm = fired_ ? std::max(fraction - kRearmBand, 0.5 * fraction) : fraction;

@@ -28,6 +28,11 @@ constexpr double kGuardBackoff_m = 0.005;
 // wrist's pull changing by 0.5 to 1.4 N and the other's by under 0.1 N; the
 // search then ran above the posts and every one of those runs failed.
 constexpr double kEndReachMargin_m = 0.02;
+// How far a leg that turned back on the tension with no contact in hand
+// backs off before it runs on again (ours) [m]: the pull rose within 2 to
+// 5 mm of the DLO lying straight again (hook cells 6, 24, 27 and 40 of
+// generator seed 23), so 10 mm leaves it straight and off what it met.
+constexpr double kRetryBackoff_m = 0.01;
 }  // namespace
 
 void SearchBehaviour::start(const TickContext& ctx, MotionPort& port) {
@@ -58,6 +63,7 @@ void SearchBehaviour::startLeg(const TickContext& ctx, MotionPort& port) {
   const PipelineParams& pp = pipeline_;
   const double targets[3] = {pp.sweep_distance_m, -pp.sweep_distance_m, 0.0};
   const double x = 0.5 * (ctx.X_R.translation().x() + ctx.X_L.translation().x());
+  retry_backoff_ = false;
   double togo = sweep_origin_x_m_ + targets[std::clamp(sweep_index_, 0, 2)] - x;
   leg_ = sweep_index_ == 1 ? -1 : +1;
   // A leg resumed (after the two-peg manoeuvre or a route) once it went on
@@ -68,7 +74,8 @@ void SearchBehaviour::startLeg(const TickContext& ctx, MotionPort& port) {
   runAlongX(past_end ? static_cast<double>(leg_) : togo >= 0.0 ? 1.0 : -1.0, std::max(std::abs(togo), kMinLeg_m), port);
 }
 
-void SearchBehaviour::runAlongX(double sign, double distance_m, MotionPort& port) const {
+void SearchBehaviour::runAlongX(double sign, double distance_m, MotionPort& port) {
+  run_sign_ = sign;
   CoordinatedMoveParams a;
   a.direction_B = Eigen::Vector3d::UnitX() * sign;
   a.distance_m = distance_m;
@@ -134,10 +141,51 @@ SearchBehaviour::Result SearchBehaviour::step(const TickContext& ctx, ContactTra
   // 3 lost its two remaining legs in the tick after the first turned back).
   if (turn_back_.due(ctx, port, pipeline_.turn_back_fraction)) {
     port.abort("tension near the limit");
+    // Ours: a leg that turns back with no contact in hand and the DLO
+    // straight stuck on a contact before it bent on it. On a hook whose
+    // slot lies oblique to the DLO (or is narrow) the backward leg met the
+    // slot's other post with the wrists' lines 1 to 2 deg off the gripper
+    // line, under contact_angle (4 deg), and the pull rose from 2.5 N to the
+    // turn-back level (5.1 N) over 1.6 mm of the leg (hook cells 6, 24, 27
+    // and 40 of generator seed 23: the post never detected, the hook
+    // classified U). It backs off kRetryBackoff_m, the DLO hangs slack for
+    // a moment (0.3 to 0.5 N), and the leg runs on again at its speed: in
+    // hook 27 the pull rose to 2.9 N over the same mm, fell as the DLO
+    // slipped on, and the DLO bent on the post past contact_angle 1.1 mm
+    // past where it had turned back. Once per leg: a second turn-back on
+    // it turns it back. Only with the DLO straight (ContactTracker::
+    // linedUp): a leg starting on the last leg's wrap with the pull near
+    // the limit (after a probe) backed off into the wrap, and A stopped on
+    // the force limit (hook cells 0 and 36 of seed 23).
+    if (pipeline_.turn_back_retry && retried_leg_ != sweep_index_ && !tracker.inContact() && tracker.linedUp(ctx)) {
+      retried_leg_ = sweep_index_;
+      char buf[192];
+      std::snprintf(buf, sizeof buf,
+                    "tension near the limit with no contact in hand: the DLO stuck on one before it bent on it; the "
+                    "leg backs off %.0f mm and runs on again",
+                    1e3 * kRetryBackoff_m);
+      book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
+      runAlongX(-run_sign_, kRetryBackoff_m, port);  // against A's motion, which may not be the leg's
+      retry_backoff_ = true;
+      return Result::kRunning;
+    }
     turned_back_leg_ = sweep_index_;
     book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, "tension near the limit: the search leg turns back");
   }
   if (!primitiveEnded(port)) return Result::kRunning;
+  if (retry_backoff_) {
+    retry_backoff_ = false;
+    // Backed off: the rest of the leg, if the pull fell under the turn-back's
+    // re-arm level meanwhile; still over it, the leg turns back (it would
+    // run on into the contact with no turn-back armed).
+    if (turn_back_.armed()) {
+      startLeg(ctx, port);
+      return Result::kRunning;
+    }
+    turned_back_leg_ = sweep_index_;
+    book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1,
+                     "the pull stayed near the limit as the leg backed off: the search leg turns back");
+  }
   // Ours: a leg ending on a chained contact its motion did not locate (met
   // near the leg's end, or the leg turned back on the tension) probes it
   // before reversing, which would unwrap it.

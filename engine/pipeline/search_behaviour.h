@@ -15,7 +15,9 @@ namespace capstan::engine {
 /// forward to the start (PipelineParams::sweep_distance_m; so it can resume
 /// after the two-peg manoeuvre or a route), the ContactTracker estimating
 /// every contact met on the way. A leg turns back before the tension limit
-/// would stop A (turn_back_fraction); a leg that reverses ends what it found
+/// would stop A (turn_back_fraction), or, with the DLO straight and no
+/// contact in hand, backs off and runs on again, once (turn_back_retry);
+/// a leg that reverses ends what it found
 /// (its contacts unwrap). After the last leg the contacts are classified
 /// (classifyContacts). It hands over to the two-peg manoeuvre and, with
 /// motion: route, to Algorithm 3's route; both resume it with startLeg().
@@ -60,7 +62,7 @@ class SearchBehaviour {
 
  private:
   /// A of the search along x_B (`sign` +1 forwards), at the search's speed.
-  void runAlongX(double sign, double distance_m, MotionPort& port) const;
+  void runAlongX(double sign, double distance_m, MotionPort& port);
 
   EstimatorParams estimator_;
   PipelineParams pipeline_;
@@ -72,6 +74,9 @@ class SearchBehaviour {
   int bent_checked_leg_ = -1;             // the sweep index whose end looked for a bent span
   int extended_leg_ = -1;                 // the sweep index whose leg went on past its end
   int turned_back_leg_ = -1;              // the sweep index whose leg turned back at the tension limit
+  double run_sign_ = 1.0;                 // the way A of the search runs along x (+1 forwards)
+  int retried_leg_ = -1;                  // the sweep index whose leg backed off to run on again
+  bool retry_backoff_ = false;            // backing off after the straight DLO stuck on a contact
   TurnBack turn_back_{true};              // a leg may turn back at the tension limit (re-armed under it)
   int sweep_index_ = 0;                   // 0, 1, 2
   double sweep_origin_x_m_ = 0.0;         // x of the absolute TCP pose at the start [m]

@@ -74,13 +74,14 @@ TEST(Params, TheTwoPegLeaveAngleIsTenDegreesAndOneBelowHalfADegreeIsRejected) {
               {"bad.yaml", "pipeline.two_peg_leave_deg", "0.25"});
 }
 
-// The pipeline's switches: the two-peg skip and first-hold check, and the
-// probe's fresh lines.
+// The pipeline's switches: the two-peg skip and first-hold check, the
+// probe's fresh lines and the search leg's retry after a turn-back.
 TEST(Params, ThePipelinesSwitchesAreOnRoundTripOffAndANonBooleanIsRejected) {
   const std::pair<const char*, bool PipelineParams::*> switches[] = {
       {"two_peg_skip_pressed", &PipelineParams::two_peg_skip_pressed},
       {"two_peg_hold_check", &PipelineParams::two_peg_hold_check},
-      {"probe_fresh_lines", &PipelineParams::probe_fresh_lines}};
+      {"probe_fresh_lines", &PipelineParams::probe_fresh_lines},
+      {"turn_back_retry", &PipelineParams::turn_back_retry}};
   for (const auto& [name, member] : switches) {
     Params p = loadParams(defaultParamsPath());
     EXPECT_TRUE(p.pipeline.*member) << name;

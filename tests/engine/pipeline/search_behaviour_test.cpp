@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numbers>
 
 namespace capstan::engine {
@@ -18,6 +19,13 @@ using test::countEvents;
 using K = PipelineEvent::Kind;
 using R = SearchBehaviour::Result;
 using V = Eigen::Vector3d;
+
+/// How many events say `text`.
+int said(const ContactBook& book, const std::string& text) {
+  int n = 0;
+  for (const PipelineEvent& e : book.events.all()) n += e.text.find(text) != std::string::npos ? 1 : 0;
+  return n;
+}
 
 struct Rig {
   explicit Rig(const Params& p = test::defaultParams())
@@ -85,6 +93,16 @@ struct Rig {
   SearchBehaviour search;
 };
 
+/// The pull past the turn-back level, still under the limit, on the next
+/// tick with the forces `make` gives: the leg turns back, no retry.
+template <class F>
+void expectTurnsBack(Rig& r, F make) {
+  r.scene.tension_N = 1.05 * r.params.pipeline.turn_back_fraction * r.safety.max_tension_N;
+  r.tick(make);
+  EXPECT_EQ(said(r.book, "the search leg turns back"), 1);
+  EXPECT_EQ(said(r.book, "runs on again"), 0);
+}
+
 TEST(SearchBehaviour, StartLowersTheDloToSearchHeightWithA) {
   Rig r;
   r.scene.moveBy(V(0, 0, 0.07));  // grippers 70 mm above search height
@@ -151,23 +169,153 @@ TEST(SearchBehaviour, ForwardAndBackwardSidesOfASlotAreClassifiedBilateral) {
   EXPECT_TRUE(r.book.contacts[1].fixed);
 }
 
+// With a contact in hand (the DLO bent on it), or with the retry off.
 TEST(SearchBehaviour, TensionNearTheLimitTurnsTheLegBack) {
+  for (const bool bent : {true, false}) {
+    Params p = test::defaultParams();
+    if (!bent) p.pipeline.turn_back_retry = false;
+    Rig r(p);
+    r.startLegs();
+    const V peg(0.37, 0.0, 0.03);
+    const auto forces = [&] { return bent ? r.scene.peg(peg) : r.scene.straight(); };
+    const double limit = r.safety.max_tension_N, fraction = r.params.pipeline.turn_back_fraction;
+    r.scene.tension_N = 0.95 * fraction * limit;  // below the turn-back tension: A goes on
+    r.run(20, forces);
+    EXPECT_TRUE(r.port.aborted.empty());
+    EXPECT_EQ(r.search.leg(), +1);
+    EXPECT_EQ(r.tracker.inContact(), bent);
+    r.scene.tension_N = 1.05 * fraction * limit;  // past it, still under the limit
+    ASSERT_LT(r.scene.tension_N, limit);
+    r.tick(forces);
+    EXPECT_TRUE(r.port.wasAborted("tension near the limit"));
+    EXPECT_EQ(said(r.book, "the search leg turns back"), 1) << bent;
+    EXPECT_EQ(said(r.book, "runs on again"), 0) << bent;
+    EXPECT_EQ(r.search.leg(), -1) << bent;  // the next leg, backwards
+    EXPECT_EQ(r.port.countStarted("A"), 3);
+    ASSERT_NE(r.port.active(), nullptr);
+    EXPECT_TRUE(r.port.active()->running());
+  }
+}
+
+// The pull near the limit with the DLO straight: it stuck on a contact
+// before it bent on it. The leg backs off 10 mm and runs on again at its
+// speed; a second turn-back on that leg turns it back.
+TEST(SearchBehaviour, ALegWhoseStraightDloSticksBacksOffAndRunsOnAgainOnce) {
   Rig r;
   r.startLegs();
-  const double limit = r.safety.max_tension_N, fraction = r.params.pipeline.turn_back_fraction;
-  r.scene.tension_N = 0.95 * fraction * limit;  // below the turn-back tension: A goes on
+  const PipelineParams& pp = r.params.pipeline;
+  const double high = 1.05 * pp.turn_back_fraction * r.safety.max_tension_N, low = pp.tension_N;
   r.run(20, r.straight());
-  EXPECT_TRUE(r.port.aborted.empty());
-  EXPECT_EQ(r.search.leg(), +1);
-  r.scene.tension_N = 1.05 * fraction * limit;  // past it, still under the limit
-  ASSERT_LT(r.scene.tension_N, limit);
-  r.tick(r.straight());
+  const auto move = [&] {
+    const auto* a = dynamic_cast<const CoordinatedMove*>(r.port.active());
+    EXPECT_NE(a, nullptr);
+    return a ? a->params() : CoordinatedMoveParams{};
+  };
+  const double leg_m = move().distance_m;
+  r.scene.tension_N = high;
+  EXPECT_EQ(r.tick(r.straight()), R::kRunning);
   EXPECT_TRUE(r.port.wasAborted("tension near the limit"));
-  EXPECT_EQ(countEvents(r.book.events, K::kRecovery), 1);
-  EXPECT_EQ(r.search.leg(), -1);  // the next leg, backwards
-  EXPECT_EQ(r.port.countStarted("A"), 3);
-  ASSERT_NE(r.port.active(), nullptr);
-  EXPECT_TRUE(r.port.active()->running());
+  EXPECT_EQ(said(r.book, "no contact in hand: the DLO stuck on one before it bent on it; the leg backs off 10 mm and "
+                        "runs on again"),
+            1);
+  EXPECT_EQ(said(r.book, "the search leg turns back"), 0);
+  EXPECT_EQ(r.search.leg(), +1);  // the same leg
+  EXPECT_LT(move().direction_B.x(), 0.0);
+  EXPECT_NEAR(move().distance_m, 0.01, 1e-9);
+  EXPECT_NEAR(move().speed_m_s, pp.sweep_speed_m_s, 1e-12);
+  r.scene.tension_N = low;
+  r.run(5, r.straight());  // under the level again: the turn-back re-arms
+  r.scene.moveBy(V(-0.01, 0, 0));
+  EXPECT_EQ(r.endLeg(), R::kRunning);  // backed off: the rest of the leg
+  EXPECT_EQ(r.search.leg(), +1);
+  EXPECT_GT(move().direction_B.x(), 0.0);
+  EXPECT_NEAR(move().speed_m_s, pp.sweep_speed_m_s, 1e-12);
+  EXPECT_NEAR(move().distance_m, leg_m + 0.01, 1e-9);  // from 10 mm further back
+  r.scene.tension_N = high;  // once per leg: now it turns back
+  r.tick(r.straight());
+  EXPECT_EQ(said(r.book, "the search leg turns back"), 1);
+  EXPECT_EQ(r.search.leg(), -1);
+  // The next leg may back off and run on again.
+  r.scene.tension_N = low;
+  r.run(5, r.straight());
+  r.scene.tension_N = high;
+  r.tick(r.straight());
+  EXPECT_EQ(r.search.leg(), -1);
+  EXPECT_GT(move().direction_B.x(), 0.0);  // backing off, forwards
+  EXPECT_NEAR(move().distance_m, 0.01, 1e-9);
+  EXPECT_EQ(said(r.book, "runs on again"), 2);
+}
+
+// The back-off runs against A's motion, which on a leg that must come back
+// to its target is not the leg's direction: the return leg, started past
+// the origin, runs backwards and backs off forwards.
+TEST(SearchBehaviour, TheRetrysBackOffRunsAgainstTheMotionNotTheLeg) {
+  Rig r;
+  r.startLegs();
+  r.endLeg();
+  ASSERT_EQ(r.search.leg(), -1);
+  r.scene.moveBy(V(0.02, 0, 0));  // the backward leg turned back 20 mm short of the origin
+  r.endLeg();
+  ASSERT_EQ(r.search.leg(), +1);
+  const auto* leg = dynamic_cast<const CoordinatedMove*>(r.port.active());
+  ASSERT_NE(leg, nullptr);
+  ASSERT_LT(leg->params().direction_B.x(), 0.0);
+  r.scene.tension_N = 1.05 * r.params.pipeline.turn_back_fraction * r.safety.max_tension_N;
+  r.tick(r.straight());
+  ASSERT_EQ(said(r.book, "runs on again"), 1);
+  const auto* back = dynamic_cast<const CoordinatedMove*>(r.port.active());
+  ASSERT_NE(back, nullptr);
+  EXPECT_GT(back->params().direction_B.x(), 0.0);
+  EXPECT_NEAR(back->params().distance_m, 0.01, 1e-9);
+}
+
+// A back-off that leaves the pull near the limit (the turn-back not re-armed)
+// turns the leg back rather than run on into the contact unguarded.
+TEST(SearchBehaviour, ABackOffThatLeavesThePullNearTheLimitTurnsTheLegBack) {
+  Rig r;
+  r.startLegs();
+  r.scene.tension_N = 1.05 * r.params.pipeline.turn_back_fraction * r.safety.max_tension_N;
+  r.tick(r.straight());
+  ASSERT_EQ(said(r.book, "runs on again"), 1);
+  r.run(5, r.straight());  // still near the limit
+  EXPECT_EQ(r.endLeg(), R::kRunning);
+  EXPECT_EQ(said(r.book, "the pull stayed near the limit as the leg backed off: the search leg turns back"), 1);
+  EXPECT_EQ(r.search.leg(), -1);
+}
+
+// A contact in hand whose wrists' pulls came back within the contact angle
+// (not yet released: that needs half of it) still turns the leg back.
+TEST(SearchBehaviour, ALegWithAContactInHandTurnsBackThoughTheDloLiesStraight) {
+  Rig r;
+  r.startLegs();
+  const double half_span = 0.5 * (r.scene.p_L - r.scene.p_R).norm();
+  const double contact = r.params.pipeline.contact_angle_rad;
+  const double bent_m = half_span * std::tan(1.5 * contact), near_m = half_span * std::tan(0.75 * contact);
+  const V peg = 0.5 * (r.scene.p_R + r.scene.p_L) - V(bent_m, 0, 0);
+  r.run(60, r.peg(peg));
+  ASSERT_TRUE(r.tracker.inContact());
+  r.scene.moveBy(V(near_m - bent_m, 0, 0));  // the grippers come back towards the peg
+  r.run(5, r.peg(peg));
+  ASSERT_TRUE(r.tracker.inContact());
+  ASSERT_TRUE(r.tracker.linedUp(r.ctx(r.scene.peg(peg))));
+  expectTurnsBack(r, r.peg(peg));
+}
+
+// A leg that starts with the DLO still wrapped on what the last one found
+// (the tracker awaits its release, no contact in hand) and the pull near
+// the limit turns back: backing off would pull it into the wrap.
+TEST(SearchBehaviour, ALegStartingOnTheLastLegsWrapTurnsBackRatherThanBackOffIntoIt) {
+  Rig r;
+  r.startLegs();
+  const V front(0.37, 0.0, 0.03);
+  r.run(60, r.peg(front));
+  ASSERT_TRUE(r.converged());
+  r.endLeg(r.peg(front));  // reversed: the contact fixed, its release awaited
+  ASSERT_EQ(r.search.leg(), -1);
+  ASSERT_FALSE(r.tracker.inContact());
+  ASSERT_FALSE(r.tracker.linedUp(r.ctx(r.scene.peg(front))));
+  expectTurnsBack(r, r.peg(front));
+  EXPECT_EQ(r.search.leg(), +1);
 }
 
 const V kTwoPeg1(0.37, -0.03, 0.03), kTwoPeg2(0.395, 0.08, 0.03);
