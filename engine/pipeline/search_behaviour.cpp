@@ -29,9 +29,9 @@ constexpr double kGuardBackoff_m = 0.005;
 // search then ran above the posts and every one of those runs failed.
 constexpr double kEndReachMargin_m = 0.02;
 // How far a leg that turned back on the tension with no contact in hand
-// backs off before it runs on again (ours) [m]: the pull rose within 2 to
-// 5 mm of the DLO lying straight again (hook cells 6, 24, 27 and 40 of
-// generator seed 23), so 10 mm leaves it straight and off what it met.
+// backs off before it runs on again (ours) [m]: in hook cell 27 of
+// generator seed 23 the pull began to rise 4 mm past where the DLO lay
+// straight again, so 10 mm leaves it straight and off what it met.
 constexpr double kRetryBackoff_m = 0.01;
 }  // namespace
 

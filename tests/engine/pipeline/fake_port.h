@@ -182,6 +182,13 @@ inline int countEvents(const EventLog& log, PipelineEvent::Kind k) {
 inline int countEvents(const std::vector<PipelineEvent>& all, PipelineEvent::Kind k) {
   return static_cast<int>(std::count_if(all.begin(), all.end(), [k](const PipelineEvent& e) { return e.kind == k; }));
 }
+/// How many events of the log say `text` (anywhere in theirs).
+inline int countEventsSaying(const EventLog& log, const std::string& text) {
+  const auto& all = log.all();
+  return static_cast<int>(std::count_if(all.begin(), all.end(), [&text](const PipelineEvent& e) {
+    return e.text.find(text) != std::string::npos;
+  }));
+}
 
 /// The contact points (not grippers) of a graph.
 inline std::vector<FeaturePoint> contactPoints(const DloGraph& g) {

@@ -16,16 +16,11 @@ namespace capstan::engine {
 namespace {
 
 using test::countEvents;
+using test::countEventsSaying;
 using K = PipelineEvent::Kind;
 using R = SearchBehaviour::Result;
 using V = Eigen::Vector3d;
 
-/// How many events say `text`.
-int said(const ContactBook& book, const std::string& text) {
-  int n = 0;
-  for (const PipelineEvent& e : book.events.all()) n += e.text.find(text) != std::string::npos ? 1 : 0;
-  return n;
-}
 
 struct Rig {
   explicit Rig(const Params& p = test::defaultParams())
@@ -99,8 +94,8 @@ template <class F>
 void expectTurnsBack(Rig& r, F make) {
   r.scene.tension_N = 1.05 * r.params.pipeline.turn_back_fraction * r.safety.max_tension_N;
   r.tick(make);
-  EXPECT_EQ(said(r.book, "the search leg turns back"), 1);
-  EXPECT_EQ(said(r.book, "runs on again"), 0);
+  EXPECT_EQ(countEventsSaying(r.book.events, "the search leg turns back"), 1);
+  EXPECT_EQ(countEventsSaying(r.book.events, "runs on again"), 0);
 }
 
 TEST(SearchBehaviour, StartLowersTheDloToSearchHeightWithA) {
@@ -188,8 +183,8 @@ TEST(SearchBehaviour, TensionNearTheLimitTurnsTheLegBack) {
     ASSERT_LT(r.scene.tension_N, limit);
     r.tick(forces);
     EXPECT_TRUE(r.port.wasAborted("tension near the limit"));
-    EXPECT_EQ(said(r.book, "the search leg turns back"), 1) << bent;
-    EXPECT_EQ(said(r.book, "runs on again"), 0) << bent;
+    EXPECT_EQ(countEventsSaying(r.book.events, "the search leg turns back"), 1) << bent;
+    EXPECT_EQ(countEventsSaying(r.book.events, "runs on again"), 0) << bent;
     EXPECT_EQ(r.search.leg(), -1) << bent;  // the next leg, backwards
     EXPECT_EQ(r.port.countStarted("A"), 3);
     ASSERT_NE(r.port.active(), nullptr);
@@ -215,10 +210,10 @@ TEST(SearchBehaviour, ALegWhoseStraightDloSticksBacksOffAndRunsOnAgainOnce) {
   r.scene.tension_N = high;
   EXPECT_EQ(r.tick(r.straight()), R::kRunning);
   EXPECT_TRUE(r.port.wasAborted("tension near the limit"));
-  EXPECT_EQ(said(r.book, "no contact in hand: the DLO stuck on one before it bent on it; the leg backs off 10 mm and "
+  EXPECT_EQ(countEventsSaying(r.book.events, "no contact in hand: the DLO stuck on one before it bent on it; the leg backs off 10 mm and "
                         "runs on again"),
             1);
-  EXPECT_EQ(said(r.book, "the search leg turns back"), 0);
+  EXPECT_EQ(countEventsSaying(r.book.events, "the search leg turns back"), 0);
   EXPECT_EQ(r.search.leg(), +1);  // the same leg
   EXPECT_LT(move().direction_B.x(), 0.0);
   EXPECT_NEAR(move().distance_m, 0.01, 1e-9);
@@ -233,7 +228,7 @@ TEST(SearchBehaviour, ALegWhoseStraightDloSticksBacksOffAndRunsOnAgainOnce) {
   EXPECT_NEAR(move().distance_m, leg_m + 0.01, 1e-9);  // from 10 mm further back
   r.scene.tension_N = high;  // once per leg: now it turns back
   r.tick(r.straight());
-  EXPECT_EQ(said(r.book, "the search leg turns back"), 1);
+  EXPECT_EQ(countEventsSaying(r.book.events, "the search leg turns back"), 1);
   EXPECT_EQ(r.search.leg(), -1);
   // The next leg may back off and run on again.
   r.scene.tension_N = low;
@@ -243,7 +238,7 @@ TEST(SearchBehaviour, ALegWhoseStraightDloSticksBacksOffAndRunsOnAgainOnce) {
   EXPECT_EQ(r.search.leg(), -1);
   EXPECT_GT(move().direction_B.x(), 0.0);  // backing off, forwards
   EXPECT_NEAR(move().distance_m, 0.01, 1e-9);
-  EXPECT_EQ(said(r.book, "runs on again"), 2);
+  EXPECT_EQ(countEventsSaying(r.book.events, "runs on again"), 2);
 }
 
 // The back-off runs against A's motion, which on a leg that must come back
@@ -262,7 +257,7 @@ TEST(SearchBehaviour, TheRetrysBackOffRunsAgainstTheMotionNotTheLeg) {
   ASSERT_LT(leg->params().direction_B.x(), 0.0);
   r.scene.tension_N = 1.05 * r.params.pipeline.turn_back_fraction * r.safety.max_tension_N;
   r.tick(r.straight());
-  ASSERT_EQ(said(r.book, "runs on again"), 1);
+  ASSERT_EQ(countEventsSaying(r.book.events, "runs on again"), 1);
   const auto* back = dynamic_cast<const CoordinatedMove*>(r.port.active());
   ASSERT_NE(back, nullptr);
   EXPECT_GT(back->params().direction_B.x(), 0.0);
@@ -276,10 +271,10 @@ TEST(SearchBehaviour, ABackOffThatLeavesThePullNearTheLimitTurnsTheLegBack) {
   r.startLegs();
   r.scene.tension_N = 1.05 * r.params.pipeline.turn_back_fraction * r.safety.max_tension_N;
   r.tick(r.straight());
-  ASSERT_EQ(said(r.book, "runs on again"), 1);
+  ASSERT_EQ(countEventsSaying(r.book.events, "runs on again"), 1);
   r.run(5, r.straight());  // still near the limit
   EXPECT_EQ(r.endLeg(), R::kRunning);
-  EXPECT_EQ(said(r.book, "the pull stayed near the limit as the leg backed off: the search leg turns back"), 1);
+  EXPECT_EQ(countEventsSaying(r.book.events, "the pull stayed near the limit as the leg backed off: the search leg turns back"), 1);
   EXPECT_EQ(r.search.leg(), -1);
 }
 

@@ -246,10 +246,7 @@ std::vector<ContactRecord> firstHoldAfterPressing(Rig& r, int leg, const V& othe
 }
 
 bool saidLeansOnTwo(const Rig& r) {
-  for (const PipelineEvent& e : r.book.events.all()) {
-    if (e.text.find("the DLO leans on two contacts, not fixed") != std::string::npos) return true;
-  }
-  return false;
+  return test::countEventsSaying(r.book.events, "the DLO leans on two contacts, not fixed") > 0;
 }
 
 TEST(TwoPegBehaviour, TheFirstHoldFixesThePegItsPressingSpanTurnedAbout) {
