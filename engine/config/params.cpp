@@ -72,6 +72,8 @@ Params readParams(YamlMap& root) {
     p.pipeline.two_peg_hold_check = m.flag("two_peg_hold_check");
     p.pipeline.leg_extension_m = m.numberIn("leg_extension_m", 0.0, 0.05);
     p.pipeline.turn_back_retry = m.flag("turn_back_retry");
+    p.pipeline.turn_back_rearm_per_leg = m.flag("turn_back_rearm_per_leg");
+    p.pipeline.fixture_slack_tare = m.flag("fixture_slack_tare");
     p.pipeline.slot_pairing_m = m.positive("slot_pairing_m");
     p.pipeline.release_ticks = m.integer("release_ticks", 1);
     p.pipeline.slack_release_s = m.nonNegative("slack_release_s");
@@ -176,6 +178,8 @@ std::string toYamlString(const Params& p) {
   out << YAML::Key << "two_peg_hold_check" << YAML::Value << p.pipeline.two_peg_hold_check;
   out << YAML::Key << "leg_extension_m" << YAML::Value << p.pipeline.leg_extension_m;
   out << YAML::Key << "turn_back_retry" << YAML::Value << p.pipeline.turn_back_retry;
+  out << YAML::Key << "turn_back_rearm_per_leg" << YAML::Value << p.pipeline.turn_back_rearm_per_leg;
+  out << YAML::Key << "fixture_slack_tare" << YAML::Value << p.pipeline.fixture_slack_tare;
   out << YAML::Key << "slot_pairing_m" << YAML::Value << p.pipeline.slot_pairing_m;
   out << YAML::Key << "release_ticks" << YAML::Value << p.pipeline.release_ticks;
   out << YAML::Key << "slack_release_s" << YAML::Value << p.pipeline.slack_release_s;

@@ -26,6 +26,12 @@ class ContactEstimator {
 
   /// Restarts the filter at p0 [m] with P = eps I.
   void reset(const Eigen::Vector3d& p0_B = Eigen::Vector3d::Zero());
+  /// Moves p_hat by dp [m], P and the steps kept: a correction of the forces
+  /// it integrated that moves their lines' crossing by dp (the fixture's
+  /// slack end re-zeroed, FixtureBehaviour). Non-finite dp is ignored.
+  void translate(const Eigen::Vector3d& dp_B) {
+    if (dp_B.allFinite()) p_ += dp_B;
+  }
 
   /// eq. (3): one weight-compensated force f_B [N] acting along the span
   /// through the point p_B [m]. Returns false (state unchanged) when an input

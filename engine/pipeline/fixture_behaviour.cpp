@@ -1,9 +1,12 @@
 #include "engine/pipeline/fixture_behaviour.h"
 
 #include "engine/model/dlo_graph.h"
+#include "engine/model/slack_span.h"
 #include "engine/pipeline/contact_geometry.h"
 #include "engine/primitives/circle_fixture.h"
 #include "engine/primitives/single_arm_move.h"
+
+#include <Eigen/Cholesky>
 
 #include <cstdio>
 
@@ -18,6 +21,32 @@ namespace {
 // wrong gripper (eq. (1)'s pull at the detection pointed the other way)
 // and never estimated it (docs/method.md, the fixture branch).
 constexpr double kCheckSpeed_m_s = 0.02;
+// The slack end's re-zeroing is solved again at the corrected estimate this
+// many times (the catenary moves by a tenth of the estimate's move).
+constexpr int kSlackTareIterations = 3;
+
+// Where the lines along the forces f_k through p_k cross, least squares
+// (what eq. (3) comes to without its prior and process noise), with
+// `delta_B` taken off each force as the leader's re-zeroing rotated with
+// its TCP from the tare (R_BT(k) R_BT(tare)^T). Empty if the lines do not
+// fix a point.
+template <class Samples>
+std::optional<Eigen::Vector3d> linesCrossing(const Samples& samples, const Eigen::Matrix3d& R_TB_tare,
+                                             const Eigen::Vector3d& delta_B) {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (const auto& s : samples) {
+    const Eigen::Vector3d f = s.f_B - s.R_BT * (R_TB_tare * delta_B);
+    const Eigen::Matrix3d A_k = f.squaredNorm() * Eigen::Matrix3d::Identity() - f * f.transpose();
+    A += A_k;
+    b += A_k * s.p_B;
+  }
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(A);
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-9 * A.trace())) return std::nullopt;
+  const Eigen::Vector3d p = ldlt.solve(b);
+  if (!p.allFinite()) return std::nullopt;
+  return p;
+}
 }  // namespace
 
 void FixtureBehaviour::start(const TickContext& ctx, MotionPort& port) { enter(Phase::kCheckLeft, ctx, port); }
@@ -57,6 +86,10 @@ void FixtureBehaviour::enter(Phase phase, const TickContext& ctx, MotionPort& po
     }
     case Phase::kCircleCcw:
     case Phase::kCircleCw: {
+      if (phase == Phase::kCircleCcw) {
+        samples_.clear();
+        samples_.reserve(static_cast<std::size_t>(ctx.ticksIn(3.0 * pp.theta_max_rad / pp.circle_speed_rad_s + 5.0)));
+      }
       CircleFixtureParams d;
       d.leader = leader_;
       d.center_B = center_;
@@ -121,6 +154,7 @@ FixtureBehaviour::Result FixtureBehaviour::stepCircle(const TickContext& ctx, Co
                                 Eigen::Vector3d(0.0, 0.0, rho_g * (hang + dlo_length_m_ + 0.5 * d_fix));
   const Eigen::Vector3d p_lead = ctx.pose(leader_).translation();
   if (book.est.updateOneForce(f_fix, p_lead)) {  // eq. (3)
+    if (!rec.converged) samples_.push_back({f_fix, p_lead, ctx.pose(leader_).linear()});
     rec.estimate_B = book.est.estimate();
     rec.covariance_m2 = book.est.covariance();
     const EstimateEvent ev = book.mon.step(ctx.t_s, book.est.estimate(), book.est.covariance(),
@@ -130,6 +164,7 @@ FixtureBehaviour::Result FixtureBehaviour::stepCircle(const TickContext& ctx, Co
       rec.converged_s = ctx.t_s;
       book.events.push(PipelineEvent::Kind::kConverged, ctx.t_s, rec.point_id,
                        "fixture converged at " + mmText(rec.estimate_B));
+      correctSlackTare(ctx, book, port, rec);
     }
     if (rec.converged && book.mon.converged()) {
       if (FeaturePoint* fp = port.graph().find(fixture_id_)) {
@@ -187,6 +222,51 @@ FixtureBehaviour::Result FixtureBehaviour::stepCircle(const TickContext& ctx, Co
   }
   book.active = -1;
   return Result::kDone;
+}
+
+void FixtureBehaviour::correctSlackTare(const TickContext& ctx, ContactBook& book, MotionPort& port,
+                                        ContactRecord& rec) const {
+  const std::optional<SlackTare> st = slackTare(rec.estimate_B);
+  if (!st) return;
+  // From the next tick the leader's wrist reads the fixture span's pull
+  // without the slack end's error; what eq. (3) integrated with it moves
+  // as the lines' crossing moves.
+  const Eigen::Matrix3d& R_tare = (leader_ == Arm::kLeft ? tare_->X_L : tare_->X_R).linear();
+  port.tare(leader_, ctx.pose(leader_).linear() * R_tare.transpose() * st->rezero_tare_B, Eigen::Vector3d::Zero());
+  const Eigen::Vector3d moved = st->estimate_B - rec.estimate_B;
+  book.est.translate(moved);
+  rec.estimate_B = book.est.estimate();
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "the end beyond the %s gripper hung slack to the fixture as the wrists were re-zeroed: that wrist "
+                "re-zeroed again by [%.3f %.3f %.3f] N, the estimate moved [%.1f %.1f %.1f] mm",
+                leader_ == Arm::kLeft ? "left" : "right", st->rezero_tare_B.x(), st->rezero_tare_B.y(),
+                st->rezero_tare_B.z(), 1e3 * moved.x(), 1e3 * moved.y(), 1e3 * moved.z());
+  book.events.push(PipelineEvent::Kind::kTared, ctx.t_s, fixture_id_, buf);
+}
+
+std::optional<FixtureBehaviour::SlackTare> FixtureBehaviour::slackTare(const Eigen::Vector3d& estimate_B) const {
+  const double hang = leader_ == Arm::kLeft ? hanging_left_m_ : hanging_right_m_;
+  if (!pipeline_.fixture_slack_tare || !tare_ || !(hang > 0.0) || samples_.size() < 3) return std::nullopt;
+  const Eigen::Isometry3d& X_tare = leader_ == Arm::kLeft ? tare_->X_L : tare_->X_R;
+  const Eigen::Matrix3d R_TB_tare = X_tare.linear().transpose();
+  const Eigen::Matrix3d across = Eigen::Matrix3d::Identity() - tare_->u * tare_->u.transpose();
+  const double rho_g = model_.weightPerLength_N_per_m();
+  const std::optional<Eigen::Vector3d> as_estimated = linesCrossing(samples_, R_TB_tare, Eigen::Vector3d::Zero());
+  if (!as_estimated) return std::nullopt;
+  // The tare took the end for a free one, all its weight straight down on
+  // the gripper; it hung to the fixture (slackSpanPull). What it took off
+  // across the line was that much too large: the difference is taken off too.
+  SlackTare st{estimate_B, Eigen::Vector3d::Zero()};
+  for (int k = 0; k < kSlackTareIterations; ++k) {
+    const std::optional<Eigen::Vector3d> pull = slackSpanPull(X_tare.translation(), st.estimate_B, hang, rho_g);
+    if (!pull) return k == 0 ? std::nullopt : std::optional<SlackTare>(st);
+    const Eigen::Vector3d delta = across * (Eigen::Vector3d(0.0, 0.0, -rho_g * hang) - *pull);
+    const std::optional<Eigen::Vector3d> corrected = linesCrossing(samples_, R_TB_tare, delta);
+    if (!corrected) return k == 0 ? std::nullopt : std::optional<SlackTare>(st);
+    st = {estimate_B + (*corrected - *as_estimated), delta};
+  }
+  return st;
 }
 
 }  // namespace capstan::engine

@@ -2,8 +2,11 @@
 
 #include "engine/model/model_params.h"
 #include "engine/pipeline/contact_book.h"
+#include "engine/pipeline/wrist_tare.h"
 
+#include <optional>
 #include <string>
+#include <vector>
 
 namespace capstan::engine {
 
@@ -16,7 +19,13 @@ namespace capstan::engine {
 /// estimating it with eq. (3) from the fixture span's pull (both sensors,
 /// eq. 1); the follower span going slack (its force turning by alpha_max
 /// between ticks, low-passed over fixture_filter_s, or under a third of
-/// f_d) ends a direction early.
+/// f_d) ends a direction early. Ours (pipeline.fixture_slack_tare): the
+/// wrists were re-zeroed with the end beyond the leader taken for a free
+/// end hanging straight down, while it hung slack to the fixture, which
+/// carries part of its weight and pulls it sideways (slackSpanPull). Once
+/// the fixture's estimate converges, the leader's wrist is re-zeroed again
+/// for that load, and the estimate is moved by what the same correction
+/// moves the lines' least-squares crossing over the ticks until then.
 class FixtureBehaviour {
  public:
   enum class Result { kRunning, kNoFixture, kDone };
@@ -28,6 +37,9 @@ class FixtureBehaviour {
     hanging_right_m_ = hanging_right_m;
     hanging_left_m_ = hanging_left_m;
   }
+
+  /// Where the wrists were re-zeroed (WristTare), if they were.
+  void setTare(const std::optional<WristTare::Taken>& taken) { tare_ = taken; }
 
   /// Starts the check with the left arm.
   void start(const TickContext& ctx, MotionPort& port);
@@ -43,6 +55,16 @@ class FixtureBehaviour {
   enum class Phase { kCheckLeft, kCheckRight, kCircleCcw, kCircleCw };
   void enter(Phase phase, const TickContext& ctx, MotionPort& port);
   Result stepCircle(const TickContext& ctx, ContactBook& book, MotionPort& port);
+  /// The fixture's estimate with the leader's re-zeroing corrected for the
+  /// slack end (see the class); empty when there is nothing to correct.
+  struct SlackTare {
+    Eigen::Vector3d estimate_B;
+    Eigen::Vector3d rezero_tare_B;  ///< taken off the leader's wrist in addition, in {B} at the tare
+  };
+  std::optional<SlackTare> slackTare(const Eigen::Vector3d& estimate_B) const;
+  /// As the fixture converges: the leader's wrist re-zeroed again and the
+  /// estimate moved (slackTare), said.
+  void correctSlackTare(const TickContext& ctx, ContactBook& book, MotionPort& port, ContactRecord& rec) const;
 
   ModelParams model_;
   PipelineParams pipeline_;
@@ -54,6 +76,14 @@ class FixtureBehaviour {
   Eigen::Vector3d center_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d f_prev_ = Eigen::Vector3d::Zero();  // the follower's force, low-passed
   int fixture_id_ = -1;
+  std::optional<WristTare::Taken> tare_;
+  /// eq. (3)'s inputs on each tick it ran until the estimate converged: the
+  /// fixture span's pull, the leader's TCP and its orientation.
+  struct Sample {
+    Eigen::Vector3d f_B, p_B;
+    Eigen::Matrix3d R_BT;
+  };
+  std::vector<Sample> samples_;
 };
 
 }  // namespace capstan::engine

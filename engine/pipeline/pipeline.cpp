@@ -232,6 +232,7 @@ void Pipeline::step(const TickContext& ctx, MotionPort& port) {
     }
     case State::kTare:
       if (tare_.step(ctx, book_, port) == WristTare::Result::kDone) {
+        fixture_.setTare(tare_.taken());
         state_ = State::kFixture;
         fixture_.start(ctx, port);
       }

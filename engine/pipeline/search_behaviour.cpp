@@ -242,6 +242,14 @@ SearchBehaviour::Result SearchBehaviour::step(const TickContext& ctx, ContactTra
   }
   if (sweep_index_ < 2) {
     ++sweep_index_;
+    // Ours: the next leg turns back on the tension only once the pull has
+    // fallen under the re-arm level on it, as the leg that turned back
+    // does. A reversed leg starts with the last leg's pull, which falls as
+    // the DLO unwraps: on seed 23's hooks 0 and 36 the backward leg started
+    // after the probe's turns with the pull over the turn-back level and
+    // turned back in its first ticks, before it reached the slot's other
+    // post (never detected, the hook classified U).
+    if (pipeline_.turn_back_rearm_per_leg) turn_back_.disarm();
     const int previous_leg = leg_;
     startLeg(ctx, port);
     if (leg_ != previous_leg && tracker.inContact()) {

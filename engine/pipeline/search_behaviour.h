@@ -15,7 +15,9 @@ namespace capstan::engine {
 /// forward to the start (PipelineParams::sweep_distance_m; so it can resume
 /// after the two-peg manoeuvre or a route), the ContactTracker estimating
 /// every contact met on the way. A leg turns back before the tension limit
-/// would stop A (turn_back_fraction), or, with the DLO straight and no
+/// would stop A (turn_back_fraction; each leg only once the pull has
+/// fallen under the re-arm level on it, turn_back_rearm_per_leg), or, with
+/// the DLO straight and no
 /// contact in hand, backs off and runs on again, once (turn_back_retry);
 /// a leg that reverses ends what it found
 /// (its contacts unwrap). After the last leg the contacts are classified

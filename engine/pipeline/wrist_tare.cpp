@@ -15,6 +15,7 @@ constexpr double kSettle_s = 0.2;
 }  // namespace
 
 void WristTare::start() {
+  taken_.reset();
   ticks_ = 0;
   n_ = 0;
   f_R_.setZero();
@@ -59,6 +60,7 @@ WristTare::Result WristTare::step(const TickContext& ctx, ContactBook& book, Mot
   const Eigen::Vector3d res_f_R = across * (fR - w_R), res_f_L = across * (fL - w_L);
   port.tare(Arm::kRight, res_f_R, tR);
   port.tare(Arm::kLeft, res_f_L, tL);
+  taken_ = Taken{ctx.X_R, ctx.X_L, u};
   std::snprintf(buf, sizeof buf,
                 "wrists re-zeroed on the straight DLO: right [%.3f %.3f %.3f] N [%.4f %.4f %.4f] N m, left [%.3f %.3f "
                 "%.3f] N [%.4f %.4f %.4f] N m taken off",

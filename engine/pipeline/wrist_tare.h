@@ -3,6 +3,7 @@
 #include "engine/model/model_params.h"
 #include "engine/pipeline/contact_book.h"
 
+#include <optional>
 #include <string>
 
 namespace capstan::engine {
@@ -26,6 +27,11 @@ namespace capstan::engine {
 class WristTare {
  public:
   enum class Result { kRunning, kDone };
+  /// Where the wrists were re-zeroed: the TCPs and the gripper line then.
+  struct Taken {
+    Eigen::Isometry3d X_R = Eigen::Isometry3d::Identity(), X_L = Eigen::Isometry3d::Identity();
+    Eigen::Vector3d u = Eigen::Vector3d::UnitY();  ///< from the right TCP to the left
+  };
 
   WristTare(const ModelParams& model, const PipelineParams& pipeline) : model_(model), pipeline_(pipeline) {}
   /// The DLO between the grippers and hanging beyond each [m] (their weight).
@@ -38,12 +44,16 @@ class WristTare {
   /// One tick with the arms still (no primitive runs).
   Result step(const TickContext& ctx, ContactBook& book, MotionPort& port);
   std::string stateName() const { return "re-zero the wrists (still)"; }
+  /// Where the wrists were re-zeroed; empty before, or when they were left
+  /// as calibrated.
+  const std::optional<Taken>& taken() const { return taken_; }
 
  private:
   ModelParams model_;
   PipelineParams pipeline_;
   double dlo_length_m_ = 0.0;
   double hanging_right_m_ = 0.0, hanging_left_m_ = 0.0;
+  std::optional<Taken> taken_;
   long ticks_ = 0;
   long n_ = 0;
   Eigen::Vector3d f_R_ = Eigen::Vector3d::Zero(), f_L_ = Eigen::Vector3d::Zero();

@@ -75,13 +75,16 @@ TEST(Params, TheTwoPegLeaveAngleIsTenDegreesAndOneBelowHalfADegreeIsRejected) {
 }
 
 // The pipeline's switches: the two-peg skip and first-hold check, the
-// probe's fresh lines and the search leg's retry after a turn-back.
+// probe's fresh lines, the search leg's retry after a turn-back and its
+// turn-back re-armed on each leg, and the fixture's slack end re-zeroed.
 TEST(Params, ThePipelinesSwitchesAreOnRoundTripOffAndANonBooleanIsRejected) {
   const std::pair<const char*, bool PipelineParams::*> switches[] = {
       {"two_peg_skip_pressed", &PipelineParams::two_peg_skip_pressed},
       {"two_peg_hold_check", &PipelineParams::two_peg_hold_check},
       {"probe_fresh_lines", &PipelineParams::probe_fresh_lines},
-      {"turn_back_retry", &PipelineParams::turn_back_retry}};
+      {"turn_back_retry", &PipelineParams::turn_back_retry},
+      {"turn_back_rearm_per_leg", &PipelineParams::turn_back_rearm_per_leg},
+      {"fixture_slack_tare", &PipelineParams::fixture_slack_tare}};
   for (const auto& [name, member] : switches) {
     Params p = loadParams(defaultParamsPath());
     EXPECT_TRUE(p.pipeline.*member) << name;

@@ -4,6 +4,7 @@
 
 #include "engine/pipeline/fixture_behaviour.h"
 
+#include "engine/model/slack_span.h"
 #include "engine/pipeline/contact_geometry.h"
 #include "engine/primitives/single_arm_move.h"
 #include "fake_port.h"
@@ -38,7 +39,11 @@ struct Rig {
     const V fix = leader == Arm::kLeft ? p_F : V(scene.p_R - V(0.0, 0.30, 0.0));
     const V p_lead = c.pose(leader).translation();
     const V pull = fixture_N * (fix - p_lead).normalized() - V(0.0, 0.0, 0.5 * rho_g() * (fix - p_lead).norm());
-    (leader == Arm::kLeft ? c.f_L_B : c.f_R_B) += pull;
+    V reads = pull + leader_error;
+    for (const auto& t : port.tares) {
+      if (t.arm == leader) reads -= t.force_B;  // re-zeroed since (the TCPs do not turn here)
+    }
+    (leader == Arm::kLeft ? c.f_L_B : c.f_R_B) += reads;
     if (follower_N >= 0.0) {
       V& f = leader == Arm::kLeft ? c.f_R_B : c.f_L_B;
       f *= follower_N / f.norm();
@@ -75,8 +80,31 @@ struct Rig {
   ContactBook book;
   FixtureBehaviour fixture;
   V p_F;
+  V leader_error = V::Zero();  // what the leader's wrist reads beside its pull (a tare's error)
   ArmTwists last_twists;
 };
+
+/// Detected beyond the left gripper, the leader circled about the fixture
+/// as D commands it, the follower keeping the span between them taut (0.30
+/// from the leader), until the behaviour is done. Returns the angle the
+/// leader ends at.
+double circleToTheEnd(Rig& r) {
+  r.detect();
+  EXPECT_EQ(r.fixture.stateName(), "circle the fixture counterclockwise (D)");
+  const double omega = r.params.pipeline.circle_speed_rad_s;
+  const V p_L0 = r.scene.p_L, p_R0 = r.scene.p_R;
+  double theta = 0.0;
+  R res = R::kRunning;
+  for (int k = 0; k < 20000 && res == R::kRunning; ++k) {
+    r.scene.p_L = r.p_F + rotZ(theta) * (p_L0 - r.p_F);
+    r.scene.p_R = r.scene.p_L + (p_R0 - p_L0);
+    res = r.tick(r.ctx(2.0));
+    const bool ccw = r.fixture.stateName() == "circle the fixture counterclockwise (D)";
+    theta += (ccw ? 1.0 : -1.0) * omega * r.scene.dt_s;
+  }
+  EXPECT_EQ(res, R::kDone);
+  return theta;
+}
 
 TEST(FixtureBehaviour, NoExtraForceChecksLeftThenRightThenReportsNoFixture) {
   Rig r;
@@ -194,22 +222,7 @@ TEST(FixtureBehaviour, FollowerForceTurningByAlphaMaxIsSlack) {
 
 TEST(FixtureBehaviour, CirclingEstimatesTheFixtureThenFixesIt) {
   Rig r;
-  r.detect();
-  ASSERT_EQ(r.fixture.stateName(), "circle the fixture counterclockwise (D)");
-  const double omega = r.params.pipeline.circle_speed_rad_s;
-  const V p_L0 = r.scene.p_L, p_R0 = r.scene.p_R;
-  double theta = 0.0;
-  R res = R::kRunning;
-  for (int k = 0; k < 20000 && res == R::kRunning; ++k) {
-    // The leader on its circle about the fixture, as D commands it.
-    // The follower keeps the span between them taut: 0.30 from the leader.
-    r.scene.p_L = r.p_F + rotZ(theta) * (p_L0 - r.p_F);
-    r.scene.p_R = r.scene.p_L + (p_R0 - p_L0);
-    res = r.tick(r.ctx(2.0));
-    const bool ccw = r.fixture.stateName() == "circle the fixture counterclockwise (D)";
-    theta += (ccw ? 1.0 : -1.0) * omega * r.scene.dt_s;
-  }
-  EXPECT_EQ(res, R::kDone);
+  const double theta = circleToTheEnd(r);
   EXPECT_EQ(r.port.countStarted("D"), 2);
   EXPECT_FALSE(r.port.wasAborted("follower span slack"));
   EXPECT_NEAR(theta, -r.params.pipeline.theta_max_rad, 0.05);  // +theta_max, then back by 2 theta_max
@@ -224,6 +237,61 @@ TEST(FixtureBehaviour, CirclingEstimatesTheFixtureThenFixesIt) {
   EXPECT_TRUE(f.converged);
   EXPECT_LT((f.p_B - r.p_F).norm(), 1e-3);
   EXPECT_EQ(r.book.active, -1);
+}
+
+// The wrists were re-zeroed 60 mm nearer the fixture, the end beyond the
+// left gripper (0.30 m of DLO) taken for a free one hanging down while it
+// hung slack to the fixture, which held half its weight (level ends) and
+// pulled it sideways along the gripper line. The leader's wrist reads the
+// other half too much downwards (the tare took it for a bias): eq. (3)'s
+// lines tilt down and the estimate comes out millimetres below the fixture. Once estimated, the wrist is re-zeroed again for the
+// slack end and the estimate moved back, as it converges (the estimate is
+// scored from then on); with fixture_slack_tare off, or
+// with no tare to correct, it stays where eq. (3) put it.
+TEST(FixtureBehaviour, ASlackEndAtTheTareIsReZeroedAgainAndTheEstimateMovedBack) {
+  constexpr double kHanging_m = 0.30, kNearer_m = 0.06;
+  for (const int mode : {0, 1, 2}) {  // corrected; the switch off; no tare taken
+    Rig r;
+    r.params.pipeline.fixture_slack_tare = mode != 1;
+    r.fixture = FixtureBehaviour(r.params.model, r.params.pipeline);
+    r.fixture.setDlo(kBetween_m, 0.0, kHanging_m);
+    WristTare::Taken taken;
+    taken.X_R.translation() = r.scene.p_R + V(0.0, kNearer_m, 0.0);
+    taken.X_L.translation() = r.scene.p_L + V(0.0, kNearer_m, 0.0);
+    taken.u = V::UnitY();
+    if (mode != 2) r.fixture.setTare(taken);
+    // The slack end, level: half its weight on the gripper, the tare took it all.
+    const std::optional<V> pull = slackSpanPull(taken.X_L.translation(), r.p_F, kHanging_m, r.rho_g());
+    ASSERT_TRUE(pull);
+    ASSERT_NEAR(pull->z(), -0.5 * r.rho_g() * kHanging_m, 1e-9);
+    const V delta(0.0, 0.0, -r.rho_g() * kHanging_m - pull->z());  // across the line (y) only
+    r.leader_error = delta;
+    circleToTheEnd(r);
+    ASSERT_EQ(r.book.contacts.size(), 1u);
+    ASSERT_TRUE(r.book.contacts[0].fixed);
+    const V est = r.book.contacts[0].estimate_B;
+    const int said = test::countEventsSaying(r.book.events, "hung slack to the fixture");
+    if (mode != 0) {
+      EXPECT_LT(est.z() - r.p_F.z(), -0.002) << mode;  // eq. (3) alone: below the fixture
+      EXPECT_EQ(said, 0) << mode;
+      EXPECT_TRUE(r.port.tares.empty()) << mode;
+      continue;
+    }
+    EXPECT_LT((est - r.p_F).norm(), 1e-3);
+    EXPECT_LT((r.port.graph().points().back().p_B - r.p_F).norm(), 1e-3);
+    EXPECT_EQ(said, 1);
+    // As it converged: the estimate scored from then on is the corrected one.
+    double converged_s = -1.0, corrected_s = -2.0;
+    for (const PipelineEvent& e : r.book.events.all()) {
+      if (e.kind == K::kConverged) converged_s = e.t_s;
+      if (e.text.find("hung slack to the fixture") != std::string::npos) corrected_s = e.t_s;
+    }
+    EXPECT_EQ(corrected_s, converged_s);
+    ASSERT_EQ(r.port.tares.size(), 1u);
+    EXPECT_EQ(r.port.tares[0].arm, Arm::kLeft);
+    EXPECT_LT((r.port.tares[0].force_B - delta).norm(), 1e-6);  // the TCP turned with no rotation here
+    EXPECT_EQ(r.port.tares[0].torque_B, V::Zero());
+  }
 }
 
 }  // namespace

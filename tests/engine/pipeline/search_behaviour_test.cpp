@@ -255,6 +255,7 @@ TEST(SearchBehaviour, TheRetrysBackOffRunsAgainstTheMotionNotTheLeg) {
   const auto* leg = dynamic_cast<const CoordinatedMove*>(r.port.active());
   ASSERT_NE(leg, nullptr);
   ASSERT_LT(leg->params().direction_B.x(), 0.0);
+  r.tick(r.straight());  // the pull under the re-arm level on this leg
   r.scene.tension_N = 1.05 * r.params.pipeline.turn_back_fraction * r.safety.max_tension_N;
   r.tick(r.straight());
   ASSERT_EQ(countEventsSaying(r.book.events, "runs on again"), 1);
@@ -309,8 +310,58 @@ TEST(SearchBehaviour, ALegStartingOnTheLastLegsWrapTurnsBackRatherThanBackOffInt
   ASSERT_EQ(r.search.leg(), -1);
   ASSERT_FALSE(r.tracker.inContact());
   ASSERT_FALSE(r.tracker.linedUp(r.ctx(r.scene.peg(front))));
+  r.run(5, r.peg(front));  // the pull under the re-arm level: the leg's turn-back armed
   expectTurnsBack(r, r.peg(front));
   EXPECT_EQ(r.search.leg(), +1);
+}
+
+// The forward leg turned back at the tension: the turn-back re-arms under
+// kRearmBand below its level. The backward leg then ends with the pull
+// between the two, and the last leg starts with it: it runs on while the
+// pull rises past the turn-back level, and turns back only once the pull
+// has fallen under the re-arm level on this leg. With
+// turn_back_rearm_per_leg off it turns back in its first tick. (The retry
+// off: only the turn-back is looked at.)
+TEST(SearchBehaviour, ALegStartingWithThePullNearTheLimitTurnsBackOnlyOnceItFell) {
+  for (const bool rearm : {true, false}) {
+    Params p = test::defaultParams();
+    p.pipeline.turn_back_retry = false;
+    p.pipeline.turn_back_rearm_per_leg = rearm;
+    Rig r(p);
+    r.startLegs();
+    r.run(20, r.straight());
+    const double limit = r.safety.max_tension_N, fraction = r.params.pipeline.turn_back_fraction;
+    const auto pull = [&](double of_limit) { r.scene.tension_N = of_limit * limit; };
+    pull(fraction + 0.02);
+    r.tick(r.straight());
+    ASSERT_EQ(countEventsSaying(r.book.events, "the search leg turns back"), 1);
+    ASSERT_EQ(r.search.leg(), -1);
+    pull(fraction - TurnBack::kRearmBand - 0.05);  // the backward leg's pull falls: re-armed
+    r.run(5, r.straight());
+    pull(fraction - 0.5 * TurnBack::kRearmBand);  // over the re-arm level, under the turn-back's
+    r.run(5, r.straight());
+    ASSERT_EQ(r.port.aborted.size(), 1u);
+    r.scene.moveBy(V(-r.params.pipeline.sweep_distance_m, 0, 0));
+    r.endLeg();  // the backward leg ends at -sweep_distance with that pull
+    ASSERT_EQ(r.search.leg(), +1);
+    pull(fraction + 0.02);
+    const R after_rise = r.run(20, r.straight());
+    if (!rearm) {
+      EXPECT_EQ(after_rise, R::kDone);  // the last leg turned back: the search is done
+      EXPECT_EQ(countEventsSaying(r.book.events, "the search leg turns back"), 2);
+      EXPECT_EQ(r.port.aborted.size(), 2u);
+      continue;
+    }
+    EXPECT_EQ(after_rise, R::kRunning);
+    EXPECT_EQ(countEventsSaying(r.book.events, "the search leg turns back"), 1);
+    EXPECT_EQ(r.port.aborted.size(), 1u);
+    pull(fraction - TurnBack::kRearmBand - 0.05);  // the DLO unwraps, the pull falls
+    EXPECT_EQ(r.run(5, r.straight()), R::kRunning);
+    pull(fraction + 0.02);
+    EXPECT_EQ(r.tick(r.straight()), R::kDone);
+    EXPECT_EQ(countEventsSaying(r.book.events, "the search leg turns back"), 2);
+    EXPECT_EQ(r.port.aborted.size(), 2u);
+  }
 }
 
 const V kTwoPeg1(0.37, -0.03, 0.03), kTwoPeg2(0.395, 0.08, 0.03);

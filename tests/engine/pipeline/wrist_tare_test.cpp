@@ -75,12 +75,18 @@ TEST(WristTare, TakesTheResidualAcrossTheLineAndTheTorqueOffEachWrist) {
   EXPECT_TRUE(r.port.tares[1].torque_B.isApprox(r.bias_tau_L, 1e-9));
   EXPECT_EQ(countEvents(r.book.events, K::kTared), 1);
   EXPECT_NE(r.book.events.all().back().text.find("re-zeroed"), std::string::npos);
+  // Where (the fixture's slack end is corrected from there).
+  ASSERT_TRUE(r.tare.taken());
+  EXPECT_LT((r.tare.taken()->X_R.translation() - r.scene.p_R).norm(), 1e-12);
+  EXPECT_LT((r.tare.taken()->X_L.translation() - r.scene.p_L).norm(), 1e-12);
+  EXPECT_LT((r.tare.taken()->u - (r.scene.p_L - r.scene.p_R).normalized()).norm(), 1e-12);
 }
 
 TEST(WristTare, LeavesTheWristsAsCalibratedWhenTheDloIsBent) {
   Rig r;
   r.runUntilDone(r.scene.peg(test::kPeg1));
   EXPECT_TRUE(r.port.tares.empty());
+  EXPECT_FALSE(r.tare.taken());
   ASSERT_EQ(countEvents(r.book.events, K::kTared), 1);
   EXPECT_NE(r.book.events.all().back().text.find("left as calibrated"), std::string::npos);
 }
@@ -90,6 +96,7 @@ TEST(WristTare, LeavesTheWristsAsCalibratedWhenTheDloIsSlack) {
   r.scene.tension_N = 0.3;  // under half of f_d
   r.runUntilDone(r.scene.straight());
   EXPECT_TRUE(r.port.tares.empty());
+  EXPECT_FALSE(r.tare.taken());
   EXPECT_EQ(countEvents(r.book.events, K::kTared), 1);
 }
 
