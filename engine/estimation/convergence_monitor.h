@@ -41,6 +41,10 @@ class ConvergenceMonitor {
   int count() const { return n_; }                     ///< N.
   /// The accepted contact position p_i, once accepted [m].
   const std::optional<Eigen::Vector3d>& accepted() const { return accepted_; }
+  /// Moves the accepted p_i with the estimate (ContactEstimator::translate).
+  void translate(const Eigen::Vector3d& dp_B) {
+    if (accepted_ && dp_B.allFinite()) *accepted_ += dp_B;
+  }
   /// Time of the first acceptance [s].
   std::optional<double> acceptedAt_s() const { return accepted_at_s_; }
   /// Distance of the latest accepted estimate from p_i [m].

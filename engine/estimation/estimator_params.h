@@ -126,10 +126,11 @@ struct PipelineParams {
   /// hand and the DLO straight backs off and runs on again instead, once
   /// per leg (ours: the DLO stuck on a contact before it bent on it).
   bool turn_back_retry = true;
-  /// Each search leg starts with its turn-back disarmed: it turns back on
-  /// the tension only once the pull has fallen under the re-arm level on
-  /// it (ours: a reversed leg starts with the last leg's pull, which falls
-  /// as the DLO unwraps).
+  /// Each search leg the sweep steps on to starts with its turn-back
+  /// disarmed: it turns back on the tension only once the pull has fallen
+  /// under the re-arm level on it, or has risen halfway from the turn-back
+  /// level to the limit (ours: a reversed leg starts with the last leg's
+  /// pull, which falls as the DLO unwraps).
   bool turn_back_rearm_per_leg = true;
   /// Once a fixture is estimated the leader's wrist is re-zeroed again for
   /// the end that hung slack from it to the fixture as the wrists were

@@ -6,8 +6,6 @@
 #include "engine/primitives/circle_fixture.h"
 #include "engine/primitives/single_arm_move.h"
 
-#include <Eigen/Cholesky>
-
 #include <cstdio>
 
 namespace capstan::engine {
@@ -21,31 +19,28 @@ namespace {
 // wrong gripper (eq. (1)'s pull at the detection pointed the other way)
 // and never estimated it (docs/method.md, the fixture branch).
 constexpr double kCheckSpeed_m_s = 0.02;
-// The slack end's re-zeroing is solved again at the corrected estimate this
-// many times (the catenary moves by a tenth of the estimate's move).
+// The slack end's re-zeroing is solved this many times, each at the
+// estimate the last one moved (the first at the estimate as it converged).
 constexpr int kSlackTareIterations = 3;
+// An end whose chord at the tare was longer than this share of its length
+// hung nearly taut: its pull is mostly its unknown tension, not its weight,
+// and the catenary's a grows without bound there. Left as re-zeroed.
+constexpr double kSlackChordShare = 0.95;
 
-// Where the lines along the forces f_k through p_k cross, least squares
-// (what eq. (3) comes to without its prior and process noise), with
-// `delta_B` taken off each force as the leader's re-zeroing rotated with
-// its TCP from the tare (R_BT(k) R_BT(tare)^T). Empty if the lines do not
-// fix a point.
+// Where the lines along the forces f_k through p_k cross, least squares,
+// with `delta_B` taken off each force as the leader's re-zeroing rotated
+// with its TCP from the tare (R_BT(k) R_BT(tare)^T). The lines weigh alike
+// (eq. (3) weighs them by |f|^4, the fixture span's pull is held at f_d).
 template <class Samples>
 std::optional<Eigen::Vector3d> linesCrossing(const Samples& samples, const Eigen::Matrix3d& R_TB_tare,
                                              const Eigen::Vector3d& delta_B) {
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  LineCrossing lines;
   for (const auto& s : samples) {
     const Eigen::Vector3d f = s.f_B - s.R_BT * (R_TB_tare * delta_B);
-    const Eigen::Matrix3d A_k = f.squaredNorm() * Eigen::Matrix3d::Identity() - f * f.transpose();
-    A += A_k;
-    b += A_k * s.p_B;
+    if (f.norm() > 1e-9) lines.add(f.normalized(), s.p_B);
   }
-  const Eigen::LDLT<Eigen::Matrix3d> ldlt(A);
-  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-9 * A.trace())) return std::nullopt;
-  const Eigen::Vector3d p = ldlt.solve(b);
-  if (!p.allFinite()) return std::nullopt;
-  return p;
+  if (lines.lines() < 3) return std::nullopt;
+  return lines.crossing();
 }
 }  // namespace
 
@@ -86,10 +81,6 @@ void FixtureBehaviour::enter(Phase phase, const TickContext& ctx, MotionPort& po
     }
     case Phase::kCircleCcw:
     case Phase::kCircleCw: {
-      if (phase == Phase::kCircleCcw) {
-        samples_.clear();
-        samples_.reserve(static_cast<std::size_t>(ctx.ticksIn(3.0 * pp.theta_max_rad / pp.circle_speed_rad_s + 5.0)));
-      }
       CircleFixtureParams d;
       d.leader = leader_;
       d.center_B = center_;
@@ -125,6 +116,7 @@ FixtureBehaviour::Result FixtureBehaviour::step(const TickContext& ctx, ContactB
                      std::string("extra force beyond the ") + (leader_ == Arm::kLeft ? "left" : "right") + " gripper");
     book.events.push(PipelineEvent::Kind::kClassified, ctx.t_s, fixture_id_, "F (fully constrained)");
     port.abort("fixture found");
+    samples_.clear();
     enter(Phase::kCircleCcw, ctx, port);
   } else if (primitiveEnded(port)) {
     if (phase_ == Phase::kCheckRight) return Result::kNoFixture;
@@ -154,7 +146,9 @@ FixtureBehaviour::Result FixtureBehaviour::stepCircle(const TickContext& ctx, Co
                                 Eigen::Vector3d(0.0, 0.0, rho_g * (hang + dlo_length_m_ + 0.5 * d_fix));
   const Eigen::Vector3d p_lead = ctx.pose(leader_).translation();
   if (book.est.updateOneForce(f_fix, p_lead)) {  // eq. (3)
-    if (!rec.converged) samples_.push_back({f_fix, p_lead, ctx.pose(leader_).linear()});
+    if (!rec.converged && pipeline_.fixture_slack_tare && tare_ && samples_.size() < kMaxSamples) {
+      samples_.push_back({f_fix, p_lead, ctx.pose(leader_).linear()});  // within the capacity reserved
+    }
     rec.estimate_B = book.est.estimate();
     rec.covariance_m2 = book.est.covariance();
     const EstimateEvent ev = book.mon.step(ctx.t_s, book.est.estimate(), book.est.covariance(),
@@ -228,6 +222,16 @@ void FixtureBehaviour::correctSlackTare(const TickContext& ctx, ContactBook& boo
                                         ContactRecord& rec) const {
   const std::optional<SlackTare> st = slackTare(rec.estimate_B);
   if (!st) return;
+  // A move this large is not the slack end's few tens of mN on lines that
+  // cross well (configurations 4 and 5: 2 to 5 mm): left as re-zeroed, said.
+  if ((st->estimate_B - rec.estimate_B).norm() > kSlackMoveMax_m) {
+    char buf[192];
+    std::snprintf(buf, sizeof buf,
+                  "the slack end's re-zeroing would move the fixture's estimate %.0f mm (over %.0f): left as it is",
+                  1e3 * (st->estimate_B - rec.estimate_B).norm(), 1e3 * kSlackMoveMax_m);
+    book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, fixture_id_, buf);
+    return;
+  }
   // From the next tick the leader's wrist reads the fixture span's pull
   // without the slack end's error; what eq. (3) integrated with it moves
   // as the lines' crossing moves.
@@ -235,6 +239,7 @@ void FixtureBehaviour::correctSlackTare(const TickContext& ctx, ContactBook& boo
   port.tare(leader_, ctx.pose(leader_).linear() * R_tare.transpose() * st->rezero_tare_B, Eigen::Vector3d::Zero());
   const Eigen::Vector3d moved = st->estimate_B - rec.estimate_B;
   book.est.translate(moved);
+  book.mon.translate(moved);
   rec.estimate_B = book.est.estimate();
   char buf[256];
   std::snprintf(buf, sizeof buf,
@@ -259,7 +264,9 @@ std::optional<FixtureBehaviour::SlackTare> FixtureBehaviour::slackTare(const Eig
   // across the line was that much too large: the difference is taken off too.
   SlackTare st{estimate_B, Eigen::Vector3d::Zero()};
   for (int k = 0; k < kSlackTareIterations; ++k) {
-    const std::optional<Eigen::Vector3d> pull = slackSpanPull(X_tare.translation(), st.estimate_B, hang, rho_g);
+    const bool nearly_taut = (st.estimate_B - X_tare.translation()).norm() > kSlackChordShare * hang;
+    const std::optional<Eigen::Vector3d> pull =
+        nearly_taut ? std::nullopt : slackSpanPull(X_tare.translation(), st.estimate_B, hang, rho_g);
     if (!pull) return k == 0 ? std::nullopt : std::optional<SlackTare>(st);
     const Eigen::Vector3d delta = across * (Eigen::Vector3d(0.0, 0.0, -rho_g * hang) - *pull);
     const std::optional<Eigen::Vector3d> corrected = linesCrossing(samples_, R_TB_tare, delta);

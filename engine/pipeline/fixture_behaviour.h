@@ -30,7 +30,9 @@ class FixtureBehaviour {
  public:
   enum class Result { kRunning, kNoFixture, kDone };
 
-  FixtureBehaviour(const ModelParams& model, const PipelineParams& pipeline) : model_(model), pipeline_(pipeline) {}
+  FixtureBehaviour(const ModelParams& model, const PipelineParams& pipeline) : model_(model), pipeline_(pipeline) {
+    samples_.reserve(kMaxSamples);  // the control tick never allocates
+  }
   /// The DLO between the grippers and hanging beyond each [m] (their weight in eq. 1).
   void setDlo(double between_m, double hanging_right_m, double hanging_left_m) {
     dlo_length_m_ = between_m;
@@ -77,8 +79,12 @@ class FixtureBehaviour {
   Eigen::Vector3d f_prev_ = Eigen::Vector3d::Zero();  // the follower's force, low-passed
   int fixture_id_ = -1;
   std::optional<WristTare::Taken> tare_;
-  /// eq. (3)'s inputs on each tick it ran until the estimate converged: the
+  /// eq. (3)'s inputs on each tick it ran until the estimate converged (the
+  /// first kMaxSamples: 16 s at 250 Hz, longer than both circles): the
   /// fixture span's pull, the leader's TCP and its orientation.
+  static constexpr std::size_t kMaxSamples = 4096;
+  /// The slack end's correction moves the estimate at most this far [m].
+  static constexpr double kSlackMoveMax_m = 0.01;
   struct Sample {
     Eigen::Vector3d f_B, p_B;
     Eigen::Matrix3d R_BT;

@@ -8,18 +8,18 @@ namespace capstan::engine {
 
 /// Algorithm 2's search: lower the taut DLO to peg height with A (guarded:
 /// a wrist's vertical force changing by f_d / 4 means the DLO met something
-/// below; the DLO is lifted 5 mm and searched at that height; ours; a
-/// wrist low enough for the end hanging beyond its grasp to reach the table
-/// no longer guards, setHanging), then three
-/// legs of A along x_B about where it started, forward to +d, back to -d and
-/// forward to the start (PipelineParams::sweep_distance_m; so it can resume
-/// after the two-peg manoeuvre or a route), the ContactTracker estimating
-/// every contact met on the way. A leg turns back before the tension limit
-/// would stop A (turn_back_fraction; each leg only once the pull has
-/// fallen under the re-arm level on it, turn_back_rearm_per_leg), or, with
-/// the DLO straight and no
-/// contact in hand, backs off and runs on again, once (turn_back_retry);
-/// a leg that reverses ends what it found
+/// below; the DLO is lifted 5 mm and searched at that height; ours; a wrist
+/// low enough for the end hanging beyond its grasp to reach the table no
+/// longer guards, setHanging), then three legs of A along x_B about where it
+/// started, forward to +d, back to -d and forward to the start
+/// (PipelineParams::sweep_distance_m; so it can resume after the two-peg
+/// manoeuvre or a route), the ContactTracker estimating every contact met on
+/// the way. A leg turns back before the tension limit would stop A
+/// (turn_back_fraction). Each leg the sweep steps on to does so only once
+/// the pull has fallen under the re-arm level on it, or has risen halfway
+/// from the turn-back level to the limit (turn_back_rearm_per_leg). With the
+/// DLO straight and no contact in hand it backs off and runs on again
+/// instead, once (turn_back_retry). A leg that reverses ends what it found
 /// (its contacts unwrap). After the last leg the contacts are classified
 /// (classifyContacts). It hands over to the two-peg manoeuvre and, with
 /// motion: route, to Algorithm 3's route; both resume it with startLeg().
@@ -80,6 +80,7 @@ class SearchBehaviour {
   int retried_leg_ = -1;                  // the sweep index whose leg backed off to run on again
   bool retry_backoff_ = false;            // backing off after the straight DLO stuck on a contact
   TurnBack turn_back_{true};              // a leg may turn back at the tension limit (re-armed under it)
+  bool let_go_ = false;                   // the leg started disarmed and its pull has not yet fallen under the re-arm level
   int sweep_index_ = 0;                   // 0, 1, 2
   double sweep_origin_x_m_ = 0.0;         // x of the absolute TCP pose at the start [m]
   int two_pegs_done_leg_ = 0;             // the leg the manoeuvre was last made on (sweep_index + 1)

@@ -66,8 +66,8 @@ pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
   two_peg_leave_deg: 10.0           # the span the two-peg manoeuvre turns off the pegs circles this far, the other theta_d [deg]
   leg_extension_m: 0.015            # an outward leg ending as a span turns off its known contacts goes on this far, once [m] (0: never)
   turn_back_retry: true             # a leg turning back on the tension with the DLO straight and no contact in hand backs off 10 mm and runs on again, once
-  turn_back_rearm_per_leg: true     # each search leg turns back on the tension only once the pull fell under the re-arm level on it
-  fixture_slack_tare: true          # a fixture estimated, its end's slack hang at the tare is re-zeroed off the leader's wrist and the estimate
+  turn_back_rearm_per_leg: true     # each next search leg turns back on the tension only once the pull fell under the re-arm level on it (or rose halfway to the limit)
+  fixture_slack_tare: true          # once the fixture converges, its end's slack hang at the tare is re-zeroed off the leader's wrist, the estimate moved
   slot_pairing_m: 0.05              # forward and backward contacts this close are one slot (B) [m]
   release_ticks: 50                 # ticks both wrists line up again before a contact is released
   slack_release_s: 1.0              # a DLO slack this long in a search leg has left its contacts [s]

@@ -39,7 +39,7 @@ TEST(SlackSpanPull, ALevelSpanHangsHalfItsWeightOnEachEnd) {
   EXPECT_NEAR(p->y(), 0.0, 1e-12);
 }
 
-// The lower the end, the less of the DLO the gripper carries; configuration
+// The lower the end, the more of the DLO the gripper carries; configuration
 // 4's end 150 mm down and 206 mm off holds 60 mm of the 300 (solved apart:
 // a = 85.5 mm, the vertex 150 mm out; its arc 300 mm and rise -150 mm checked).
 TEST(SlackSpanPull, TheLowerTheEndTheMoreTheGripperCarries) {

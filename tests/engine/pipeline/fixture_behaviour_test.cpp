@@ -244,13 +244,15 @@ TEST(FixtureBehaviour, CirclingEstimatesTheFixtureThenFixesIt) {
 // hung slack to the fixture, which held half its weight (level ends) and
 // pulled it sideways along the gripper line. The leader's wrist reads the
 // other half too much downwards (the tare took it for a bias): eq. (3)'s
-// lines tilt down and the estimate comes out millimetres below the fixture. Once estimated, the wrist is re-zeroed again for the
-// slack end and the estimate moved back, as it converges (the estimate is
-// scored from then on); with fixture_slack_tare off, or
-// with no tare to correct, it stays where eq. (3) put it.
+// lines tilt down and the estimate comes out millimetres below the
+// fixture. As it converges (it is scored from then on) the wrist is
+// re-zeroed again for the slack end and the estimate moved back; with
+// fixture_slack_tare off, or with no tare to correct, it stays where
+// eq. (3) put it. With the TCP turned at the tare (the bias lives in the
+// sensor's frame) the correction is turned with it to the TCP now.
 TEST(FixtureBehaviour, ASlackEndAtTheTareIsReZeroedAgainAndTheEstimateMovedBack) {
   constexpr double kHanging_m = 0.30, kNearer_m = 0.06;
-  for (const int mode : {0, 1, 2}) {  // corrected; the switch off; no tare taken
+  for (const int mode : {0, 1, 2, 3}) {  // corrected; the switch off; no tare taken; the TCP turned at the tare
     Rig r;
     r.params.pipeline.fixture_slack_tare = mode != 1;
     r.fixture = FixtureBehaviour(r.params.model, r.params.pipeline);
@@ -259,27 +261,30 @@ TEST(FixtureBehaviour, ASlackEndAtTheTareIsReZeroedAgainAndTheEstimateMovedBack)
     taken.X_R.translation() = r.scene.p_R + V(0.0, kNearer_m, 0.0);
     taken.X_L.translation() = r.scene.p_L + V(0.0, kNearer_m, 0.0);
     taken.u = V::UnitY();
+    const Eigen::Matrix3d R_tare =
+        mode == 3 ? Eigen::AngleAxisd(0.5, V(1, 2, 0).normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
+    taken.X_R.linear() = taken.X_L.linear() = R_tare;
     if (mode != 2) r.fixture.setTare(taken);
     // The slack end, level: half its weight on the gripper, the tare took it all.
     const std::optional<V> pull = slackSpanPull(taken.X_L.translation(), r.p_F, kHanging_m, r.rho_g());
     ASSERT_TRUE(pull);
     ASSERT_NEAR(pull->z(), -0.5 * r.rho_g() * kHanging_m, 1e-9);
     const V delta(0.0, 0.0, -r.rho_g() * kHanging_m - pull->z());  // across the line (y) only
-    r.leader_error = delta;
+    r.leader_error = R_tare.transpose() * delta;  // the TCP is not turned now
     circleToTheEnd(r);
     ASSERT_EQ(r.book.contacts.size(), 1u);
     ASSERT_TRUE(r.book.contacts[0].fixed);
     const V est = r.book.contacts[0].estimate_B;
     const int said = test::countEventsSaying(r.book.events, "hung slack to the fixture");
-    if (mode != 0) {
+    if (mode == 1 || mode == 2) {
       EXPECT_LT(est.z() - r.p_F.z(), -0.002) << mode;  // eq. (3) alone: below the fixture
       EXPECT_EQ(said, 0) << mode;
       EXPECT_TRUE(r.port.tares.empty()) << mode;
       continue;
     }
-    EXPECT_LT((est - r.p_F).norm(), 1e-3);
-    EXPECT_LT((r.port.graph().points().back().p_B - r.p_F).norm(), 1e-3);
-    EXPECT_EQ(said, 1);
+    EXPECT_LT((est - r.p_F).norm(), 1e-3) << mode;
+    EXPECT_LT((r.port.graph().points().back().p_B - r.p_F).norm(), 1e-3) << mode;
+    EXPECT_EQ(said, 1) << mode;
     // As it converged: the estimate scored from then on is the corrected one.
     double converged_s = -1.0, corrected_s = -2.0;
     for (const PipelineEvent& e : r.book.events.all()) {
@@ -289,7 +294,8 @@ TEST(FixtureBehaviour, ASlackEndAtTheTareIsReZeroedAgainAndTheEstimateMovedBack)
     EXPECT_EQ(corrected_s, converged_s);
     ASSERT_EQ(r.port.tares.size(), 1u);
     EXPECT_EQ(r.port.tares[0].arm, Arm::kLeft);
-    EXPECT_LT((r.port.tares[0].force_B - delta).norm(), 1e-6);  // the TCP turned with no rotation here
+    // Computed at the estimate as it converged, a few mm off the fixture: 0.1 mN.
+    EXPECT_LT((r.port.tares[0].force_B - R_tare.transpose() * delta).norm(), 1e-4) << mode;
     EXPECT_EQ(r.port.tares[0].torque_B, V::Zero());
   }
 }

@@ -298,8 +298,8 @@ TEST(SearchBehaviour, ALegWithAContactInHandTurnsBackThoughTheDloLiesStraight) {
 }
 
 // A leg that starts with the DLO still wrapped on what the last one found
-// (the tracker awaits its release, no contact in hand) and the pull near
-// the limit turns back: backing off would pull it into the wrap.
+// (the tracker awaits its release, no contact in hand) turns back when the
+// pull rises to the limit there: backing off would pull it into the wrap.
 TEST(SearchBehaviour, ALegStartingOnTheLastLegsWrapTurnsBackRatherThanBackOffIntoIt) {
   Rig r;
   r.startLegs();
@@ -315,36 +315,45 @@ TEST(SearchBehaviour, ALegStartingOnTheLastLegsWrapTurnsBackRatherThanBackOffInt
   EXPECT_EQ(r.search.leg(), +1);
 }
 
-// The forward leg turned back at the tension: the turn-back re-arms under
-// kRearmBand below its level. The backward leg then ends with the pull
-// between the two, and the last leg starts with it: it runs on while the
-// pull rises past the turn-back level, and turns back only once the pull
-// has fallen under the re-arm level on this leg. With
-// turn_back_rearm_per_leg off it turns back in its first tick. (The retry
-// off: only the turn-back is looked at.)
+/// The forward leg turned back at the tension, so the turn-back re-arms
+/// only kRearmBand under its level; the backward leg ends with the pull
+/// between the two, and the last leg starts with it. The retry off: only
+/// the turn-back is looked at.
+void startTheLastLegNearTheLimit(Rig& r) {
+  r.startLegs();
+  r.run(20, r.straight());
+  const double limit = r.safety.max_tension_N, fraction = r.params.pipeline.turn_back_fraction;
+  r.scene.tension_N = (fraction + 0.02) * limit;
+  r.tick(r.straight());
+  ASSERT_EQ(countEventsSaying(r.book.events, "the search leg turns back"), 1);
+  ASSERT_EQ(r.search.leg(), -1);
+  r.scene.tension_N = (fraction - TurnBack::kRearmBand - 0.05) * limit;  // the backward leg's pull falls: re-armed
+  r.run(5, r.straight());
+  r.scene.tension_N = (fraction - 0.5 * TurnBack::kRearmBand) * limit;  // over the re-arm level, under the turn-back's
+  r.run(5, r.straight());
+  ASSERT_EQ(r.port.aborted.size(), 1u);
+  r.scene.moveBy(V(-r.params.pipeline.sweep_distance_m, 0, 0));
+  r.endLeg();  // the backward leg ends at -sweep_distance with that pull
+  ASSERT_EQ(r.search.leg(), +1);
+}
+
+Params retryOff(bool rearm) {
+  Params p = test::defaultParams();
+  p.pipeline.turn_back_retry = false;
+  p.pipeline.turn_back_rearm_per_leg = rearm;
+  return p;
+}
+
+// The last leg starts with the pull near the limit (above): it runs on
+// while the pull rises past the turn-back level, and turns back only once
+// the pull has fallen under the re-arm level on this leg. With
+// turn_back_rearm_per_leg off it turns back in its first tick.
 TEST(SearchBehaviour, ALegStartingWithThePullNearTheLimitTurnsBackOnlyOnceItFell) {
   for (const bool rearm : {true, false}) {
-    Params p = test::defaultParams();
-    p.pipeline.turn_back_retry = false;
-    p.pipeline.turn_back_rearm_per_leg = rearm;
-    Rig r(p);
-    r.startLegs();
-    r.run(20, r.straight());
+    Rig r(retryOff(rearm));
+    startTheLastLegNearTheLimit(r);
     const double limit = r.safety.max_tension_N, fraction = r.params.pipeline.turn_back_fraction;
-    const auto pull = [&](double of_limit) { r.scene.tension_N = of_limit * limit; };
-    pull(fraction + 0.02);
-    r.tick(r.straight());
-    ASSERT_EQ(countEventsSaying(r.book.events, "the search leg turns back"), 1);
-    ASSERT_EQ(r.search.leg(), -1);
-    pull(fraction - TurnBack::kRearmBand - 0.05);  // the backward leg's pull falls: re-armed
-    r.run(5, r.straight());
-    pull(fraction - 0.5 * TurnBack::kRearmBand);  // over the re-arm level, under the turn-back's
-    r.run(5, r.straight());
-    ASSERT_EQ(r.port.aborted.size(), 1u);
-    r.scene.moveBy(V(-r.params.pipeline.sweep_distance_m, 0, 0));
-    r.endLeg();  // the backward leg ends at -sweep_distance with that pull
-    ASSERT_EQ(r.search.leg(), +1);
-    pull(fraction + 0.02);
+    r.scene.tension_N = (fraction + 0.02) * limit;
     const R after_rise = r.run(20, r.straight());
     if (!rearm) {
       EXPECT_EQ(after_rise, R::kDone);  // the last leg turned back: the search is done
@@ -355,13 +364,32 @@ TEST(SearchBehaviour, ALegStartingWithThePullNearTheLimitTurnsBackOnlyOnceItFell
     EXPECT_EQ(after_rise, R::kRunning);
     EXPECT_EQ(countEventsSaying(r.book.events, "the search leg turns back"), 1);
     EXPECT_EQ(r.port.aborted.size(), 1u);
-    pull(fraction - TurnBack::kRearmBand - 0.05);  // the DLO unwraps, the pull falls
+    r.scene.tension_N = (fraction - TurnBack::kRearmBand - 0.05) * limit;  // the DLO unwraps, the pull falls
     EXPECT_EQ(r.run(5, r.straight()), R::kRunning);
-    pull(fraction + 0.02);
+    r.scene.tension_N = (fraction + 0.02) * limit;
     EXPECT_EQ(r.tick(r.straight()), R::kDone);
     EXPECT_EQ(countEventsSaying(r.book.events, "the search leg turns back"), 2);
     EXPECT_EQ(r.port.aborted.size(), 2u);
   }
+}
+
+// Let go, a pull that goes on rising turns the leg back halfway from the
+// turn-back level to the limit, rather than run on to the limit (where A
+// would stop the run).
+TEST(SearchBehaviour, ALegLetGoTurnsBackHalfwayFromTheTurnBackLevelToTheLimit) {
+  Rig r(retryOff(true));
+  startTheLastLegNearTheLimit(r);
+  const double limit = r.safety.max_tension_N, fraction = r.params.pipeline.turn_back_fraction;
+  const double halfway = 0.5 * (fraction + 1.0);
+  r.scene.tension_N = (halfway - 0.01) * limit;
+  EXPECT_EQ(r.run(20, r.straight()), R::kRunning);
+  EXPECT_EQ(r.port.aborted.size(), 1u);
+  r.scene.tension_N = (halfway + 0.01) * limit;
+  ASSERT_LT(r.scene.tension_N, limit);
+  EXPECT_EQ(r.tick(r.straight()), R::kDone);
+  EXPECT_TRUE(r.port.wasAborted("tension near the limit"));
+  EXPECT_EQ(r.port.aborted.size(), 2u);
+  EXPECT_EQ(countEventsSaying(r.book.events, "the search leg turns back"), 2);
 }
 
 const V kTwoPeg1(0.37, -0.03, 0.03), kTwoPeg2(0.395, 0.08, 0.03);
