@@ -235,7 +235,7 @@ void FixtureBehaviour::correctSlackTare(const TickContext& ctx, ContactBook& boo
   // From the next tick the leader's wrist reads the fixture span's pull
   // without the slack end's error; what eq. (3) integrated with it moves
   // as the lines' crossing moves.
-  const Eigen::Matrix3d& R_tare = (leader_ == Arm::kLeft ? tare_->X_L : tare_->X_R).linear();
+  const Eigen::Matrix3d& R_tare = tare_->pose(leader_).linear();
   port.tare(leader_, ctx.pose(leader_).linear() * R_tare.transpose() * st->rezero_tare_B, Eigen::Vector3d::Zero());
   const Eigen::Vector3d moved = st->estimate_B - rec.estimate_B;
   book.est.translate(moved);
@@ -253,22 +253,21 @@ void FixtureBehaviour::correctSlackTare(const TickContext& ctx, ContactBook& boo
 std::optional<FixtureBehaviour::SlackTare> FixtureBehaviour::slackTare(const Eigen::Vector3d& estimate_B) const {
   const double hang = leader_ == Arm::kLeft ? hanging_left_m_ : hanging_right_m_;
   if (!pipeline_.fixture_slack_tare || !tare_ || !(hang > 0.0) || samples_.size() < 3) return std::nullopt;
-  const Eigen::Isometry3d& X_tare = leader_ == Arm::kLeft ? tare_->X_L : tare_->X_R;
+  const Eigen::Isometry3d& X_tare = tare_->pose(leader_);
   const Eigen::Matrix3d R_TB_tare = X_tare.linear().transpose();
-  const Eigen::Matrix3d across = Eigen::Matrix3d::Identity() - tare_->u * tare_->u.transpose();
   const double rho_g = model_.weightPerLength_N_per_m();
   const std::optional<Eigen::Vector3d> as_estimated = linesCrossing(samples_, R_TB_tare, Eigen::Vector3d::Zero());
   if (!as_estimated) return std::nullopt;
   // The tare took the end for a free one, all its weight straight down on
   // the gripper; it hung to the fixture (slackSpanPull). What it took off
-  // across the line was that much too large: the difference is taken off too.
+  // across the line was that much off: the difference is taken off too.
   SlackTare st{estimate_B, Eigen::Vector3d::Zero()};
   for (int k = 0; k < kSlackTareIterations; ++k) {
     const bool nearly_taut = (st.estimate_B - X_tare.translation()).norm() > kSlackChordShare * hang;
     const std::optional<Eigen::Vector3d> pull =
         nearly_taut ? std::nullopt : slackSpanPull(X_tare.translation(), st.estimate_B, hang, rho_g);
     if (!pull) return k == 0 ? std::nullopt : std::optional<SlackTare>(st);
-    const Eigen::Vector3d delta = across * (Eigen::Vector3d(0.0, 0.0, -rho_g * hang) - *pull);
+    const Eigen::Vector3d delta = tare_->missedOff(leader_, *pull);
     const std::optional<Eigen::Vector3d> corrected = linesCrossing(samples_, R_TB_tare, delta);
     if (!corrected) return k == 0 ? std::nullopt : std::optional<SlackTare>(st);
     st = {estimate_B + (*corrected - *as_estimated), delta};

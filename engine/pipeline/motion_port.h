@@ -57,20 +57,34 @@ inline bool nearTensionLimit(const TickContext& ctx, const MotionPort& port, dou
 /// new TurnBack (the probe's turns) has none. The re-arm level never falls
 /// under half the turn-back level: with a turn_back_fraction under 0.2 the
 /// band would put it near zero, and the move would never turn back again
-/// (at the default 0.85 it is 0.75).
+/// (at the default 0.85 it is 0.75). letGo() disarms it too, and a pull
+/// that goes on rising halfway from the level to the limit fires it
+/// anyway, once, until it re-arms (a search leg starting with the last
+/// leg's pull, SearchBehaviour).
 class TurnBack {
  public:
   static constexpr double kRearmBand = 0.1;  // of the safety tension limit
 
   explicit TurnBack(bool armed) : armed_(armed) {}
   void disarm() { armed_ = false; }
+  void letGo() {
+    armed_ = false;
+    let_go_ = true;
+  }
   /// Whether it would fire now on the tension near the limit (the tension
   /// fell under the re-arm level while a primitive ran since it last fired).
   bool armed() const { return armed_; }
   bool due(const TickContext& ctx, const MotionPort& port, double fraction) {
     const bool near_limit = nearTensionLimit(ctx, port, fraction);
     const double rearm = fired_ ? std::max(fraction - kRearmBand, 0.5 * fraction) : fraction;
-    if (!nearTensionLimit(ctx, port, rearm) && !primitiveEnded(port)) armed_ = true;
+    if (!nearTensionLimit(ctx, port, rearm) && !primitiveEnded(port)) {
+      armed_ = true;
+      let_go_ = false;
+    }
+    if (let_go_ && nearTensionLimit(ctx, port, 0.5 * (fraction + 1.0))) {
+      let_go_ = false;
+      return true;
+    }
     if (!armed_ || !near_limit) return false;
     armed_ = false;
     fired_ = true;
@@ -79,6 +93,7 @@ class TurnBack {
 
  private:
   bool armed_;
+  bool let_go_ = false;
   bool fired_ = false;
 };
 

@@ -139,15 +139,10 @@ SearchBehaviour::Result SearchBehaviour::step(const TickContext& ctx, ContactTra
   // The leg that turned back starts with the tension still near the limit:
   // it is let go until the tension has fallen under it once (configuration
   // 3 lost its two remaining legs in the tick after the first turned back).
-  const bool due = turn_back_.due(ctx, port, pipeline_.turn_back_fraction);
-  if (turn_back_.armed()) let_go_ = false;
-  // A leg let go (it started with the pull near the limit) whose pull
-  // still rises, halfway from the turn-back level to the limit, turns back
-  // rather than run on to the limit, where A would stop the run.
-  const bool let_go_too_far =
-      let_go_ && nearTensionLimit(ctx, port, 0.5 * (pipeline_.turn_back_fraction + 1.0));
-  if (due || let_go_too_far) {
-    let_go_ = false;
+  // A leg let go (it started with the pull near the limit) whose pull still
+  // rises, halfway from the turn-back level to the limit, turns back rather
+  // than run on to the limit, where A would stop the run (TurnBack::letGo).
+  if (turn_back_.due(ctx, port, pipeline_.turn_back_fraction)) {
     port.abort("tension near the limit");
     // Ours: a leg that turns back with no contact in hand and the DLO
     // straight stuck on a contact before it bent on it. On a hook whose
@@ -253,16 +248,13 @@ SearchBehaviour::Result SearchBehaviour::step(const TickContext& ctx, ContactTra
     // Ours: the next leg turns back on the tension only once the pull has
     // fallen under the re-arm level on it, as the leg that turned back
     // does, or once it has risen halfway from the turn-back level to the
-    // limit (let_go_). A reversed leg starts with the last leg's pull, which
+    // limit (TurnBack::letGo). A reversed leg starts with the last leg's pull, which
     // falls as the DLO unwraps: on seed 23's hooks 0 and 36 the backward leg
     // started after the probe's turns with the pull between the re-arm and
     // the turn-back levels, and turned back in its first ticks as it rose
     // past the latter, before it reached the slot's other post (never
     // detected, the hook classified U).
-    if (pipeline_.turn_back_rearm_per_leg) {
-      turn_back_.disarm();
-      let_go_ = true;
-    }
+    if (pipeline_.turn_back_rearm_per_leg) turn_back_.letGo();
     const int previous_leg = leg_;
     startLeg(ctx, port);
     if (leg_ != previous_leg && tracker.inContact()) {

@@ -80,7 +80,6 @@ class SearchBehaviour {
   int retried_leg_ = -1;                  // the sweep index whose leg backed off to run on again
   bool retry_backoff_ = false;            // backing off after the straight DLO stuck on a contact
   TurnBack turn_back_{true};              // a leg may turn back at the tension limit (re-armed under it)
-  bool let_go_ = false;                   // the leg started disarmed and its pull has not yet fallen under the re-arm level
   int sweep_index_ = 0;                   // 0, 1, 2
   double sweep_origin_x_m_ = 0.0;         // x of the absolute TCP pose at the start [m]
   int two_pegs_done_leg_ = 0;             // the leg the manoeuvre was last made on (sweep_index + 1)

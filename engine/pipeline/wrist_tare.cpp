@@ -60,7 +60,8 @@ WristTare::Result WristTare::step(const TickContext& ctx, ContactBook& book, Mot
   const Eigen::Vector3d res_f_R = across * (fR - w_R), res_f_L = across * (fL - w_L);
   port.tare(Arm::kRight, res_f_R, tR);
   port.tare(Arm::kLeft, res_f_L, tL);
-  taken_ = Taken{ctx.X_R, ctx.X_L, u};
+  taken_ = Taken{ctx.X_R, ctx.X_L, u, Eigen::Vector3d(0.0, 0.0, -rho_g * hanging_right_m_),
+                 Eigen::Vector3d(0.0, 0.0, -rho_g * hanging_left_m_)};
   std::snprintf(buf, sizeof buf,
                 "wrists re-zeroed on the straight DLO: right [%.3f %.3f %.3f] N [%.4f %.4f %.4f] N m, left [%.3f %.3f "
                 "%.3f] N [%.4f %.4f %.4f] N m taken off",

@@ -27,10 +27,21 @@ namespace capstan::engine {
 class WristTare {
  public:
   enum class Result { kRunning, kDone };
-  /// Where the wrists were re-zeroed: the TCPs and the gripper line then.
+  /// Where the wrists were re-zeroed: the TCPs and the gripper line then,
+  /// and the pull taken for each end hanging beyond its grasp (a free end:
+  /// its weight, straight down).
   struct Taken {
     Eigen::Isometry3d X_R = Eigen::Isometry3d::Identity(), X_L = Eigen::Isometry3d::Identity();
     Eigen::Vector3d u = Eigen::Vector3d::UnitY();  ///< from the right TCP to the left
+    Eigen::Vector3d hanging_R_N = Eigen::Vector3d::Zero(), hanging_L_N = Eigen::Vector3d::Zero();
+    const Eigen::Isometry3d& pose(Arm arm) const { return arm == Arm::kLeft ? X_L : X_R; }
+    /// What should also have been taken off a wrist, in {B} at the tare,
+    /// had its end been known to pull `hanging_pull_B` [N]: the difference
+    /// across the gripper line (along it nothing was taken off).
+    Eigen::Vector3d missedOff(Arm arm, const Eigen::Vector3d& hanging_pull_B) const {
+      const Eigen::Vector3d& taken_for = arm == Arm::kLeft ? hanging_L_N : hanging_R_N;
+      return (Eigen::Matrix3d::Identity() - u * u.transpose()) * (taken_for - hanging_pull_B);
+    }
   };
 
   WristTare(const ModelParams& model, const PipelineParams& pipeline) : model_(model), pipeline_(pipeline) {}

@@ -261,6 +261,7 @@ TEST(FixtureBehaviour, ASlackEndAtTheTareIsReZeroedAgainAndTheEstimateMovedBack)
     taken.X_R.translation() = r.scene.p_R + V(0.0, kNearer_m, 0.0);
     taken.X_L.translation() = r.scene.p_L + V(0.0, kNearer_m, 0.0);
     taken.u = V::UnitY();
+    taken.hanging_L_N = V(0.0, 0.0, -r.rho_g() * kHanging_m);  // taken for a free end
     const Eigen::Matrix3d R_tare =
         mode == 3 ? Eigen::AngleAxisd(0.5, V(1, 2, 0).normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
     taken.X_R.linear() = taken.X_L.linear() = R_tare;

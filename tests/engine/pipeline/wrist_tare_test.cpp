@@ -80,6 +80,25 @@ TEST(WristTare, TakesTheResidualAcrossTheLineAndTheTorqueOffEachWrist) {
   EXPECT_LT((r.tare.taken()->X_R.translation() - r.scene.p_R).norm(), 1e-12);
   EXPECT_LT((r.tare.taken()->X_L.translation() - r.scene.p_L).norm(), 1e-12);
   EXPECT_LT((r.tare.taken()->u - (r.scene.p_L - r.scene.p_R).normalized()).norm(), 1e-12);
+  // Nothing hangs beyond the grasps here (setDlo): no pull taken for an end.
+  EXPECT_EQ(r.tare.taken()->hanging_R_N, V::Zero());
+  EXPECT_EQ(r.tare.taken()->hanging_L_N, V::Zero());
+}
+
+// The end beyond a grasp is taken for a free one, its weight straight down;
+// had it pulled otherwise, what was missed is that difference across the line.
+TEST(WristTare, TakesAnEndBeyondAGraspForAFreeOneAndSaysWhatAnotherPullMissed) {
+  Rig r;
+  r.tare.setDlo(0.30, 0.10, 0.20);
+  r.runUntilDone(r.scene.straight());
+  ASSERT_TRUE(r.tare.taken());
+  const double rho_g = r.params.model.weightPerLength_N_per_m();
+  EXPECT_LT((r.tare.taken()->hanging_R_N - V(0, 0, -rho_g * 0.10)).norm(), 1e-15);
+  EXPECT_LT((r.tare.taken()->hanging_L_N - V(0, 0, -rho_g * 0.20)).norm(), 1e-15);
+  // Half the left end's weight held elsewhere, and a pull along y (the line): only z is missed.
+  const V other(0.0, 0.02, -rho_g * 0.10);
+  EXPECT_LT((r.tare.taken()->missedOff(Arm::kLeft, other) - V(0, 0, -rho_g * 0.10)).norm(), 1e-15);
+  EXPECT_EQ(r.tare.taken()->pose(Arm::kLeft).translation(), r.tare.taken()->X_L.translation());
 }
 
 TEST(WristTare, LeavesTheWristsAsCalibratedWhenTheDloIsBent) {
