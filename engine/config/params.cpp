@@ -66,6 +66,8 @@ Params readParams(YamlMap& root) {
     p.pipeline.turn_back_fraction = m.numberIn("turn_back_fraction", 0.1, 1.0);
     p.pipeline.probe_turn_rad = m.numberIn("probe_turn_deg", 0.0, 60.0) * kDeg;
     p.pipeline.probe_fresh_lines = m.flag("probe_fresh_lines");
+    p.pipeline.probe_stall_s = m.numberIn("probe_stall_s", 0.0, 30.0);
+    p.pipeline.estimate_when_taut = m.flag("estimate_when_taut");
     p.pipeline.two_peg_refine_s = m.nonNegative("two_peg_refine_s");
     p.pipeline.two_peg_leave_rad = m.numberIn("two_peg_leave_deg", 0.5, 90.0) * kDeg;
     p.pipeline.two_peg_skip_pressed = m.flag("two_peg_skip_pressed");
@@ -172,6 +174,8 @@ std::string toYamlString(const Params& p) {
   out << YAML::Key << "turn_back_fraction" << YAML::Value << p.pipeline.turn_back_fraction;
   out << YAML::Key << "probe_turn_deg" << YAML::Value << p.pipeline.probe_turn_rad / kDeg;
   out << YAML::Key << "probe_fresh_lines" << YAML::Value << p.pipeline.probe_fresh_lines;
+  out << YAML::Key << "probe_stall_s" << YAML::Value << p.pipeline.probe_stall_s;
+  out << YAML::Key << "estimate_when_taut" << YAML::Value << p.pipeline.estimate_when_taut;
   out << YAML::Key << "two_peg_refine_s" << YAML::Value << p.pipeline.two_peg_refine_s;
   out << YAML::Key << "two_peg_leave_deg" << YAML::Value << p.pipeline.two_peg_leave_rad / kDeg;
   out << YAML::Key << "two_peg_skip_pressed" << YAML::Value << p.pipeline.two_peg_skip_pressed;

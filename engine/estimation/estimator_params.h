@@ -99,6 +99,17 @@ struct PipelineParams {
   /// (ours): the lines from before the turn, and the filter fed by them,
   /// start over as it starts (ContactTracker::restartNearLines).
   bool probe_fresh_lines = true;
+  /// A probe turn whose gripper has not gone on round its circle by half a
+  /// degree for this long stops there, as a turn made in full (ours: the
+  /// arm at the end of its reach, or its joints at their limits, does not
+  /// follow C's command and the turn would wait for the time budget) [s];
+  /// 0: a turn ends only on its angle, the tension or the span test.
+  double probe_stall_s = 2.0;
+  /// The tracker updates a contact's estimate only while both wrists pull
+  /// over half f_d (bothTaut; the one-sensor baseline: its left wrist), as
+  /// it detects contacts (ours): a slack span's line says where the DLO
+  /// sags, not where it bends.
+  bool estimate_when_taut = true;
   /// How long the peg left by the two-peg manoeuvre is refined after it
   /// converged before the arms move on [s].
   double two_peg_refine_s = 1.0;

@@ -116,8 +116,18 @@ void ContactTracker::step(const TickContext& ctx, const Mode& mode, ContactBook&
   // While both wrists line up again (the cable left the contact, or is
   // about to) their lines say nothing of it: no update then, or the filter
   // slides onto the gripper line and its jump reads as a new contact.
+  // Ours (stop 45, pipeline.estimate_when_taut): nor while a span hangs
+  // slack, its wrist pulling under half f_d (bothTaut; the one-sensor
+  // baseline's left wrist alone): its line then says where the DLO sags,
+  // not where it bends, and each such tick counts towards T_n. A probe turn
+  // carried the left gripper to the end of its reach, C's radial row could
+  // not pull it out, and the pull stayed under half f_d for 6.7 s (down to
+  // 0.06 N): the estimate converged 90 mm off any peg, an extra point
+  // (pegs cell 27 of generator seed 23).
+  const bool lines_taut = !pipeline_.estimate_when_taut ||
+                          (kind_ == EstimatorKind::kOneSensor ? ctx.f_L_B.norm() > 0.5 * pipeline_.tension_N : taut);
   if (in_contact_ && book.active >= 0) {
-    if (quiet_ticks_ == 0) estimate(ctx, mode, book, port);
+    if (quiet_ticks_ == 0 && lines_taut) estimate(ctx, mode, book, port);
     book.publishConvergedEstimate();
   }
 }

@@ -27,6 +27,11 @@ constexpr double kMinRadius_m = 0.02;
 constexpr double kSpeedInSweeps = 2.0;
 // Two spans: a turn on each at most.
 constexpr std::size_t kMaxTurns = 2;
+// A turn that has not gone on by this much round its circle within
+// pipeline.probe_stall_s has stalled [rad] (0.5 deg: 0.04 s of the turn's
+// motion at its 0.2 rad/s, 0.2 s with the gripper at 12 mm/s 250 mm from
+// the contact, the farthest of the stalled turns on generator seed 25).
+constexpr double kStallStep_rad = 0.5 / kRadToDeg;
 
 const char* armName(Arm a) { return a == Arm::kRight ? "right" : "left"; }
 }  // namespace
@@ -134,7 +139,8 @@ bool ProbeBehaviour::startTurn(const TickContext& ctx, ContactTracker& tracker, 
   // mm off the peg's contact as the turn began, 20 mm as it ended; the
   // turn's lines alone, recomputed from the log, crossed within 9 mm of it).
   if (pipeline_.probe_fresh_lines) tracker.restartNearLines(book, plan->arm);
-  turns_.push_back({plan->arm, plan->center_B, ctx.pose(plan->arm).translation(), plan->angular_speed_rad_s, 0.0});
+  turns_.push_back(
+      {plan->arm, plan->center_B, ctx.pose(plan->arm).translation(), plan->angular_speed_rad_s, 0.0, 0.0, ctx.t_s});
   turn_back_ = TurnBack(false);
   char buf[224];
   std::snprintf(buf, sizeof buf,
@@ -144,6 +150,17 @@ bool ProbeBehaviour::startTurn(const TickContext& ctx, ContactTracker& tracker, 
                 span ? "the span the test chose" : "the span that adds the most", before, plan->min_eigenvalue);
   book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
   return true;
+}
+
+bool ProbeBehaviour::stalled(const TickContext& ctx) {
+  if (pipeline_.probe_stall_s <= 0.0 || turns_.empty()) return false;
+  Turn& t = turns_.back();
+  const double made = std::abs(angleAboutZ(t.center_B, t.start_B, ctx.pose(t.arm).translation()));
+  if (made >= t.gained_rad + kStallStep_rad) {
+    t.gained_rad = made;
+    t.gained_s = ctx.t_s;
+  }
+  return ctx.t_s - t.gained_s > pipeline_.probe_stall_s;
 }
 
 void ProbeBehaviour::stopTurn(const TickContext& ctx, MotionPort& port) {
@@ -226,12 +243,26 @@ ProbeBehaviour::Result ProbeBehaviour::step(const TickContext& ctx, const Search
   const std::optional<Arm> span = tracker.pendingSpan(book);
   const bool ruled_out = span && !turns_.empty() && *span != turns_.back().arm;
   const bool near_limit = turn_back_.due(ctx, port, pipeline_.turn_back_fraction);
-  if (!near_limit && !ruled_out && !primitiveEnded(port)) return Result::kRunning;
+  const bool ended = primitiveEnded(port);
+  // stalled() keeps the turn's progress: called on every running tick.
+  const bool stall = !near_limit && !ruled_out && !ended && stalled(ctx);
+  if (!near_limit && !ruled_out && !stall && !ended) return Result::kRunning;
+  if (stall) {
+    const Turn& t = turns_.back();
+    std::snprintf(buf, sizeof buf,
+                  "probe: the %s arm has not gone on round its turn for %.1f s, %.0f deg made: it no longer follows "
+                  "C (its reach or its joints' limits), the turn ends there",
+                  armName(t.arm), pipeline_.probe_stall_s, t.gained_rad * kRadToDeg);
+    book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
+  }
   stopTurn(ctx, port);
   if (startTurn(ctx, tracker, book, port)) return Result::kRunning;
   std::snprintf(buf, sizeof buf, "probe: the contact met at %.2f s did not converge in %zu turn%s (%s)", detected_s_,
                 turns_.size(), turns_.size() == 1 ? "" : "s",
-                near_limit ? "tension near the limit" : ruled_out ? "the other span, no turn left" : "turned in full");
+                near_limit  ? "tension near the limit"
+                : ruled_out ? "the other span, no turn left"
+                : stall     ? "stalled"
+                            : "turned in full");
   book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, -1, buf);
   return startReturn(port);
 }

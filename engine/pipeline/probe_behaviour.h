@@ -53,7 +53,8 @@ std::optional<ProbePlan> planProbe(const std::vector<ProbeCandidate>& candidates
 /// the estimate converges (within 2 T_c1 of the chain's end it is that
 /// contact itself, seen through its wrap, and dropped); a span the test
 /// rules out mid-turn, or a turn
-/// that ends without convergence, hands over to the other span once. Then
+/// that ends without convergence or stalls (its arm no longer follows C,
+/// pipeline.probe_stall_s), hands over to the other span once. Then
 /// the arms circle back to where the leg ended and the search goes on; a
 /// contact still unestimated is said (one event: when it was met, what was
 /// tried).
@@ -86,7 +87,12 @@ class ProbeBehaviour {
     Eigen::Vector3d start_B = Eigen::Vector3d::Zero();  // the gripper as the turn started [m]
     double speed_rad_s = 0.0;
     double spanned_rad = 0.0;
+    double gained_rad = 0.0;  // the most of the turn made so far, unsigned [rad]
+    double gained_s = 0.0;    // when it last grew by kStallStep (or the turn started) [s]
   };
+  /// Whether the running turn has stalled (pipeline.probe_stall_s): its
+  /// gripper has not gone on round the circle by half a degree for that long.
+  bool stalled(const TickContext& ctx);
   enum class Phase { kTurn, kReturn };
 
   EstimatorParams estimator_;

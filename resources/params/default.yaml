@@ -60,6 +60,8 @@ pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
   probe_turn_deg: 20.05352282957881  # a leg ending on an unestimated chained contact first turns the
                                     # near span this far about it (2x triangulation_spread; 0: no probe)
   probe_fresh_lines: true           # each probe turn estimates the contact from its own near lines only
+  estimate_when_taut: true          # a contact's estimate is updated only while both wrists pull over half f_d
+  probe_stall_s: 2.0                # a probe turn whose gripper has not gone on 0.5 deg round its circle this long stops there [s] (0: never)
   two_peg_refine_s: 1.0             # the peg left by the two-peg manoeuvre is refined this long [s]
   two_peg_skip_pressed: true        # the two-peg manoeuvre's first hold is skipped after a C stopped near the tension limit
   two_peg_hold_check: true          # the first hold's point is dropped if over T_c1/2 from the pressing span's lines' crossing

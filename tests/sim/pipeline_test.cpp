@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <numbers>
+#include <utility>
 
 namespace capstan::sim {
 namespace {
@@ -29,6 +30,28 @@ Scenario paperCell(const char* config) {
 
 // The paper's simulated figure of a configuration's contact [mm].
 Eigen::Vector3d paper(const char* config, int contact) { return *eval::paperSimulatedErrorMm(config, contact); }
+
+// A run's failures, each "mode: detail; " (for a failed expectation's message).
+std::string failuresOf(const runner::RunResult& r) {
+  std::string why;
+  for (const auto& f : r.verdict.failures) why += std::string(eval::toString(f.mode)) + ": " + f.detail + "; ";
+  return why;
+}
+
+// One run of the two-sensor pipeline, seed 1, with the operator's knowledge.
+runner::RunResult operatorRun(const Scenario& sc, const engine::Params& params) {
+  return runPipeline(sc, params, 1u, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kOperator);
+}
+
+// The cell run with the production parameters, then with `turn_off`
+// applied to them (a switch off): {on, off}.
+template <class F>
+std::pair<runner::RunResult, runner::RunResult> runOnAndOff(const Scenario& sc, F turn_off) {
+  engine::Params params = engine::loadParams(engine::defaultParamsPath());
+  runner::RunResult on = operatorRun(sc, params);
+  turn_off(params.pipeline);
+  return {std::move(on), operatorRun(sc, params)};
+}
 
 
 struct Case {
@@ -92,9 +115,7 @@ TEST(PipelineEndToEnd, WithTheOperatorsKnowledgeEveryContactIsFoundOnceAndWithin
   for (const char* config : {"config1", "config3", "config4"}) {
     const Scenario sc = loadScenario(scenarioPath(config));
     const runner::RunResult r = runPipeline(sc, params, 2u, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kOperator);
-    std::string why;
-    for (const auto& f : r.verdict.failures) why += std::string(eval::toString(f.mode)) + ": " + f.detail + "; ";
-    EXPECT_TRUE(r.verdict.success) << config << ": " << why;
+    EXPECT_TRUE(r.verdict.success) << config << ": " << failuresOf(r);
     bool tared = false;
     for (const auto& e : r.events) tared = tared || (e.kind == engine::PipelineEvent::Kind::kTared && e.text.find("re-zeroed") != std::string::npos);
     EXPECT_TRUE(tared) << config << ": the wrists were not re-zeroed";
@@ -218,24 +239,58 @@ TEST(PipelineEndToEnd, RoutingInASlotKeepsItsTwoBilateralPoints) {
 // missed (stop 40's code on this cell).
 TEST(PipelineEndToEnd, TheProbesOwnLinesLocateAPegMetPastAHookAtTheLegsEnd) {
   const Scenario sc = generateCell(CellFamily::kMixed, 21, 33);
-  engine::Params params = engine::loadParams(engine::defaultParamsPath());
-  ASSERT_TRUE(params.pipeline.probe_fresh_lines);
+  ASSERT_TRUE(engine::loadParams(engine::defaultParamsPath()).pipeline.probe_fresh_lines);
   const auto probeEnds = [](const runner::RunResult& r, const char* what) {
     int n = 0;
     for (const auto& e : r.events) n += e.text.rfind("probe: ", 0) == 0 && e.text.find(what) != std::string::npos ? 1 : 0;
     return n;
   };
-  const runner::RunResult fresh = runPipeline(sc, params, 1u, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kOperator);
-  params.pipeline.probe_fresh_lines = false;
-  const runner::RunResult mixed = runPipeline(sc, params, 1u, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kOperator);
-  std::string why;
-  for (const auto& f : fresh.verdict.failures) why += std::string(eval::toString(f.mode)) + ": " + f.detail + "; ";
-  EXPECT_TRUE(fresh.verdict.success) << why;
+  const auto [fresh, mixed] = runOnAndOff(sc, [](engine::PipelineParams& p) { p.probe_fresh_lines = false; });
+  EXPECT_TRUE(fresh.verdict.success) << failuresOf(fresh);
   EXPECT_EQ(probeEnds(fresh, "into the probe"), 1);
   EXPECT_EQ(probeEnds(fresh, "did not converge"), 0);
   EXPECT_FALSE(mixed.verdict.success);
   EXPECT_EQ(probeEnds(mixed, "into the probe"), 0);
   EXPECT_EQ(probeEnds(mixed, "did not converge"), 1);
+}
+
+// Pegs cell 21 of generator seed 25, with the operator's knowledge: the
+// forward leg's "new contact" past the first peg is that peg round its
+// wrap, and the probe's turn carries the right gripper out to the end of
+// its reach (x 581 mm), where it stops following C at 15 deg of the 20.
+// With the stall check the turn ends 2 s later, the left span's turn
+// follows, and the backward leg finds the second peg, behind the start;
+// without it the turn waited for the time budget and the peg was missed
+// (stop 44's code on this cell).
+TEST(PipelineEndToEnd, AProbeTurnWhoseArmStopsAtItsReachEndsAndTheSearchGoesOn) {
+  const Scenario sc = generateCell(CellFamily::kPegs, 25, 21);
+  ASSERT_GT(engine::loadParams(engine::defaultParamsPath()).pipeline.probe_stall_s, 0.0);
+  const auto saying = [](const runner::RunResult& r, const char* what) {
+    return std::count_if(r.events.begin(), r.events.end(),
+                         [what](const auto& e) { return e.text.find(what) != std::string::npos; });
+  };
+  const auto [stall, wait] = runOnAndOff(sc, [](engine::PipelineParams& p) { p.probe_stall_s = 0.0; });
+  EXPECT_TRUE(stall.verdict.success) << failuresOf(stall);
+  EXPECT_EQ(saying(stall, "no longer follows C"), 1);
+  EXPECT_EQ(saying(stall, "time budget"), 0);
+  EXPECT_FALSE(wait.verdict.success);
+  EXPECT_EQ(saying(wait, "no longer follows C"), 0);
+  EXPECT_EQ(saying(wait, "used in probe"), 1);
+}
+
+// Pegs cell 27 of generator seed 23, with the operator's knowledge: the
+// probe's turn carries the left gripper to the end of its reach and the
+// left span hangs slack for 6.7 s. Estimated only while both spans are
+// taut, every peg is found once; estimated on the slack ticks too, the
+// chained contact converged 90 mm off any peg, an extra point (stop 44's
+// code on this cell).
+TEST(PipelineEndToEnd, ASlackSpanDoesNotPlaceAChainedContact) {
+  const Scenario sc = generateCell(CellFamily::kPegs, 23, 27);
+  ASSERT_TRUE(engine::loadParams(engine::defaultParamsPath()).pipeline.estimate_when_taut);
+  const auto [taut, slack] = runOnAndOff(sc, [](engine::PipelineParams& p) { p.estimate_when_taut = false; });
+  EXPECT_TRUE(taut.verdict.success) << failuresOf(taut);
+  ASSERT_FALSE(slack.verdict.success);
+  EXPECT_EQ(slack.verdict.failures.front().mode, eval::FailureMode::kExtra) << failuresOf(slack);
 }
 
 TEST(PipelineEndToEnd, APointHoldsOnceTheDloWrapsIt) {

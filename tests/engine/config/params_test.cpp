@@ -76,7 +76,8 @@ TEST(Params, TheTwoPegLeaveAngleIsTenDegreesAndOneBelowHalfADegreeIsRejected) {
 
 // The pipeline's switches: the two-peg skip and first-hold check, the
 // probe's fresh lines, the search leg's retry after a turn-back and its
-// turn-back re-armed on each leg, and the fixture's slack end re-zeroed.
+// turn-back re-armed on each leg, the fixture's slack end re-zeroed, and
+// the estimate updated only while both spans are taut.
 TEST(Params, ThePipelinesSwitchesAreOnRoundTripOffAndANonBooleanIsRejected) {
   const std::pair<const char*, bool PipelineParams::*> switches[] = {
       {"two_peg_skip_pressed", &PipelineParams::two_peg_skip_pressed},
@@ -84,7 +85,8 @@ TEST(Params, ThePipelinesSwitchesAreOnRoundTripOffAndANonBooleanIsRejected) {
       {"probe_fresh_lines", &PipelineParams::probe_fresh_lines},
       {"turn_back_retry", &PipelineParams::turn_back_retry},
       {"turn_back_rearm_per_leg", &PipelineParams::turn_back_rearm_per_leg},
-      {"fixture_slack_tare", &PipelineParams::fixture_slack_tare}};
+      {"fixture_slack_tare", &PipelineParams::fixture_slack_tare},
+      {"estimate_when_taut", &PipelineParams::estimate_when_taut}};
   for (const auto& [name, member] : switches) {
     Params p = loadParams(defaultParamsPath());
     EXPECT_TRUE(p.pipeline.*member) << name;
@@ -93,6 +95,14 @@ TEST(Params, ThePipelinesSwitchesAreOnRoundTripOffAndANonBooleanIsRejected) {
     expectError(withLine(defaultText(), name, std::string(name) + ": sometimes"),
                 {"bad.yaml", std::string("pipeline.") + name, "sometimes"});
   }
+}
+
+TEST(Params, TheProbeStallTimeIsTwoSecondsRoundTripsAndANegativeOneIsRejected) {
+  Params p = loadParams(defaultParamsPath());
+  EXPECT_DOUBLE_EQ(p.pipeline.probe_stall_s, 2.0);
+  p.pipeline.probe_stall_s = 0.0;  // never
+  EXPECT_DOUBLE_EQ(parseParams(toYamlString(p), "roundtrip").pipeline.probe_stall_s, 0.0);
+  expectError(withLine(defaultText(), "probe_stall_s", "probe_stall_s: -1"), {"bad.yaml", "pipeline.probe_stall_s", "-1"});
 }
 
 TEST(Params, TheLegExtensionIsFifteenMillimetresAndOneOverFiveCentimetresIsRejected) {

@@ -557,6 +557,39 @@ TEST(ContactTracker, ADloHangingSlackThroughALegHasLeftItsContacts) {
   EXPECT_EQ(said, 1);
 }
 
+// A contact met on peg 1 (3 ticks); then both spans hang slack (0.05 N,
+// under half f_d) with their pulls pointing at another place (where a
+// slack DLO sags, not where it bends). With pipeline.estimate_when_taut
+// the estimate waits, and converges on peg 1 once the spans are taut
+// again. Without it the slack ticks, each weighed by its small pull, moved
+// the estimate little but counted towards T_n: it converged on what 3
+// taut ticks said, during the slack.
+TEST(ContactTracker, ASlackSpansLinesDoNotUpdateTheEstimate) {
+  const V other(0.43, 0.02, 0.03);
+  for (const bool when_taut : {true, false}) {
+    SCOPED_TRACE(when_taut);
+    Params p = test::defaultParams();
+    ASSERT_TRUE(p.pipeline.estimate_when_taut);
+    p.pipeline.estimate_when_taut = when_taut;
+    Rig r(p);
+    r.run(3, r.peg(kPeg1));
+    ASSERT_TRUE(r.tracker.inContact());
+    ASSERT_EQ(countEvents(r.book.events, K::kConverged), 0);
+    const double tension = r.scene.tension_N;
+    r.scene.tension_N = 0.05;
+    r.run(150, r.peg(other));
+    EXPECT_EQ(countEvents(r.book.events, K::kConverged), when_taut ? 0 : 1);
+    if (when_taut) {
+      r.scene.tension_N = tension;
+      const int ticks = r.runUntil(K::kConverged, 200, r.peg(kPeg1));
+      EXPECT_GT(ticks, 0);
+      EXPECT_GT(3 + ticks, r.params.estimator.T_n);  // the taut ticks alone count
+      ASSERT_GE(r.book.active, 0);
+      EXPECT_LT((r.book.contacts[r.book.active].estimate_B - kPeg1).norm(), 1e-3);
+    }
+  }
+}
+
 TEST(ContactTracker, ReleaseBeforeConvergenceDropsTheRecord) {
   // A touch shorter than T_n ticks, then the DLO straight again: nothing to
   // keep. (Fails today: the filter runs on through the release count on the

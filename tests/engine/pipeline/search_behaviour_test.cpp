@@ -4,6 +4,8 @@
 
 #include "engine/pipeline/search_behaviour.h"
 
+#include "engine/pipeline/probe_behaviour.h"
+#include "engine/primitives/circle_around.h"
 #include "engine/primitives/coordinated_move.h"
 #include "fake_port.h"
 
@@ -512,6 +514,57 @@ TEST(SearchBehaviour, ALegEndingWithASpanBentOffTheChainProbesIt) {
   EXPECT_TRUE(r.tracker.chainedPending(r.book));
   EXPECT_EQ(r.tracker.pendingSpan(r.book), Arm::kLeft);
   EXPECT_EQ(r.search.leg(), +1);  // not reversed yet
+}
+
+// The probe's turn of that span (here for the search's rig, which brings
+// the leg to the probe): C of the left arm about the guess, the left
+// wrist's pull kept as it was when the turn started, so its lines never
+// cross and the estimate never converges. With the left gripper kept still
+// (an arm at the end of its reach does not follow C) the turn ends once it
+// has made no half degree for probe_stall_s, says so, and the probe turns
+// back; with the gripper going round the circle (2.5 deg/s) it runs on, and
+// with the stall check off a still gripper waits.
+TEST(ProbeBehaviour, ATurnWhoseArmStopsEndsAfterTheStallTime) {
+  for (const char* mode : {"still", "going round", "check off"}) {
+    SCOPED_TRACE(mode);
+    Params p = test::defaultParams();
+    ASSERT_DOUBLE_EQ(p.pipeline.probe_stall_s, 2.0);
+    if (std::string(mode) == "check off") p.pipeline.probe_stall_s = 0.0;
+    Rig r(p);
+    fixedOnPegAtLegEnd(r);
+    const V end = *r.book.chain_end_L;
+    ASSERT_EQ(r.endLeg([&] { return leftBentOff(r, end); }), R::kProbe);
+    ProbeBehaviour probe(p.estimator, p.pipeline);
+    probe.start(r.ctx(leftBentOff(r, end)), r.tracker, r.book, r.port);
+    r.port.tick(r.ctx(leftBentOff(r, end)));
+    const auto* c = r.port.activeAs<CircleAround>();
+    ASSERT_NE(c, nullptr);
+    ASSERT_EQ(c->params().mover, Arm::kLeft);
+    const V centre = c->params().center_B;
+    const double step_rad = c->params().angle_rad * 0.05 / 100.0;  // a twentieth of the turn per 100 ticks
+    const double t0 = r.scene.t_s;
+    double stalled_s = -1.0;
+    const V f_L = leftBentOff(r, end).f_L_B;  // kept: parallel lines, which never cross
+    for (int k = 0; k < 1000 && stalled_s < 0.0; ++k) {  // 4 s
+      if (std::string(mode) == "going round") {
+        r.scene.p_L = centre + Eigen::AngleAxisd(step_rad, V::UnitZ()) * (r.scene.p_L - centre);
+      }
+      TickContext ctx = r.ctx(leftBentOff(r, end));
+      ctx.f_L_B = f_L;
+      probe.step(ctx, r.search, r.tracker, r.book, r.port);
+      r.port.tick(ctx);
+      r.scene.advance();
+      if (countEventsSaying(r.book.events, "no longer follows C") > 0) stalled_s = ctx.t_s - t0;
+    }
+    if (std::string(mode) == "still") {
+      EXPECT_NEAR(stalled_s, 2.0, 0.02);
+      EXPECT_EQ(countEventsSaying(r.book.events, "did not converge in 1 turn (stalled)"), 1);
+      EXPECT_NE(probe.stateName().find("back to where the leg ended"), std::string::npos) << probe.stateName();
+    } else {
+      EXPECT_LT(stalled_s, 0.0);
+      EXPECT_NE(probe.stateName().find("left span turns"), std::string::npos) << probe.stateName();
+    }
+  }
 }
 
 TEST(SearchBehaviour, WithNoProbeALegEndingWithABentSpanReverses) {
