@@ -561,9 +561,8 @@ TEST(ContactTracker, ADloHangingSlackThroughALegHasLeftItsContacts) {
 // under half f_d) with their pulls pointing at another place (where a
 // slack DLO sags, not where it bends). With pipeline.estimate_when_taut
 // the estimate waits, and converges on peg 1 once the spans are taut
-// again. Without it the slack ticks, each weighed by its small pull, moved
-// the estimate little but counted towards T_n: it converged on what 3
-// taut ticks said, during the slack.
+// again. Without it the slack ticks, each weighed by its small pull,
+// counted towards T_n: it converged during the slack.
 TEST(ContactTracker, ASlackSpansLinesDoNotUpdateTheEstimate) {
   const V other(0.43, 0.02, 0.03);
   for (const bool when_taut : {true, false}) {
