@@ -124,9 +124,10 @@ void ContactTracker::step(const TickContext& ctx, const Mode& mode, ContactBook&
   // not pull it out, and the pull stayed under half f_d for 6.7 s (down to
   // 0.06 N): the estimate converged 90 mm off any peg, an extra point
   // (pegs cell 27 of generator seed 23).
-  const bool lines_taut = !pipeline_.estimate_when_taut ||
-                          (kind_ == EstimatorKind::kOneSensor ? ctx.f_L_B.norm() > 0.5 * pipeline_.tension_N : taut);
   if (in_contact_ && book.active >= 0) {
+    const bool lines_taut =
+        !pipeline_.estimate_when_taut ||
+        (kind_ == EstimatorKind::kOneSensor ? ctx.f_L_B.norm() > 0.5 * pipeline_.tension_N : taut);
     if (quiet_ticks_ == 0 && lines_taut) estimate(ctx, mode, book, port);
     book.publishConvergedEstimate();
   }

@@ -36,6 +36,10 @@ constexpr double kStallStep_rad = 0.5 / kRadToDeg;
 const char* armName(Arm a) { return a == Arm::kRight ? "right" : "left"; }
 }  // namespace
 
+double ProbeBehaviour::Turn::angleMade(const TickContext& ctx) const {
+  return angleAboutZ(center_B, start_B, ctx.pose(arm).translation());
+}
+
 std::optional<ProbePlan> planProbe(const std::vector<ProbeCandidate>& candidates, double turn_rad,
                                    double gripper_speed_m_s, double max_rate_rad_s, double dt_s,
                                    const SafetyLimits& limits) {
@@ -155,7 +159,7 @@ bool ProbeBehaviour::startTurn(const TickContext& ctx, ContactTracker& tracker, 
 bool ProbeBehaviour::stalled(const TickContext& ctx) {
   if (pipeline_.probe_stall_s <= 0.0 || turns_.empty()) return false;
   Turn& t = turns_.back();
-  const double made = std::abs(angleAboutZ(t.center_B, t.start_B, ctx.pose(t.arm).translation()));
+  const double made = std::abs(t.angleMade(ctx));
   if (made >= t.gained_rad + kStallStep_rad) {
     t.gained_rad = made;
     t.gained_s = ctx.t_s;
@@ -166,7 +170,7 @@ bool ProbeBehaviour::stalled(const TickContext& ctx) {
 void ProbeBehaviour::stopTurn(const TickContext& ctx, MotionPort& port) {
   if (turns_.empty()) return;
   Turn& t = turns_.back();
-  t.spanned_rad = angleAboutZ(t.center_B, t.start_B, ctx.pose(t.arm).translation());
+  t.spanned_rad = t.angleMade(ctx);
   if (!primitiveEnded(port)) port.abort("probe: the turn ends");
   port.run(nullptr);  // an aborted C reports failed: it must not stay the active primitive
 }
@@ -243,10 +247,10 @@ ProbeBehaviour::Result ProbeBehaviour::step(const TickContext& ctx, const Search
   const std::optional<Arm> span = tracker.pendingSpan(book);
   const bool ruled_out = span && !turns_.empty() && *span != turns_.back().arm;
   const bool near_limit = turn_back_.due(ctx, port, pipeline_.turn_back_fraction);
-  const bool ended = primitiveEnded(port);
+  const bool over = near_limit || ruled_out || primitiveEnded(port);
   // stalled() keeps the turn's progress: called on every running tick.
-  const bool stall = !near_limit && !ruled_out && !ended && stalled(ctx);
-  if (!near_limit && !ruled_out && !stall && !ended) return Result::kRunning;
+  const bool stall = !over && stalled(ctx);
+  if (!over && !stall) return Result::kRunning;
   if (stall) {
     const Turn& t = turns_.back();
     std::snprintf(buf, sizeof buf,

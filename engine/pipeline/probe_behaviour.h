@@ -89,6 +89,8 @@ class ProbeBehaviour {
     double spanned_rad = 0.0;
     double gained_rad = 0.0;  // the most of the turn made so far, unsigned [rad]
     double gained_s = 0.0;    // when it last grew by kStallStep (or the turn started) [s]
+    /// The angle turned so far about center_B, signed [rad].
+    double angleMade(const TickContext& ctx) const;
   };
   /// Whether the running turn has stalled (pipeline.probe_stall_s): its
   /// gripper has not gone on round the circle by half a degree for that long.
