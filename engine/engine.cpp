@@ -61,6 +61,11 @@ void Engine::tare(Arm arm, const Eigen::Vector3d& force_B, const Eigen::Vector3d
   tareTool(arm == Arm::kRight ? config_.tool_right : config_.tool_left, m.X_BS, m.X_BT.translation(), force_B, torque_B);
 }
 
+void Engine::tareForce(Arm arm, const Eigen::Vector3d& force_B) {
+  const ArmMeasurement& m = arm == Arm::kRight ? snapshot_.measurement.right : snapshot_.measurement.left;
+  tareToolForce(arm == Arm::kRight ? config_.tool_right : config_.tool_left, m.X_BS, force_B);
+}
+
 void Engine::stopPipeline(const std::string& reason) {
   abortPrimitive(reason);
   pipeline_.reset();

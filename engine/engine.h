@@ -82,6 +82,7 @@ class Engine {
     void tare(Arm arm, const Eigen::Vector3d& force_B, const Eigen::Vector3d& torque_B) override {
       e_.tare(arm, force_B, torque_B);
     }
+    void tareForce(Arm arm, const Eigen::Vector3d& force_B) override { e_.tareForce(arm, force_B); }
 
    private:
     Engine& e_;
@@ -90,6 +91,8 @@ class Engine {
   void tickUnsafe(Backend& backend);
   /// MotionPort::tare on this tick's measurement: the arm's bias in {S} takes the residual.
   void tare(Arm arm, const Eigen::Vector3d& force_B, const Eigen::Vector3d& torque_B);
+  /// MotionPort::tareForce: the arm's force bias in {S} takes it.
+  void tareForce(Arm arm, const Eigen::Vector3d& force_B);
   /// Copies the graph, the pipeline's estimate, contacts and new events into
   /// the snapshot at the end of every tick (faulted and e-stopped ones too).
   void publish();

@@ -68,6 +68,8 @@ Params readParams(YamlMap& root) {
     p.pipeline.probe_fresh_lines = m.flag("probe_fresh_lines");
     p.pipeline.probe_stall_s = m.numberIn("probe_stall_s", 0.0, 30.0);
     p.pipeline.estimate_when_taut = m.flag("estimate_when_taut");
+    p.pipeline.drift_tau_s = m.numberIn("drift_tau_s", 0.0, 600.0);
+    p.pipeline.drift_max_N = m.numberIn("drift_max_N", 0.0, 1.0);
     p.pipeline.two_peg_refine_s = m.nonNegative("two_peg_refine_s");
     p.pipeline.two_peg_leave_rad = m.numberIn("two_peg_leave_deg", 0.5, 90.0) * kDeg;
     p.pipeline.two_peg_skip_pressed = m.flag("two_peg_skip_pressed");
@@ -176,6 +178,8 @@ std::string toYamlString(const Params& p) {
   out << YAML::Key << "probe_fresh_lines" << YAML::Value << p.pipeline.probe_fresh_lines;
   out << YAML::Key << "probe_stall_s" << YAML::Value << p.pipeline.probe_stall_s;
   out << YAML::Key << "estimate_when_taut" << YAML::Value << p.pipeline.estimate_when_taut;
+  out << YAML::Key << "drift_tau_s" << YAML::Value << p.pipeline.drift_tau_s;
+  out << YAML::Key << "drift_max_N" << YAML::Value << p.pipeline.drift_max_N;
   out << YAML::Key << "two_peg_refine_s" << YAML::Value << p.pipeline.two_peg_refine_s;
   out << YAML::Key << "two_peg_leave_deg" << YAML::Value << p.pipeline.two_peg_leave_rad / kDeg;
   out << YAML::Key << "two_peg_skip_pressed" << YAML::Value << p.pipeline.two_peg_skip_pressed;

@@ -110,6 +110,12 @@ struct PipelineParams {
   /// it detects contacts (ours): a slack span's line says where the DLO
   /// sags, not where it bends.
   bool estimate_when_taut = true;
+  /// The wrists' drift across the gripper line is taken off while the DLO
+  /// hangs free and taut before the first contact, with this time constant
+  /// (ours, WristDrift) [s]; 0: the tare at the start stands.
+  double drift_tau_s = 5.0;
+  /// The most WristDrift takes off a wrist in all since the tare [N].
+  double drift_max_N = 0.02;
   /// How long the peg left by the two-peg manoeuvre is refined after it
   /// converged before the arms move on [s].
   double two_peg_refine_s = 1.0;

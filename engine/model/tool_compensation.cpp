@@ -25,6 +25,11 @@ void tareTool(ToolParams& tool, const Eigen::Isometry3d& X_BS, const Eigen::Vect
   tool.torque_bias_Nm += R_SB * (torque_B + (p_BT - X_BS.translation()).cross(force_B));
 }
 
+void tareToolForce(ToolParams& tool, const Eigen::Isometry3d& X_BS, const Eigen::Vector3d& force_B) {
+  if (!force_B.allFinite()) return;
+  tool.force_bias_N += X_BS.rotation().transpose() * force_B;
+}
+
 Eigen::Vector3d elasticaLineShift(double EI_Nm2, const Eigen::Vector3d& f, const Eigen::Vector3d& f_other) {
   constexpr double kMinPull_N = 0.1;
   if (!(EI_Nm2 > 0.0) || f.norm() < kMinPull_N || f_other.norm() < kMinPull_N) return Eigen::Vector3d::Zero();

@@ -40,6 +40,9 @@ CableWrench compensateTool(const Wrench& w_S, const Eigen::Isometry3d& X_BS, con
 /// residuals leave the tool as it was.
 void tareTool(ToolParams& tool, const Eigen::Isometry3d& X_BS, const Eigen::Vector3d& p_BT,
               const Eigen::Vector3d& force_B, const Eigen::Vector3d& torque_B);
+/// A force bias alone: b_f takes R_SB df, b_tau stays (the sensor's own
+/// force reading was off; WristDrift). Non-finite: the tool as it was.
+void tareToolForce(ToolParams& tool, const Eigen::Isometry3d& X_BS, const Eigen::Vector3d& force_B);
 
 /// The DLO's pull on a gripper turned along its span's chord (Algorithm 2,
 /// line 3's weight compensation): the tension at the gripper tilts down from

@@ -127,11 +127,11 @@ class ContactTracker {
   /// contact (NearLineTriangulation::planarInformation; zero for a span the
   /// test ruled out).
   Eigen::Matrix2d nearInformation(const ContactBook& book, Arm span) const;
-
- private:
   /// Each wrist's pull off the gripper line in the board's plane (the
   /// right one's off R -> L, the left one's off L -> R) [rad].
   static std::pair<double, double> wristAngles(const TickContext& ctx);
+
+ private:
   void estimate(const TickContext& ctx, const Mode& mode, ContactBook& book, MotionPort& port);
   void insertContactPoint(const TickContext& ctx, ContactBook& book, MotionPort& port, ContactRecord& rec);
   /// Which span a new contact bent, from the evidence of the motion (ours):

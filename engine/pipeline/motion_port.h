@@ -28,6 +28,10 @@ class MotionPort {
   /// and `torque_B` [N m] about the TCP, in {B} at the wrist's present pose
   /// (re-zeroing the sensor there; WristTare).
   virtual void tare(Arm arm, const Eigen::Vector3d& force_B, const Eigen::Vector3d& torque_B) = 0;
+  /// Takes a force bias off an arm's sensor from this tick on: `force_B`
+  /// [N] in {B} at the wrist's present pose; the sensor's torque bias stays,
+  /// so the TCP's torque loses the force's moment too (WristDrift).
+  virtual void tareForce(Arm arm, const Eigen::Vector3d& force_B) = 0;
 };
 
 /// No primitive, or the active one no longer runs.

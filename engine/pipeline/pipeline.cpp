@@ -54,6 +54,7 @@ Pipeline::Pipeline(const ModelParams& model, const EstimatorParams& estimator, c
       book_(estimator),
       tracker_(model, estimator, pipeline, kind),
       tare_(model, pipeline),
+      drift_(pipeline),
       fixture_(model, pipeline),
       search_(estimator, pipeline),
       two_pegs_(model, estimator, pipeline),
@@ -129,6 +130,7 @@ void Pipeline::fail(const TickContext& ctx, const std::string& why) {
 }
 
 void Pipeline::finish(const TickContext& ctx) {
+  drift_.close(ctx, book_);  // a search that met nothing followed the drift to its end
   state_ = State::kDone;
   book_.events.push(PipelineEvent::Kind::kDone, ctx.t_s, -1, "pipeline done");
 }
@@ -198,6 +200,19 @@ void Pipeline::step(const TickContext& ctx, MotionPort& port) {
     endOnBudget(ctx, port);
     return;
   }
+  if (state_ == State::kFixture || state_ == State::kSearch) {
+    // Before the first contact the DLO hangs straight between the grippers:
+    // the wrists' drift since the tare is what pulls across the line. It is
+    // taken off once the fixture check found no fixture.
+    const auto [a_R, a_L] = ContactTracker::wristAngles(ctx);
+    const double lined_up = 0.5 * pipeline_.contact_angle_rad;
+    const bool contact = !book_.contacts.empty() || book_.active >= 0 || tracker_.inContact();
+    const bool free_taut = tare_.taken() && bothTaut(ctx.f_R_B, ctx.f_L_B, pipeline_.tension_N) && a_R < lined_up &&
+                           a_L < lined_up;
+    drift_.step(ctx, contact, free_taut, state_ == State::kSearch, book_, port);
+  } else if (state_ != State::kTension && state_ != State::kTare) {
+    drift_.close(ctx, book_);  // the search handed over (two pegs, the probe, the route)
+  }
   switch (state_) {
     case State::kTension: {
       ++tension_ticks_;
@@ -224,6 +239,7 @@ void Pipeline::step(const TickContext& ctx, MotionPort& port) {
       if (pipeline_.tare_s > 0.0) {
         state_ = State::kTare;
         tare_.start();
+        drift_.start();
         break;
       }
       state_ = State::kFixture;

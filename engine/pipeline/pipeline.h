@@ -8,6 +8,7 @@
 #include "engine/pipeline/route_behaviour.h"
 #include "engine/pipeline/search_behaviour.h"
 #include "engine/pipeline/two_peg_behaviour.h"
+#include "engine/pipeline/wrist_drift.h"
 #include "engine/pipeline/wrist_tare.h"
 
 #include <optional>
@@ -64,6 +65,8 @@ class Pipeline {
   const ContactRecord* active() const { return book_.activeRecord(); }
   const ContactEstimator& estimator() const { return book_.est; }
   const ConvergenceMonitor& monitor() const { return book_.mon; }
+  /// The wrists' drift followed before the first contact (WristDrift).
+  const WristDrift& drift() const { return drift_; }
   /// This tick's estimate of a converged contact not yet fixed (the sample
   /// the error metrics average), if the filter made one.
   const std::optional<ConvergedEstimate>& convergedEstimate() const { return book_.converged_estimate; }
@@ -91,6 +94,7 @@ class Pipeline {
   ContactBook book_;
   ContactTracker tracker_;
   WristTare tare_;
+  WristDrift drift_;
   FixtureBehaviour fixture_;
   SearchBehaviour search_;
   TwoPegBehaviour two_pegs_;

@@ -14,7 +14,7 @@ struct PipelineEvent {
   enum class Kind { kStarted, kContactDetected, kContactLost, kConverged, kNewContact, kTwoPegs, kFixed,
                     kClassified, kFixtureDetected, kRecovery, kDone, kFailed,
                     kHeld,    ///< p_i holds as the DLO wraps it (EstimatorParams::hold_bend_rad)
-                    kTared };  ///< the wrists re-zeroed on the straight DLO, or why not (WristTare)
+                    kTared };  ///< a wrist re-zeroed: on the straight DLO or why not (WristTare), for the fixture's slack end, the drift (WristDrift)
   Kind kind = Kind::kStarted;
   double t_s = 0.0;
   int point_id = -1;       ///< the graph point it concerns, -1 none.

@@ -61,6 +61,8 @@ pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
                                     # near span this far about it (2x triangulation_spread; 0: no probe)
   probe_fresh_lines: true           # each probe turn estimates the contact from its own near lines only
   estimate_when_taut: true          # a contact's estimate is updated only while both wrists pull over half f_d
+  drift_tau_s: 5.0                  # the wrists' drift across the gripper line is taken off with this time constant while the DLO hangs free before the first contact [s] (0: never)
+  drift_max_N: 0.02                 # and at most this much in all per wrist [N]
   probe_stall_s: 2.0                # a probe turn whose gripper has not gone on 0.5 deg round its circle this long stops there [s] (0: never)
   two_peg_refine_s: 1.0             # the peg left by the two-peg manoeuvre is refined this long [s]
   two_peg_skip_pressed: true        # the two-peg manoeuvre's first hold is skipped after a C stopped near the tension limit

@@ -414,11 +414,16 @@ TEST(Offscreen, RendersTheSceneWithoutADisplay) {
   EXPECT_NE(QImage(QString::fromStdString(top)), img);
 }
 
+// The reference was made of stop 45's run (the wrists' drift unfollowed:
+// stop 46's follow moves the run at 60 s by a phase); the test is of the
+// drawing, not the pipeline.
 TEST(Console, TheSceneMatchesItsReferenceImage) {
   const sim::Scenario sc = sim::loadScenario(sim::scenarioPath("config1"));
   const auto robot = engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath());
   sim::SimBackend backend(sc, robot);
-  engine::Engine eng(robot, sim::engineConfig(sc, engine::loadParams(engine::defaultParamsPath()), sim::Knowledge::kPerfect));
+  engine::Params params = engine::loadParams(engine::defaultParamsPath());
+  params.pipeline.drift_tau_s = 0.0;
+  engine::Engine eng(robot, sim::engineConfig(sc, params, sim::Knowledge::kPerfect));
   eng.startPipeline();
   engine::RunDriver driver(eng, backend);
   eval::ContactScorer scorer;  // the active estimate's truth marker

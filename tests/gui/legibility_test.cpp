@@ -86,12 +86,22 @@ TEST(Legibility, TheStatusSaysThePhaseTheLegAndTheContactBeingEstimated) {
 
 // Configuration 1, 60 s into the pipeline (lowered, wrapped on the pegs),
 // shown once by a window.
+// The console's scenes at 60 s of configuration 1 as their references were
+// made: with the wrists' drift unfollowed (pipeline.drift_tau_s 0, stop 45's
+// run), which the follow of stop 46 moves by a phase (the grippers 26 mm
+// further on at 60 s). They test the drawing, not the pipeline.
+engine::Params stop45Params() {
+  engine::Params p = engine::loadParams(engine::defaultParamsPath());
+  p.pipeline.drift_tau_s = 0.0;
+  return p;
+}
+
 struct AtSixtySeconds {
   AtSixtySeconds()
       : sc(sim::loadScenario(sim::scenarioPath("config1"))),
         robot(engine::RobotModel::loadUrdf(engine::RobotModel::defaultUrdfPath())),
         backend(sc, robot),
-        eng(robot, sim::engineConfig(sc, engine::loadParams(engine::defaultParamsPath()), sim::Knowledge::kPerfect)) {
+        eng(robot, sim::engineConfig(sc, stop45Params(), sim::Knowledge::kPerfect)) {
     eng.startPipeline();
     engine::RunDriver driver(eng, backend);
     eval::ContactScorer scorer;

@@ -105,6 +105,19 @@ TEST(Params, TheProbeStallTimeIsTwoSecondsRoundTripsAndANegativeOneIsRejected) {
   expectError(withLine(defaultText(), "probe_stall_s", "probe_stall_s: -1"), {"bad.yaml", "pipeline.probe_stall_s", "-1"});
 }
 
+TEST(Params, TheDriftsTimeConstantAndBoundRoundTripAndOutOfRangeOnesAreRejected) {
+  Params p = loadParams(defaultParamsPath());
+  EXPECT_DOUBLE_EQ(p.pipeline.drift_tau_s, 5.0);
+  EXPECT_DOUBLE_EQ(p.pipeline.drift_max_N, 0.02);
+  p.pipeline.drift_tau_s = 0.0;  // never
+  p.pipeline.drift_max_N = 0.05;
+  const Params back = parseParams(toYamlString(p), "roundtrip");
+  EXPECT_DOUBLE_EQ(back.pipeline.drift_tau_s, 0.0);
+  EXPECT_DOUBLE_EQ(back.pipeline.drift_max_N, 0.05);
+  expectError(withLine(defaultText(), "drift_tau_s", "drift_tau_s: -5"), {"bad.yaml", "pipeline.drift_tau_s", "-5"});
+  expectError(withLine(defaultText(), "drift_max_N", "drift_max_N: 2"), {"bad.yaml", "pipeline.drift_max_N", "2"});
+}
+
 TEST(Params, TheLegExtensionIsFifteenMillimetresAndOneOverFiveCentimetresIsRejected) {
   EXPECT_DOUBLE_EQ(loadParams(defaultParamsPath()).pipeline.leg_extension_m, 0.015);
   expectError(withLine(defaultText(), "leg_extension_m", "leg_extension_m: 0.06"),

@@ -40,11 +40,13 @@ class FakePort : public MotionPort {
   void tare(Arm arm, const Eigen::Vector3d& force_B, const Eigen::Vector3d& torque_B) override {
     tares.push_back({arm, force_B, torque_B});
   }
+  void tareForce(Arm arm, const Eigen::Vector3d& force_B) override { force_tares.push_back({arm, force_B, Eigen::Vector3d::Zero()}); }
   struct Tare {
     Arm arm;
     Eigen::Vector3d force_B, torque_B;
   };
   std::vector<Tare> tares;  ///< what tare() was given, in order.
+  std::vector<Tare> force_tares;  ///< what tareForce() was given (torque_B zero), in order.
 
   /// The engine's part of a tick after the pipeline: start a pending primitive, step it.
   ArmTwists tick(const TickContext& ctx) {
