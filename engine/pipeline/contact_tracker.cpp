@@ -138,10 +138,9 @@ std::pair<double, double> ContactTracker::wristAngles(const TickContext& ctx) {
   return {planarAngle(ctx.f_R_B, u), planarAngle(ctx.f_L_B, -u)};
 }
 
-bool ContactTracker::linedUp(const TickContext& ctx) const {
+bool ContactTracker::linedUp(const TickContext& ctx, double within_rad) const {
   const auto [a_R, a_L] = wristAngles(ctx);
-  return bothTaut(ctx.f_R_B, ctx.f_L_B, pipeline_.tension_N) && a_R < pipeline_.contact_angle_rad &&
-         a_L < pipeline_.contact_angle_rad;
+  return bothTaut(ctx.f_R_B, ctx.f_L_B, pipeline_.tension_N) && a_R < within_rad && a_L < within_rad;
 }
 
 void ContactTracker::estimateAgain(ContactBook& book, bool retest_span) {

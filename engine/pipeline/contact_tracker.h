@@ -50,10 +50,13 @@ class ContactTracker {
   void begin(const TickContext& ctx, ContactBook& book, int leg);
 
   bool inContact() const { return in_contact_; }
-  /// Both spans taut and both wrists' pulls within contact_angle of the
-  /// gripper line, in the board's plane: the DLO lies straight, bent on
-  /// nothing the contact test would see.
-  bool linedUp(const TickContext& ctx) const;
+  /// Both spans taut and both wrists' pulls within `within_rad` of the
+  /// gripper line, in the board's plane: the DLO lies straight. Within
+  /// contact_angle it is bent on nothing the contact test would see;
+  /// within half of it the tracker counts it quiet (released), and
+  /// WristDrift follows the drift.
+  bool linedUp(const TickContext& ctx, double within_rad) const;
+  bool linedUp(const TickContext& ctx) const { return linedUp(ctx, pipeline_.contact_angle_rad); }
   /// The DLO is taken as off every contact (a sweep reversed, the two-peg
   /// manoeuvre moved it).
   void leaveContact() {
@@ -127,11 +130,11 @@ class ContactTracker {
   /// contact (NearLineTriangulation::planarInformation; zero for a span the
   /// test ruled out).
   Eigen::Matrix2d nearInformation(const ContactBook& book, Arm span) const;
+
+ private:
   /// Each wrist's pull off the gripper line in the board's plane (the
   /// right one's off R -> L, the left one's off L -> R) [rad].
   static std::pair<double, double> wristAngles(const TickContext& ctx);
-
- private:
   void estimate(const TickContext& ctx, const Mode& mode, ContactBook& book, MotionPort& port);
   void insertContactPoint(const TickContext& ctx, ContactBook& book, MotionPort& port, ContactRecord& rec);
   /// Which span a new contact bent, from the evidence of the motion (ours):

@@ -204,11 +204,8 @@ void Pipeline::step(const TickContext& ctx, MotionPort& port) {
     // Before the first contact the DLO hangs straight between the grippers:
     // the wrists' drift since the tare is what pulls across the line. It is
     // taken off once the fixture check found no fixture.
-    const auto [a_R, a_L] = ContactTracker::wristAngles(ctx);
-    const double lined_up = 0.5 * pipeline_.contact_angle_rad;
-    const bool contact = !book_.contacts.empty() || book_.active >= 0 || tracker_.inContact();
-    const bool free_taut = tare_.taken() && bothTaut(ctx.f_R_B, ctx.f_L_B, pipeline_.tension_N) && a_R < lined_up &&
-                           a_L < lined_up;
+    const bool contact = !book_.contacts.empty() || tracker_.inContact();  // the active record is one of them
+    const bool free_taut = tare_.taken() && tracker_.linedUp(ctx, 0.5 * pipeline_.contact_angle_rad);
     drift_.step(ctx, contact, free_taut, state_ == State::kSearch, book_, port);
   } else if (state_ != State::kTension && state_ != State::kTare) {
     drift_.close(ctx, book_);  // the search handed over (two pegs, the probe, the route)

@@ -37,13 +37,11 @@ void WristDrift::step(const TickContext& ctx, bool contact, bool free_taut, bool
     return;
   }
   const Eigen::Vector3d u = ctx.X_L.translation() - ctx.X_R.translation();
-  Eigen::Vector3d across(-u.y(), u.x(), 0.0);
-  const bool still = free_taut && across.norm() > 1e-6 &&
-                     std::abs(ctx.V_R.head<3>().dot(across.normalized())) < kStill_m_s &&
-                     std::abs(ctx.V_L.head<3>().dot(across.normalized())) < kStill_m_s;
+  const Eigen::Vector3d across = Eigen::Vector3d(-u.y(), u.x(), 0.0).normalized();  // zero for grippers one above the other
+  const bool still = free_taut && !across.isZero() && std::abs(ctx.V_R.head<3>().dot(across)) < kStill_m_s &&
+                     std::abs(ctx.V_L.head<3>().dot(across)) < kStill_m_s;
   still_ticks_ = still ? still_ticks_ + 1 : 0;
   if (still_ticks_ > ctx.ticksIn(kStillFor_s)) {
-    across.normalize();
     // What a wrist reads across the line plus what was taken off already:
     // the drift since the tare; followed by dt / tau, along this line only.
     const double gain = std::min(1.0, ctx.period_s() / pipeline_.drift_tau_s);

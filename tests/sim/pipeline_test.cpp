@@ -38,6 +38,13 @@ std::string failuresOf(const runner::RunResult& r) {
   return why;
 }
 
+// How many of a run's events say `what` (and begin with `prefix`).
+long eventsSaying(const runner::RunResult& r, const char* what, const char* prefix = "") {
+  return std::count_if(r.events.begin(), r.events.end(), [&](const auto& e) {
+    return e.text.rfind(prefix, 0) == 0 && e.text.find(what) != std::string::npos;
+  });
+}
+
 // One run of the two-sensor pipeline, seed 1, with the operator's knowledge.
 runner::RunResult operatorRun(const Scenario& sc, const engine::Params& params) {
   return runPipeline(sc, params, 1u, engine::EstimatorKind::kTwoSensor, "", 150.0, Knowledge::kOperator);
@@ -245,11 +252,7 @@ TEST(PipelineEndToEnd, RoutingInASlotKeepsItsTwoBilateralPoints) {
 TEST(PipelineEndToEnd, TheProbesOwnLinesLocateAPegMetPastAHookAtTheLegsEnd) {
   const Scenario sc = generateCell(CellFamily::kMixed, 21, 33);
   ASSERT_TRUE(engine::loadParams(engine::defaultParamsPath()).pipeline.probe_fresh_lines);
-  const auto probeEnds = [](const runner::RunResult& r, const char* what) {
-    int n = 0;
-    for (const auto& e : r.events) n += e.text.rfind("probe: ", 0) == 0 && e.text.find(what) != std::string::npos ? 1 : 0;
-    return n;
-  };
+  const auto probeEnds = [](const runner::RunResult& r, const char* what) { return eventsSaying(r, what, "probe: "); };
   const auto [fresh, mixed] = runOnAndOff(sc, [](engine::PipelineParams& p) { p.probe_fresh_lines = false; }, true);
   EXPECT_TRUE(fresh.verdict.success) << failuresOf(fresh);
   EXPECT_EQ(probeEnds(fresh, "into the probe"), 1);
@@ -270,10 +273,7 @@ TEST(PipelineEndToEnd, TheProbesOwnLinesLocateAPegMetPastAHookAtTheLegsEnd) {
 TEST(PipelineEndToEnd, AProbeTurnWhoseArmStopsAtItsReachEndsAndTheSearchGoesOn) {
   const Scenario sc = generateCell(CellFamily::kPegs, 25, 21);
   ASSERT_GT(engine::loadParams(engine::defaultParamsPath()).pipeline.probe_stall_s, 0.0);
-  const auto saying = [](const runner::RunResult& r, const char* what) {
-    return std::count_if(r.events.begin(), r.events.end(),
-                         [what](const auto& e) { return e.text.find(what) != std::string::npos; });
-  };
+  const auto saying = [](const runner::RunResult& r, const char* what) { return eventsSaying(r, what); };
   const auto [stall, wait] = runOnAndOff(sc, [](engine::PipelineParams& p) { p.probe_stall_s = 0.0; }, true);
   EXPECT_TRUE(stall.verdict.success) << failuresOf(stall);
   EXPECT_EQ(saying(stall, "no longer follows C"), 1);
