@@ -48,6 +48,13 @@ struct EstimatorParams {
   /// puts the DLO's pull (the bending moment in the fingers), not through
   /// the TCP. false: the TCP, as the paper. For the ablation table.
   bool torque_line_origin = true;
+  /// Ours, stop 47 (docs/method.md "The line origin from the wrist's
+  /// torque"): with torque_line_origin, the wrist's torque about the
+  /// vertical places the line too (the fingers' bending in the board's
+  /// plane). Off by default: on the simulated cells it moved the U
+  /// estimates inwards as it should but lost runs (docs/measurements.md,
+  /// stop 47); false keeps the vertical plane's alone, as stops 14 to 46.
+  bool torque_line_in_plane = false;
 };
 
 /// Motion parameters of the pipeline's Algorithms 1 and 3 (paper Fig. 6).

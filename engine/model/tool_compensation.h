@@ -56,21 +56,29 @@ inline Eigen::Vector3d chordForce(const Eigen::Vector3d& f_B, const Eigen::Vecto
 
 /// Where the line along a span's chord passes the gripper: not through the
 /// TCP when the gripper holds a bending moment (the DLO is clamped in the
-/// fingers and bends as it leaves them). The span's moment balance about its
-/// far end C gives (C - p) x g = tau - M_C, with g = chordForce, tau the DLO's
-/// torque on the gripper about the TCP p and M_C the DLO's internal moment at
-/// C; C lies on the line through p + g x tau' / |g|^2 along g. We keep tau's
-/// component about the horizontal axis across the span (the vertical plane's
-/// bending, M_C has none of it: the DLO bends round a vertical post in the
-/// horizontal plane, where M_C, unknown, is much larger than the gripper's).
+/// fingers and bends as it leaves them). The DLO's pull on the gripper is a
+/// force g along its line of action, and its torque tau about the TCP p is
+/// that line's moment about p: the line passes through p + g x tau / |g|^2
+/// (tau's twist about g drops out). The span's straight part lies on it
+/// wherever the span carries no load between the fingers and its far end
+/// C; at C the DLO's own moment M_C puts C off it by M_C / |g|, which
+/// elasticaLineShift models.
+/// - tau's component about the horizontal axis across the span (the
+///   vertical plane's bending in the fingers) is always taken.
+/// - `in_plane`: tau's vertical component too (the fingers' bending in the
+///   board's plane: a DLO clamped along the gripper line whose span leaves
+///   it turned by beta bends over sqrt(EI / T) and its straight part passes
+///   the TCP by about beta sqrt(EI / T)). Ours, stop 47: left out, the two
+///   lines' crossing at a contact slides along the DLO towards the nearer
+///   gripper (estimator.torque_line_in_plane).
 /// Returns the TCP when g has no horizontal part.
 inline Eigen::Vector3d chordLineOrigin(const Eigen::Vector3d& p_gripper, const Eigen::Vector3d& g,
-                                       const Eigen::Vector3d& tau_B) {
+                                       const Eigen::Vector3d& tau_B, bool in_plane) {
   Eigen::Vector3d across(-g.y(), g.x(), 0.0);
   if (across.norm() < 1e-9 || g.squaredNorm() < 1e-12) return p_gripper;
   across.normalize();
-  const Eigen::Vector3d tau_across = tau_B.dot(across) * across;
-  return p_gripper + g.cross(tau_across) / g.squaredNorm();
+  const Eigen::Vector3d tau_kept = in_plane ? tau_B : Eigen::Vector3d(tau_B.dot(across) * across);
+  return p_gripper + g.cross(tau_kept) / g.squaredNorm();
 }
 
 /// How far the straight part of a span passes beside the contact it leaves

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "engine/estimation/estimator_params.h"
 #include "engine/primitives/primitive.h"
 
 #include <Eigen/Core>
@@ -77,6 +78,15 @@ std::optional<Eigen::Vector3d> planarCrossing(const Eigen::Vector3d& a, const Ei
 Eigen::Vector3d contactSurfacePoint(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                     double cable_radius_m);
 
+/// Which of the wrists' torques place the lines of eq. (5)
+/// (chordLineOrigin): none (the paper's lines through the TCPs), the
+/// vertical plane's bending in the fingers, or that and the board plane's.
+struct LineOrigin {
+  bool torque = true;     ///< estimator.torque_line_origin.
+  bool in_plane = false;  ///< estimator.torque_line_in_plane (with torque).
+};
+inline LineOrigin lineOrigin(const EstimatorParams& e) { return {e.torque_line_origin, e.torque_line_in_plane}; }
+
 /// The two wrists' lines of eq. (5) for a contact between the grippers:
 /// each force turned along its span's chord (chordForce: half the span's
 /// weight back out, the span's far end at p_mid), each line through where
@@ -90,15 +100,15 @@ struct SpanLines {
 };
 /// p_mid: the span's far end (the contact's estimate, or the grippers'
 /// midpoint before it converged) [m]; rho_g: the DLO's weight per length
-/// [N/m]; EI [N m^2], 0 for the paper's straight spans; torque_origin
-/// false puts the lines through the TCPs (estimator.torque_line_origin).
+/// [N/m]; EI [N m^2], 0 for the paper's straight spans; `origin` says
+/// which of the wrists' torques place the lines (EstimatorParams).
 SpanLines spanLines(const TickContext& ctx, const Eigen::Vector3d& p_mid, double rho_g_N_per_m, double EI_Nm2,
-                    bool torque_origin = true);
+                    const LineOrigin& origin);
 /// The same from the grippers' positions p_R, p_L [m], the DLO's pulls
 /// f_R, f_L [N] and its torques about the TCPs tau_R, tau_L [N m], in {B}.
 SpanLines spanLines(const Eigen::Vector3d& p_R, const Eigen::Vector3d& p_L, const Eigen::Vector3d& f_R_B,
                     const Eigen::Vector3d& f_L_B, const Eigen::Vector3d& tau_R_B, const Eigen::Vector3d& tau_L_B,
-                    const Eigen::Vector3d& p_mid, double rho_g_N_per_m, double EI_Nm2);
+                    const Eigen::Vector3d& p_mid, double rho_g_N_per_m, double EI_Nm2, bool in_plane);
 
 /// The paper's force propagated past a fixed contact (Algorithm 2, line 14):
 /// [-f_x, -f_y, f_z] of the near wrist's force.

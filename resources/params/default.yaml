@@ -28,6 +28,9 @@ estimator:                          # Kalman contact estimators (paper Section I
                                     # contact); 180 never holds, as the paper (README)
   torque_line_origin: true          # ours: each wrist's line passes where its torque puts the pull
                                     # (false: through the TCP, as the paper)
+  torque_line_in_plane: false       # ours: true takes its torque about the vertical too (the
+                                    # fingers' bending in the board's plane); off: it lost runs
+                                    # on the simulated cells (docs/measurements.md, stop 47)
 
 pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
   theta_max_deg: 60

@@ -24,16 +24,17 @@ TEST(ChordForce, AddsHalfTheSpansWeightUpwards) {
 
 TEST(ChordLineOrigin, WithoutATorqueTheLineGoesThroughTheTcp) {
   const Eigen::Vector3d p(0.4, -0.1, 0.03), g(1.5, 1.2, -0.02);
-  EXPECT_LT((chordLineOrigin(p, g, Eigen::Vector3d::Zero()) - p).norm(), 1e-15);
-  // A vertical pull has no span direction: the TCP.
-  EXPECT_LT((chordLineOrigin(p, {0, 0, -2}, {0.001, 0.002, 0}) - p).norm(), 1e-15);
+  for (const bool in_plane : {false, true}) {
+    EXPECT_LT((chordLineOrigin(p, g, Eigen::Vector3d::Zero(), in_plane) - p).norm(), 1e-15);
+    // A vertical pull has no span direction: the TCP.
+    EXPECT_LT((chordLineOrigin(p, {0, 0, -2}, {0.001, 0.002, 0.003}, in_plane) - p).norm(), 1e-15);
+  }
 }
 
 // A span whose chord passes 0.3 mm above the TCP (the fingers bend the DLO
 // down as it leaves them): the moment balance gives tau = delta x g, and the
-// line through the returned point along g meets the far end C again. A torque
-// about the vertical (the DLO's bending round a post, not this plane's) does
-// not move it.
+// line through the returned point along g meets the far end C again. Without
+// in_plane a torque about the vertical does not move it.
 TEST(ChordLineOrigin, TheFingersMomentMovesTheLineOntoTheFarEnd) {
   const Eigen::Vector3d p(0.4, -0.14, 0.03);
   const Eigen::Vector3d g = Eigen::Vector3d(0.03, 0.2, -0.002).normalized() * 2.0;  // along the chord, 2 N
@@ -42,10 +43,32 @@ TEST(ChordLineOrigin, TheFingersMomentMovesTheLineOntoTheFarEnd) {
   const Eigen::Vector3d c = p + delta + 0.2 * g.normalized();  // the far end, on the true chord
   const Eigen::Vector3d tau = delta.cross(g);
   ASSERT_GT(distanceToLine(c, p, g), 2.5e-4);  // through the TCP: 0.3 mm off
-  const Eigen::Vector3d o = chordLineOrigin(p, g, tau);
-  EXPECT_LT(distanceToLine(c, o, g), 1e-9);
-  const Eigen::Vector3d o_post = chordLineOrigin(p, g, tau + Eigen::Vector3d(0, 0, 2.5e-3));
-  EXPECT_LT((o_post - o).norm(), 1e-12);
+  for (const bool in_plane : {false, true}) {
+    const Eigen::Vector3d o = chordLineOrigin(p, g, tau, in_plane);
+    EXPECT_LT(distanceToLine(c, o, g), 1e-9);
+  }
+  const Eigen::Vector3d o = chordLineOrigin(p, g, tau, false);
+  const Eigen::Vector3d o_z = chordLineOrigin(p, g, tau + Eigen::Vector3d(0, 0, 2.5e-3), false);
+  EXPECT_LT((o_z - o).norm(), 1e-12);
+}
+
+// The fingers bend the DLO in the board's plane too: a span clamped along
+// the gripper line leaves it turned, and its straight part passes 0.6 mm
+// beside the TCP, horizontally. With in_plane the wrist's torque about the
+// vertical puts the line on the far end; without, it stays 0.6 mm off. A
+// twist about the span (torque along g) moves neither.
+TEST(ChordLineOrigin, InPlaneTheFingersMomentAboutTheVerticalMovesTheLineOntoTheFarEnd) {
+  const Eigen::Vector3d p(0.4, 0.14, 0.03);
+  const Eigen::Vector3d g = Eigen::Vector3d(0.05, -0.2, -0.001).normalized() * 1.8;
+  const Eigen::Vector3d side = Eigen::Vector3d(-g.y(), g.x(), 0.0).normalized();  // horizontal, across the span
+  for (const double offset : {0.0006, -0.0006}) {
+    const Eigen::Vector3d delta = offset * side;
+    const Eigen::Vector3d c = p + delta + 0.25 * g.normalized();
+    const Eigen::Vector3d tau = delta.cross(g) + 0.004 * g.normalized();  // the line's moment, and a twist
+    ASSERT_GT(std::abs(tau.z()), 1e-3);
+    EXPECT_LT(distanceToLine(c, chordLineOrigin(p, g, tau, true), g), 1e-9) << offset;
+    EXPECT_NEAR(distanceToLine(c, chordLineOrigin(p, g, tau, false), g), 0.0006, 1e-6) << offset;
+  }
 }
 
 // One half of a symmetric elastica over a point contact at the origin,

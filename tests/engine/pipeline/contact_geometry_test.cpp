@@ -155,7 +155,7 @@ TEST(ContactGeometry, SpanLinesOfStraightWeightlessSpansAreTheWristLines) {
   s.rho_g_N_per_m = 0.0;
   const V peg(0.38, 0.0, 0.03);
   const TickContext ctx = s.peg(peg);
-  const SpanLines l = spanLines(ctx, V(0.40, 0.0, 0.03), 0.0, 0.0);
+  const SpanLines l = spanLines(ctx, V(0.40, 0.0, 0.03), 0.0, 0.0, LineOrigin{});
   EXPECT_LT((l.f_R - ctx.f_R_B).norm(), 1e-15);
   EXPECT_LT((l.f_L - ctx.f_L_B).norm(), 1e-15);
   EXPECT_LT((l.o_R - s.p_R).norm(), 1e-15);
@@ -167,7 +167,7 @@ TEST(ContactGeometry, SpanLinesAddHalfTheSpanWeightBack) {
   const TickContext ctx = s.peg(V(0.38, 0.0, 0.03));
   const V p_mid(0.40, 0.0, 0.03);
   const double rho_g = 0.02 * 9.81;
-  const SpanLines l = spanLines(ctx, p_mid, rho_g, 0.0);
+  const SpanLines l = spanLines(ctx, p_mid, rho_g, 0.0, LineOrigin{});
   EXPECT_NEAR(l.f_R.z() - ctx.f_R_B.z(), 0.5 * rho_g * (s.p_R - p_mid).norm(), 1e-15);
   EXPECT_NEAR(l.f_L.z() - ctx.f_L_B.z(), 0.5 * rho_g * (s.p_L - p_mid).norm(), 1e-15);
   EXPECT_LT((l.f_R - ctx.f_R_B).head<2>().norm(), 1e-15);
@@ -181,7 +181,7 @@ TEST(ContactGeometry, SpanLinesElasticaShiftIsMomentOverTensionAwayFromThePush) 
   const V peg(0.38, 0.0, 0.03);
   const TickContext ctx = s.peg(peg);
   const double EI = 2.0e-5, T = s.tension_N;
-  const SpanLines l = spanLines(ctx, peg, 0.0, EI);
+  const SpanLines l = spanLines(ctx, peg, 0.0, EI, LineOrigin{});
   const double bend = kPi - angleBetween(ctx.f_R_B, ctx.f_L_B);
   const double d = 2.0 * std::sqrt(EI * T) * std::sin(0.25 * bend) / T;
   EXPECT_NEAR((l.o_R - s.p_R).norm(), d, 1e-12);
