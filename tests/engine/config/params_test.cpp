@@ -11,6 +11,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <utility>
 
 namespace capstan::engine {
@@ -94,6 +95,23 @@ TEST(Params, ThePipelinesSwitchesAreOnRoundTripOffAndANonBooleanIsRejected) {
     EXPECT_FALSE(parseParams(toYamlString(p), "roundtrip").pipeline.*member) << name;
     expectError(withLine(defaultText(), name, std::string(name) + ": sometimes"),
                 {"bad.yaml", std::string("pipeline.") + name, "sometimes"});
+  }
+}
+
+// The estimator's line-origin switches: the torque's origin on, its board
+// plane's part (stop 47) off; each round-trips flipped, a non-boolean is
+// one error naming the field.
+TEST(Params, TheLineOriginSwitchesAreOnAndOffRoundTripFlippedAndANonBooleanIsRejected) {
+  const std::tuple<const char*, bool EstimatorParams::*, bool> switches[] = {
+      {"torque_line_origin", &EstimatorParams::torque_line_origin, true},
+      {"torque_line_in_plane", &EstimatorParams::torque_line_in_plane, false}};
+  for (const auto& [name, member, on] : switches) {
+    Params p = loadParams(defaultParamsPath());
+    EXPECT_EQ(p.estimator.*member, on) << name;
+    p.estimator.*member = !on;
+    EXPECT_EQ(parseParams(toYamlString(p), "roundtrip").estimator.*member, !on) << name;
+    expectError(withLine(defaultText(), name, std::string(name) + ": maybe"),
+                {"bad.yaml", std::string("estimator.") + name, "maybe"});
   }
 }
 
