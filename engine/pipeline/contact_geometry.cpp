@@ -76,20 +76,22 @@ bool oneWrap(const TwoBends& t, double max_chord_m, double s_bend_rad) {
 
 SpanLines spanLines(const TickContext& ctx, const Eigen::Vector3d& p_mid, double rho_g, double EI,
                     const LineOrigin& origin) {
-  const Eigen::Vector3d none = Eigen::Vector3d::Zero();
-  return spanLines(ctx.X_R.translation(), ctx.X_L.translation(), ctx.f_R_B, ctx.f_L_B,
-                   origin.torque ? ctx.tau_R_B : none, origin.torque ? ctx.tau_L_B : none, p_mid, rho_g, EI,
-                   origin.torque && origin.in_plane);
+  return spanLines(ctx.X_R.translation(), ctx.X_L.translation(), ctx.f_R_B, ctx.f_L_B, ctx.tau_R_B, ctx.tau_L_B, p_mid,
+                   rho_g, EI, origin);
 }
 
 SpanLines spanLines(const Eigen::Vector3d& p_R, const Eigen::Vector3d& p_L, const Eigen::Vector3d& f_R_B,
                     const Eigen::Vector3d& f_L_B, const Eigen::Vector3d& tau_R_B, const Eigen::Vector3d& tau_L_B,
-                    const Eigen::Vector3d& p_mid, double rho_g, double EI, bool in_plane) {
+                    const Eigen::Vector3d& p_mid, double rho_g, double EI, const LineOrigin& origin) {
+  // Without the torque's origin the lines pass through the TCPs (a zero torque).
+  const Eigen::Vector3d none = Eigen::Vector3d::Zero();
+  const Eigen::Vector3d& t_R = origin.torque ? tau_R_B : none;
+  const Eigen::Vector3d& t_L = origin.torque ? tau_L_B : none;
   SpanLines s;
   s.f_R = chordForce(f_R_B, p_R, p_mid, rho_g);
   s.f_L = chordForce(f_L_B, p_L, p_mid, rho_g);
-  s.o_R = chordLineOrigin(p_R, s.f_R, tau_R_B, in_plane) + elasticaLineShift(EI, s.f_R, s.f_L);
-  s.o_L = chordLineOrigin(p_L, s.f_L, tau_L_B, in_plane) + elasticaLineShift(EI, s.f_L, s.f_R);
+  s.o_R = chordLineOrigin(p_R, s.f_R, t_R, origin.in_plane) + elasticaLineShift(EI, s.f_R, s.f_L);
+  s.o_L = chordLineOrigin(p_L, s.f_L, t_L, origin.in_plane) + elasticaLineShift(EI, s.f_L, s.f_R);
   return s;
 }
 

@@ -108,7 +108,7 @@ SpanLines spanLines(const TickContext& ctx, const Eigen::Vector3d& p_mid, double
 /// f_R, f_L [N] and its torques about the TCPs tau_R, tau_L [N m], in {B}.
 SpanLines spanLines(const Eigen::Vector3d& p_R, const Eigen::Vector3d& p_L, const Eigen::Vector3d& f_R_B,
                     const Eigen::Vector3d& f_L_B, const Eigen::Vector3d& tau_R_B, const Eigen::Vector3d& tau_L_B,
-                    const Eigen::Vector3d& p_mid, double rho_g_N_per_m, double EI_Nm2, bool in_plane);
+                    const Eigen::Vector3d& p_mid, double rho_g_N_per_m, double EI_Nm2, const LineOrigin& origin);
 
 /// The paper's force propagated past a fixed contact (Algorithm 2, line 14):
 /// [-f_x, -f_y, f_z] of the near wrist's force.
