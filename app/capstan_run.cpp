@@ -344,9 +344,12 @@ int demo(const Options& o) {
       // where the wrists' torques put them, moved by the elastica's offset.
       const Eigen::Vector3d p_R = m.right.X_BT.translation(), p_L = m.left.X_BT.translation();
       const Eigen::Vector3d p_mid = converged_once ? est.estimate() : Eigen::Vector3d(0.5 * (p_R + p_L));
-      const engine::SpanLines lines = engine::spanLines(p_R, p_L, s.f_R_B, s.f_L_B, s.tau_R_B, s.tau_L_B, p_mid, rho_g,
-                                                        model.bending_stiffness_Nm2,
-                                                        engine::lineOrigin(config.params.estimator));
+      // Each wrist's pull as its span's (less the end beyond its grasp), as the engine's.
+      const bool end_off = config.params.estimator.hanging_end_off;
+      const engine::SpanLines lines = engine::spanLines(
+          p_R, p_L, engine::spanPull(s.f_R_B, &s.graph, engine::Arm::kRight, end_off),
+          engine::spanPull(s.f_L_B, &s.graph, engine::Arm::kLeft, end_off), s.tau_R_B, s.tau_L_B, p_mid, rho_g,
+          model.bending_stiffness_Nm2, engine::lineOrigin(config.params.estimator));
       est.updateTwoForces(lines.f_L, lines.o_L, lines.f_R, lines.o_R);
       const auto ev = mon.step(m.t_s, est.estimate(), est.covariance(), p_L, p_R);
       if (ev == engine::EstimateEvent::kConverged && !converged_once) {

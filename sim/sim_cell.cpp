@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <mutex>
+#include <optional>
 #include <random>
 
 namespace capstan::sim {
@@ -399,25 +400,40 @@ SimCell::SimCell(const Scenario& scenario, const Eigen::Isometry3d& X_BT_right, 
     m.c_twist = std::min(2.0 * std::sqrt(m.k_twist * I_twist), 0.1 * I_twist / h);
   }
   // Pins: a ball joint at the node to the gripper (kinematic) or the world,
-  // and a bending spring holding the segment at its initial orientation
-  // relative to it (the fingers or the clamp jaws).
-  auto pin = [&](dBodyID holder, int segment, int node, dJointFeedback* fb) {
+  // and a bending spring holding the segment relative to it: the clamp jaws
+  // at its initial orientation; the fingers along `axis`, the gripper line
+  // at the start (stop 48): a cable runs straight through a gripper's
+  // fingers. Held at the initial layout's slope instead, the fingers kept
+  // the sagging layout's kink for the whole run (docs/method.md "The
+  // simulated cable").
+  auto pin = [&](dBodyID holder, int segment, int node, dJointFeedback* fb,
+                 const std::optional<Eigen::Vector3d>& axis = std::nullopt) {
     dJointID j = dJointCreateBall(m.world, nullptr);
     dJointAttach(j, m.seg[segment], holder);
     dJointSetBallAnchor(j, nodes[node].x(), nodes[node].y(), nodes[node].z());
     springBall(j);
     if (fb) dJointSetFeedback(j, fb);
     const Eigen::Matrix3d R_holder = holder ? rotationOf(holder) : Eigen::Matrix3d::Identity();
-    m.bends.push_back({holder, m.seg[segment], R_holder.transpose() * rotationOf(m.seg[segment])});
+    // The segment's rest turned onto the axis by the least rotation (its
+    // roll, hence the twist spring's rest, kept).
+    Eigen::Matrix3d R_seg = rotationOf(m.seg[segment]);
+    if (axis) R_seg = Eigen::Quaterniond::FromTwoVectors(R_seg.col(2), *axis).toRotationMatrix() * R_seg;
+    m.bends.push_back({holder, m.seg[segment], R_holder.transpose() * R_seg});
     return j;
   };
+  // Every held segment's axis runs along +s, which at both grasps points
+  // from the right gripper towards the left (a scenario puts the left grasp
+  // further along the DLO than the right).
+  Eigen::Vector3d grip_line = X_BT_left.translation() - X_BT_right.translation();
+  grip_line.z() = 0.0;
+  grip_line = grip_line.norm() > 1e-9 ? Eigen::Vector3d(grip_line.normalized()) : Eigen::Vector3d::UnitY();
   for (int a = 0; a < 2; ++a) {
     auto& gr = m.grip[a];
     int n_holds = 0;
     for (int segment : {gr.node - 1, gr.node}) {
       if (segment < 0 || segment >= n_seg) continue;
       gr.hold_segment[n_holds] = segment;
-      gr.hold[n_holds] = pin(gr.body, segment, gr.node, &gr.fb[n_holds]);
+      gr.hold[n_holds] = pin(gr.body, segment, gr.node, &gr.fb[n_holds], grip_line);
       gr.bend_index[n_holds] = static_cast<int>(m.bends.size()) - 1;
       ++n_holds;
     }

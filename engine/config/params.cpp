@@ -42,6 +42,7 @@ Params readParams(YamlMap& root) {
     p.estimator.hold_bend_rad = m.numberIn("hold_bend_deg", 0.0, 180.0) * kDeg;
     p.estimator.torque_line_origin = m.flag("torque_line_origin");
     p.estimator.torque_line_in_plane = m.flag("torque_line_in_plane");
+    p.estimator.hanging_end_off = m.flag("hanging_end_off");
     m.done();
   }
   {
@@ -155,6 +156,7 @@ std::string toYamlString(const Params& p) {
   out << YAML::Key << "hold_bend_deg" << YAML::Value << p.estimator.hold_bend_rad / kDeg;
   out << YAML::Key << "torque_line_origin" << YAML::Value << p.estimator.torque_line_origin;
   out << YAML::Key << "torque_line_in_plane" << YAML::Value << p.estimator.torque_line_in_plane;
+  out << YAML::Key << "hanging_end_off" << YAML::Value << p.estimator.hanging_end_off;
   out << YAML::EndMap;
   out << YAML::Key << "pipeline" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "theta_max_deg" << YAML::Value << p.pipeline.theta_max_rad / kDeg;

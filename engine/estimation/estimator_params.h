@@ -55,6 +55,13 @@ struct EstimatorParams {
   /// estimates inwards as it should but lost runs (docs/measurements.md,
   /// stop 47); false keeps the vertical plane's alone, as stops 14 to 46.
   bool torque_line_in_plane = false;
+  /// Ours, stop 48 (docs/method.md "The end hanging beyond a grasp"): a
+  /// wrist's pull is the span's once the weight of the end hanging beyond
+  /// its grasp is taken off (the DLO graph's hanging mass: a free end, its
+  /// whole weight straight down), before eq. (5)'s line is drawn. False
+  /// keeps it in the pull, as stops 14 to 47: each line then tilts down by
+  /// that weight over the tension.
+  bool hanging_end_off = true;
 };
 
 /// Motion parameters of the pipeline's Algorithms 1 and 3 (paper Fig. 6).

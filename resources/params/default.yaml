@@ -31,6 +31,8 @@ estimator:                          # Kalman contact estimators (paper Section I
   torque_line_in_plane: false       # ours: true takes its torque about the vertical too (the
                                     # fingers' bending in the board's plane); off: it lost runs
                                     # on the simulated cells (docs/measurements.md, stop 47)
+  hanging_end_off: true             # ours: each wrist's pull is the span's once the weight of the
+                                    # end hanging beyond its grasp is taken off (false: kept in it)
 
 pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
   theta_max_deg: 60

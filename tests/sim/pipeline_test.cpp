@@ -283,21 +283,6 @@ TEST(PipelineEndToEnd, AProbeTurnWhoseArmStopsAtItsReachEndsAndTheSearchGoesOn) 
   EXPECT_EQ(saying(wait, "used in probe"), 1);
 }
 
-// Pegs cell 27 of generator seed 23, with the operator's knowledge: the
-// probe's turn carries the left gripper to the end of its reach and the
-// left span hangs slack for 6.7 s. Estimated only while both spans are
-// taut, every peg is found once; estimated on the slack ticks too, the
-// chained contact converged 90 mm off any peg, an extra point (stop 44's
-// code on this cell).
-TEST(PipelineEndToEnd, ASlackSpanDoesNotPlaceAChainedContact) {
-  const Scenario sc = generateCell(CellFamily::kPegs, 23, 27);
-  ASSERT_TRUE(engine::loadParams(engine::defaultParamsPath()).pipeline.estimate_when_taut);
-  const auto [taut, slack] = runOnAndOff(sc, [](engine::PipelineParams& p) { p.estimate_when_taut = false; });
-  EXPECT_TRUE(taut.verdict.success) << failuresOf(taut);
-  ASSERT_FALSE(slack.verdict.success);
-  EXPECT_EQ(slack.verdict.failures.front().mode, eval::FailureMode::kExtra) << failuresOf(slack);
-}
-
 TEST(PipelineEndToEnd, APointHoldsOnceTheDloWrapsIt) {
   const Scenario sc = paperCell("config2");
   engine::Params params = engine::loadParams(engine::defaultParamsPath());

@@ -233,5 +233,47 @@ TEST_P(SimCellTension, StaysWholeWhenPulledTaut) {
 
 INSTANTIATE_TEST_SUITE_P(FromOneToFiveNewton, SimCellTension, ::testing::Values(1.0, 3.0, 5.0));
 
+// Stop 48: the fingers hold the cable straight through them, along the
+// gripper line. A stiff DLO (EI 1.25e-4, 32 g/m, the generator's pegs cell
+// 16 of seed 25) pulled taut at 2 N with nothing to touch: the first
+// segment beside each grasp slopes 1.1 deg down and the next 1.0 (5.0 and
+// 1.5 when the fingers kept the initial layout's slope), and the 10 cm end
+// beyond the right grasp leaves it 11 deg down and droops further out, a
+// cantilever (it left 49 deg down, held so, and straightened to 14).
+TEST(SimCellFingers, HoldTheCableStraightAlongTheGripperLine) {
+  Scenario sc = loadScenario(scenarioPath("config1"));
+  sc.obstacles.clear();
+  sc.expected.clear();
+  sc.cable.length_m = 0.40;
+  sc.cable.bending_stiffness_Nm2 = 1.25e-4;
+  sc.cable.mass_per_length_kg_per_m = 0.0316;
+  sc.cable.segment_length_m = 0.02;
+  sc.grasp_right_s_m = 0.10;
+  sc.grasp_left_s_m = 0.40;
+  sc.pull_push_m = 0.0;
+  SimBackend backend(sc, robot());
+  const TautScript script(backend);
+  while (backend.read().t_s < TautScript::kSettleTime_s + 1.0) backend.write(script.command(backend.read()));
+  const engine::Measurement m = backend.read();
+  ASSERT_EQ(m.status, engine::BackendStatus::kOk) << m.status_text;
+  EXPECT_NEAR(m.truth.cable_tension_right_N, sc.desired_tension_N, 0.1 * sc.desired_tension_N);
+  const auto& n = m.truth.cable_B;
+  const auto slopeDeg = [&](int a, int b) {  // of the chord from node a to node b, below level
+    const Eigen::Vector3d d = n[b] - n[a];
+    return std::atan2(-d.z(), d.head<2>().norm()) * 180.0 / std::numbers::pi;
+  };
+  const int r = static_cast<int>(std::lround(sc.grasp_right_s_m / sc.cable.segment_length_m));
+  const int l = static_cast<int>(std::lround(sc.grasp_left_s_m / sc.cable.segment_length_m));
+  ASSERT_LT((n[r] - m.right.X_BT.translation()).norm(), 1e-3);
+  ASSERT_LT((n[l] - m.left.X_BT.translation()).norm(), 1e-3);
+  // The span: the first segment beside each grasp slopes as the next does.
+  EXPECT_LT(std::abs(slopeDeg(r, r + 1) - slopeDeg(r + 1, r + 2)), 0.5);
+  EXPECT_LT(std::abs(slopeDeg(l, l - 1) - slopeDeg(l - 1, l - 2)), 0.5);
+  EXPECT_LT(slopeDeg(r, r + 1), 2.0);
+  // The end beyond the right grasp leaves it near level, then droops.
+  EXPECT_LT(slopeDeg(r, r - 1), 20.0);
+  EXPECT_GT(slopeDeg(r - 2, r - 3), slopeDeg(r, r - 1));
+}
+
 }  // namespace
 }  // namespace capstan::sim

@@ -98,13 +98,14 @@ TEST(Params, ThePipelinesSwitchesAreOnRoundTripOffAndANonBooleanIsRejected) {
   }
 }
 
-// The estimator's line-origin switches: the torque's origin on, its board
-// plane's part (stop 47) off; each round-trips flipped, a non-boolean is
-// one error naming the field.
-TEST(Params, TheLineOriginSwitchesAreOnAndOffRoundTripFlippedAndANonBooleanIsRejected) {
+// The estimator's line switches: the torque's origin on, its board plane's
+// part (stop 47) off, the hanging end taken off the pull (stop 48) on; each
+// round-trips flipped, a non-boolean is one error naming the field.
+TEST(Params, TheLineSwitchesAreOnAndOffRoundTripFlippedAndANonBooleanIsRejected) {
   const std::tuple<const char*, bool EstimatorParams::*, bool> switches[] = {
       {"torque_line_origin", &EstimatorParams::torque_line_origin, true},
-      {"torque_line_in_plane", &EstimatorParams::torque_line_in_plane, false}};
+      {"torque_line_in_plane", &EstimatorParams::torque_line_in_plane, false},
+      {"hanging_end_off", &EstimatorParams::hanging_end_off, true}};
   for (const auto& [name, member, on] : switches) {
     Params p = loadParams(defaultParamsPath());
     EXPECT_EQ(p.estimator.*member, on) << name;
