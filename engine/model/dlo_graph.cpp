@@ -102,6 +102,19 @@ const FeaturePoint* DloGraph::gripper(Arm arm) const {
   return nullptr;
 }
 
+Eigen::Vector3d DloGraph::hangingPull(Arm arm) const {
+  const auto linked = [](const FeaturePoint& p) { return p.linked; };
+  const auto first = std::find_if(points_.begin(), points_.end(), linked);
+  const auto last = std::find_if(points_.rbegin(), points_.rend(), linked);
+  for (const FeaturePoint* end : {first == points_.end() ? nullptr : &*first,
+                                  last == points_.rend() ? nullptr : &*last}) {
+    if (end && end->cls == FeatureClass::kGripper && end->arm == arm) {
+      return Eigen::Vector3d(0.0, 0.0, -params_.gravity_m_per_s2 * end->hanging_mass_kg);
+    }
+  }
+  return Eigen::Vector3d::Zero();
+}
+
 void DloGraph::setGripperPose(Arm arm, const Eigen::Vector3d& p_B, const Eigen::Quaterniond& Q_B) {
   for (auto& p : points_) {
     if (p.cls == FeatureClass::kGripper && p.arm == arm) {
@@ -246,7 +259,7 @@ void DloGraph::update(const Eigen::Vector3d& f_R_B, const Eigen::Vector3d& f_L_B
   {
     std::optional<Eigen::Vector3d> carried;
     const FeaturePoint& first = points_[path[0]];
-    if (sensed(first)) carried = -g_B * first.hanging_mass_kg;
+    if (sensed(first)) carried = -hangingPull(first.arm);
     for (int k = 0; k < n_edges; ++k) {
       const FeaturePoint& p = points_[path[k]];
       if (const Eigen::Vector3d* f = sensed(p); f && carried) {
@@ -267,7 +280,7 @@ void DloGraph::update(const Eigen::Vector3d& f_R_B, const Eigen::Vector3d& f_L_B
   {
     std::optional<Eigen::Vector3d> carried;  // -u_{k+1} f_{k+1} seen from point k+1
     const FeaturePoint& last = points_[path[n_edges]];
-    if (sensed(last)) carried = -g_B * last.hanging_mass_kg;
+    if (sensed(last)) carried = -hangingPull(last.arm);
     for (int k = n_edges - 1; k >= 0; --k) {
       const FeaturePoint& p = points_[path[k + 1]];
       if (const Eigen::Vector3d* f = sensed(p); f && carried) {

@@ -64,6 +64,11 @@ class DloGraph {
   int indexOf(int id) const;
   /// The gripper point of an arm, or nullptr.
   const FeaturePoint* gripper(Arm arm) const;
+  /// The pull on an arm's gripper of the DLO's end hanging beyond its
+  /// grasp (eq. (1)'s weight term): its hanging mass, straight down [N];
+  /// zero when the gripper is not an end of the path (past it the graph
+  /// links to a fixture, which holds the DLO) or there is none.
+  Eigen::Vector3d hangingPull(Arm arm) const;
   const ModelParams& params() const { return params_; }
 
   /// Sets a gripper's pose from forward kinematics.

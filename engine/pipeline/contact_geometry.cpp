@@ -74,32 +74,21 @@ bool oneWrap(const TwoBends& t, double max_chord_m, double s_bend_rad) {
   return t.chord_m <= max_chord_m && !s_bend;
 }
 
-Eigen::Vector3d hangingEndPull(const DloGraph& graph, Arm arm) {
-  const FeaturePoint* g = graph.gripper(arm);
-  // An end gripper of the path only, as eq. (1) counts it (DloGraph::
-  // update): past a gripper the graph links to a fixture the DLO is held.
-  const std::vector<int> path = graph.pathIndices();
-  if (!g || path.empty()) return Eigen::Vector3d::Zero();
-  const int at = graph.indexOf(g->id);
-  if (at != path.front() && at != path.back()) return Eigen::Vector3d::Zero();
-  return Eigen::Vector3d(0.0, 0.0, -graph.params().gravity_m_per_s2 * g->hanging_mass_kg);
-}
-
 Eigen::Vector3d spanPull(const Eigen::Vector3d& f_B, const DloGraph* graph, Arm arm, bool hanging_end_off) {
   // The wrist holds its span and the end beyond its grasp; eq. (5)'s line
   // is the span's (ours, stop 48). Left in, the end's weight tilted each
   // line down by W_end / T: 1.5 to 3 mm at a contact 0.1 to 0.2 m away
   // (a 10 cm end of a 32 g/m DLO at 2 N). The end's moment about the TCP
   // stays: the tare took it off with the torque bias (WristTare).
-  return hanging_end_off && graph ? Eigen::Vector3d(f_B - hangingEndPull(*graph, arm)) : f_B;
+  return hanging_end_off && graph ? Eigen::Vector3d(f_B - graph->hangingPull(arm)) : f_B;
 }
 
 SpanLines spanLines(const TickContext& ctx, const Eigen::Vector3d& p_mid, double rho_g, double EI,
-                    const LineOrigin& origin, bool hanging_end_off) {
-  return spanLines(ctx.X_R.translation(), ctx.X_L.translation(),
-                   spanPull(ctx.f_R_B, ctx.graph, Arm::kRight, hanging_end_off),
-                   spanPull(ctx.f_L_B, ctx.graph, Arm::kLeft, hanging_end_off), ctx.tau_R_B, ctx.tau_L_B, p_mid, rho_g,
-                   EI, origin);
+                    const EstimatorParams& estimator) {
+  const bool end_off = estimator.hanging_end_off;
+  return spanLines(ctx.X_R.translation(), ctx.X_L.translation(), spanPull(ctx.f_R_B, ctx.graph, Arm::kRight, end_off),
+                   spanPull(ctx.f_L_B, ctx.graph, Arm::kLeft, end_off), ctx.tau_R_B, ctx.tau_L_B, p_mid, rho_g, EI,
+                   lineOrigin(estimator));
 }
 
 SpanLines spanLines(const Eigen::Vector3d& p_R, const Eigen::Vector3d& p_L, const Eigen::Vector3d& f_R_B,

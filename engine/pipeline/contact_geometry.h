@@ -87,13 +87,10 @@ struct LineOrigin {
 };
 inline LineOrigin lineOrigin(const EstimatorParams& e) { return {e.torque_line_origin, e.torque_line_in_plane}; }
 
-/// The pull on a gripper of the DLO's end hanging beyond its grasp, as the
-/// engine is told it: the graph's hanging mass (a free end, its whole
-/// weight straight down) [N]; zero for a gripper the graph does not hold
-/// or that is not an end of its path (a fixture linked beyond it).
-Eigen::Vector3d hangingEndPull(const DloGraph& graph, Arm arm);
-/// A wrist's pull f_B [N] as its span's: less its hanging end's when
-/// `hanging_end_off` and there is a graph (estimator.hanging_end_off).
+/// A wrist's pull f_B [N] as its span's: less its hanging end's
+/// (DloGraph::hangingPull, as the engine is told it: a free end, its whole
+/// weight) when `hanging_end_off` and there is a graph
+/// (estimator.hanging_end_off).
 Eigen::Vector3d spanPull(const Eigen::Vector3d& f_B, const DloGraph* graph, Arm arm, bool hanging_end_off);
 
 /// The two wrists' lines of eq. (5) for a contact between the grippers:
@@ -109,14 +106,13 @@ struct SpanLines {
 };
 /// p_mid: the span's far end (the contact's estimate, or the grippers'
 /// midpoint before it converged) [m]; rho_g: the DLO's weight per length
-/// [N/m]; EI [N m^2], 0 for the paper's straight spans; `origin` says
-/// which of the wrists' torques place the lines (EstimatorParams);
-/// `hanging_end_off`: each wrist's pull less its hanging end's
-/// (hangingEndPull, estimator.hanging_end_off), the span's alone.
+/// [N/m]; EI [N m^2], 0 for the paper's straight spans; `estimator`
+/// says which of the wrists' torques place the lines (lineOrigin) and
+/// whether each wrist's pull loses its hanging end's first (spanPull).
 SpanLines spanLines(const TickContext& ctx, const Eigen::Vector3d& p_mid, double rho_g_N_per_m, double EI_Nm2,
-                    const LineOrigin& origin, bool hanging_end_off);
-/// The same from the grippers' positions p_R, p_L [m], the DLO's pulls
-/// f_R, f_L [N] and its torques about the TCPs tau_R, tau_L [N m], in {B}.
+                    const EstimatorParams& estimator);
+/// The same from the grippers' positions p_R, p_L [m], the spans' pulls
+/// f_R, f_L [N] and the torques about the TCPs tau_R, tau_L [N m], in {B}.
 SpanLines spanLines(const Eigen::Vector3d& p_R, const Eigen::Vector3d& p_L, const Eigen::Vector3d& f_R_B,
                     const Eigen::Vector3d& f_L_B, const Eigen::Vector3d& tau_R_B, const Eigen::Vector3d& tau_L_B,
                     const Eigen::Vector3d& p_mid, double rho_g_N_per_m, double EI_Nm2, const LineOrigin& origin);

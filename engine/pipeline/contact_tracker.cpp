@@ -253,7 +253,7 @@ void ContactTracker::estimate(const TickContext& ctx, const Mode& mode, ContactB
   const double rho_g = model_.weightPerLength_N_per_m();
   const Eigen::Vector3d p_mid = rec.converged ? rec.estimate_B : Eigen::Vector3d(0.5 * (p_R + p_L));
   const double EI = last_fixed ? 0.0 : model_.bending_stiffness_Nm2;
-  const SpanLines lines = spanLines(ctx, p_mid, rho_g, EI, lineOrigin(estimator_), estimator_.hanging_end_off);
+  const SpanLines lines = spanLines(ctx, p_mid, rho_g, EI, estimator_);
   // A new contact after p_i: not estimated before the motion has said which
   // span it bent.
   if (last_fixed && side_.pending && !sideDecided(ctx, lines, book)) return;

@@ -336,8 +336,8 @@ TwoPegBehaviour::Result TwoPegBehaviour::step(const TickContext& ctx, const Sear
 void TwoPegBehaviour::addPressedLine(const TickContext& ctx) {
   // The lines eq. (5) takes (ContactTracker::estimate): through the point
   // the wrist's torque puts them at, moved by the elastica's offset.
-  const SpanLines lines = spanLines(ctx, pivot_B_, model_.weightPerLength_N_per_m(), model_.bending_stiffness_Nm2,
-                                    lineOrigin(estimator_), estimator_.hanging_end_off);
+  const SpanLines lines =
+      spanLines(ctx, pivot_B_, model_.weightPerLength_N_per_m(), model_.bending_stiffness_Nm2, estimator_);
   const bool right = press_arm_ == Arm::kRight;
   const Eigen::Vector3d& f = right ? lines.f_R : lines.f_L;
   if (f.norm() < model_.taut_tension_N) return;

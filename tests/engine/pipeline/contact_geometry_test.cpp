@@ -156,7 +156,7 @@ TEST(ContactGeometry, SpanLinesOfStraightWeightlessSpansAreTheWristLines) {
   s.rho_g_N_per_m = 0.0;
   const V peg(0.38, 0.0, 0.03);
   const TickContext ctx = s.peg(peg);
-  const SpanLines l = spanLines(ctx, V(0.40, 0.0, 0.03), 0.0, 0.0, LineOrigin{}, true);
+  const SpanLines l = spanLines(ctx, V(0.40, 0.0, 0.03), 0.0, 0.0, EstimatorParams{});
   EXPECT_LT((l.f_R - ctx.f_R_B).norm(), 1e-15);
   EXPECT_LT((l.f_L - ctx.f_L_B).norm(), 1e-15);
   EXPECT_LT((l.o_R - s.p_R).norm(), 1e-15);
@@ -168,7 +168,7 @@ TEST(ContactGeometry, SpanLinesAddHalfTheSpanWeightBack) {
   const TickContext ctx = s.peg(V(0.38, 0.0, 0.03));
   const V p_mid(0.40, 0.0, 0.03);
   const double rho_g = 0.02 * 9.81;
-  const SpanLines l = spanLines(ctx, p_mid, rho_g, 0.0, LineOrigin{}, true);
+  const SpanLines l = spanLines(ctx, p_mid, rho_g, 0.0, EstimatorParams{});
   EXPECT_NEAR(l.f_R.z() - ctx.f_R_B.z(), 0.5 * rho_g * (s.p_R - p_mid).norm(), 1e-15);
   EXPECT_NEAR(l.f_L.z() - ctx.f_L_B.z(), 0.5 * rho_g * (s.p_L - p_mid).norm(), 1e-15);
   EXPECT_LT((l.f_R - ctx.f_R_B).head<2>().norm(), 1e-15);
@@ -188,17 +188,19 @@ TEST(ContactGeometry, SpanLinesTakeEachWristsHangingEndOffItsPull) {
     FeaturePoint* g = graph.find(p.id);
     if (g->cls == FeatureClass::kGripper) g->hanging_mass_kg = g->arm == Arm::kRight ? m_R : m_L;
   }
-  EXPECT_NEAR(hangingEndPull(graph, Arm::kRight).z(), -m_R * model.gravity_m_per_s2, 1e-15);
-  EXPECT_NEAR(hangingEndPull(graph, Arm::kLeft).z(), -m_L * model.gravity_m_per_s2, 1e-15);
-  EXPECT_EQ(hangingEndPull(graph, Arm::kLeft).head<2>(), Eigen::Vector2d::Zero());
+  EXPECT_NEAR(graph.hangingPull(Arm::kRight).z(), -m_R * model.gravity_m_per_s2, 1e-15);
+  EXPECT_NEAR(graph.hangingPull(Arm::kLeft).z(), -m_L * model.gravity_m_per_s2, 1e-15);
+  EXPECT_EQ(graph.hangingPull(Arm::kLeft).head<2>(), Eigen::Vector2d::Zero());
   TickContext ctx = s.peg(peg);
   // What the wrists read: the spans and, downwards, their ends.
-  ctx.f_R_B += hangingEndPull(graph, Arm::kRight);
-  ctx.f_L_B += hangingEndPull(graph, Arm::kLeft);
+  ctx.f_R_B += graph.hangingPull(Arm::kRight);
+  ctx.f_L_B += graph.hangingPull(Arm::kLeft);
   ctx.graph = &graph;
   const double rho_g = model.weightPerLength_N_per_m();
-  const SpanLines off = spanLines(ctx, p_mid, rho_g, 0.0, LineOrigin{}, true);
-  const SpanLines kept = spanLines(ctx, p_mid, rho_g, 0.0, LineOrigin{}, false);
+  const SpanLines off = spanLines(ctx, p_mid, rho_g, 0.0, EstimatorParams{});
+  EstimatorParams end_kept;
+  end_kept.hanging_end_off = false;
+  const SpanLines kept = spanLines(ctx, p_mid, rho_g, 0.0, end_kept);
   const auto chord = [&](const V& p_grip, const V& f) {
     return chordForce(f, p_grip, p_mid, rho_g);
   };
@@ -214,7 +216,7 @@ TEST(ContactGeometry, SpanLinesTakeEachWristsHangingEndOffItsPull) {
   // No graph (a unit context): nothing to take off.
   EXPECT_EQ(spanPull(ctx.f_R_B, nullptr, Arm::kRight, true), ctx.f_R_B);
   ctx.graph = nullptr;
-  EXPECT_LT((spanLines(ctx, p_mid, rho_g, 0.0, LineOrigin{}, true).f_R - kept.f_R).norm(), 1e-15);
+  EXPECT_LT((spanLines(ctx, p_mid, rho_g, 0.0, EstimatorParams{}).f_R - kept.f_R).norm(), 1e-15);
   // A fixture linked beyond the right gripper (Algorithm 1): that end is
   // held, not hanging, as eq. (1) counts it; the left one still hangs.
   FeaturePoint clamp;
@@ -222,8 +224,8 @@ TEST(ContactGeometry, SpanLinesTakeEachWristsHangingEndOffItsPull) {
   clamp.p_B = V(0.40, -0.30, 0.10);
   clamp.linked = true;
   graph.prepend(clamp);
-  EXPECT_EQ(hangingEndPull(graph, Arm::kRight), V::Zero());
-  EXPECT_NEAR(hangingEndPull(graph, Arm::kLeft).z(), -m_L * model.gravity_m_per_s2, 1e-15);
+  EXPECT_EQ(graph.hangingPull(Arm::kRight), V::Zero());
+  EXPECT_NEAR(graph.hangingPull(Arm::kLeft).z(), -m_L * model.gravity_m_per_s2, 1e-15);
 }
 
 TEST(ContactGeometry, SpanLinesElasticaShiftIsMomentOverTensionAwayFromThePush) {
@@ -234,7 +236,7 @@ TEST(ContactGeometry, SpanLinesElasticaShiftIsMomentOverTensionAwayFromThePush) 
   const V peg(0.38, 0.0, 0.03);
   const TickContext ctx = s.peg(peg);
   const double EI = 2.0e-5, T = s.tension_N;
-  const SpanLines l = spanLines(ctx, peg, 0.0, EI, LineOrigin{}, true);
+  const SpanLines l = spanLines(ctx, peg, 0.0, EI, EstimatorParams{});
   const double bend = kPi - angleBetween(ctx.f_R_B, ctx.f_L_B);
   const double d = 2.0 * std::sqrt(EI * T) * std::sin(0.25 * bend) / T;
   EXPECT_NEAR((l.o_R - s.p_R).norm(), d, 1e-12);
