@@ -38,7 +38,9 @@ std::string scenarioYaml(const Scenario& scenario);
 /// B moving the gripper beyond which it is away from the other, as the
 /// fixture check does) with the engine told the world, the cable touches
 /// every post of every expected obstacle (a fixture pulls the mover by more
-/// than the fixture check's threshold).
+/// than the fixture check's threshold). Before any motion, every hook's
+/// slot must be wider across the straight cable's path than the cable is
+/// thick (a narrower one the cable lies on, stop 49).
 struct ScreenResult {
   bool passed = false;
   std::string why;  ///< which element was never touched, or what went wrong.

@@ -80,6 +80,7 @@ Params readParams(YamlMap& root) {
     p.pipeline.turn_back_retry = m.flag("turn_back_retry");
     p.pipeline.turn_back_rearm_per_leg = m.flag("turn_back_rearm_per_leg");
     p.pipeline.fixture_slack_tare = m.flag("fixture_slack_tare");
+    p.pipeline.fixture_finger_bend = m.flag("fixture_finger_bend");
     p.pipeline.slot_pairing_m = m.positive("slot_pairing_m");
     p.pipeline.release_ticks = m.integer("release_ticks", 1);
     p.pipeline.slack_release_s = m.nonNegative("slack_release_s");
@@ -192,6 +193,7 @@ std::string toYamlString(const Params& p) {
   out << YAML::Key << "turn_back_retry" << YAML::Value << p.pipeline.turn_back_retry;
   out << YAML::Key << "turn_back_rearm_per_leg" << YAML::Value << p.pipeline.turn_back_rearm_per_leg;
   out << YAML::Key << "fixture_slack_tare" << YAML::Value << p.pipeline.fixture_slack_tare;
+  out << YAML::Key << "fixture_finger_bend" << YAML::Value << p.pipeline.fixture_finger_bend;
   out << YAML::Key << "slot_pairing_m" << YAML::Value << p.pipeline.slot_pairing_m;
   out << YAML::Key << "release_ticks" << YAML::Value << p.pipeline.release_ticks;
   out << YAML::Key << "slack_release_s" << YAML::Value << p.pipeline.slack_release_s;

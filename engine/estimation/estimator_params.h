@@ -168,6 +168,14 @@ struct PipelineParams {
   /// re-zeroed (taken then for a free end hanging down), and the estimate
   /// moved with it (ours: FixtureBehaviour).
   bool fixture_slack_tare = true;
+  /// The fixture's line of eq. (3) starts where the DLO's straight part
+  /// passes the leader's TCP: the DLO leaves the fingers along their axis
+  /// (the gripper line at the re-zeroing, turned with the TCP since) and
+  /// bends towards the fixture over sqrt(EI / T), the bend in the vertical
+  /// plane through the pull taken (ours, stop 49: verticalFingerBendShift;
+  /// docs/method.md "The fixture's line leaves the fingers' bend"). False:
+  /// through the TCP, as stops 29 to 48.
+  bool fixture_finger_bend = true;
   /// A forward and a backward contact this close in the horizontal plane are
   /// the two sides of one slot (bilateral) [m].
   double slot_pairing_m = 0.05;

@@ -44,4 +44,27 @@ Eigen::Vector3d elasticaLineShift(double EI_Nm2, const Eigen::Vector3d& f, const
   return -(moment / f.norm()) * side.normalized();
 }
 
+Eigen::Vector3d fingerBendShift(double EI_Nm2, const Eigen::Vector3d& f, const Eigen::Vector3d& axis_out) {
+  constexpr double kMinPull_N = 0.1;
+  const double tension = f.norm();
+  if (!(EI_Nm2 > 0.0) || tension < kMinPull_N || axis_out.norm() < 1e-9) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d u = f / tension, a = axis_out.normalized();
+  const Eigen::Vector3d across = a - a.dot(u) * u;  // towards the fingers' axis, across the pull
+  const double s = across.norm();
+  if (s < 1e-9) return Eigen::Vector3d::Zero();
+  const double psi = std::atan2(s, a.dot(u));
+  return (2.0 * std::sqrt(EI_Nm2 / tension) * std::sin(0.5 * psi) / s) * across;
+}
+
+Eigen::Vector3d verticalFingerBendShift(double EI_Nm2, const Eigen::Vector3d& f, const Eigen::Vector3d& axis_out) {
+  // Across the pull in its vertical plane: up, less its part along the pull.
+  const double tension = f.norm();
+  if (!(tension > 0.0)) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d u = f / tension;
+  const Eigen::Vector3d up_across = Eigen::Vector3d::UnitZ() - u.z() * u;
+  if (up_across.norm() < 1e-3) return Eigen::Vector3d::Zero();  // a vertical pull: no vertical plane of its own
+  const Eigen::Vector3d w = up_across.normalized();
+  return fingerBendShift(EI_Nm2, f, axis_out).dot(w) * w;
+}
+
 }  // namespace capstan::engine

@@ -100,4 +100,22 @@ inline Eigen::Vector3d chordLineOrigin(const Eigen::Vector3d& p_gripper, const E
 /// before that (about 20 deg there), not while Algorithm 3's C wraps it.
 Eigen::Vector3d elasticaLineShift(double EI_Nm2, const Eigen::Vector3d& f, const Eigen::Vector3d& f_other);
 
+/// Where the straight part of a DLO clamped in a gripper's fingers passes
+/// the TCP (ours, stop 49; docs/method.md "The fixture's line leaves the
+/// fingers' bend"). The fingers hold the DLO along their axis `axis_out`
+/// (unit, pointing out of the grasp along the span); a span that pulls
+/// along f at psi to that axis bends over about sqrt(EI / T) beside the
+/// fingers and runs straight on a line that misses the TCP by the fingers'
+/// moment over the tension, d = 2 sqrt(EI / T) sin(psi / 2) (the same first
+/// integral as elasticaLineShift, the fingers' tangent the axis), towards
+/// the axis across the pull. Returns the vector from the TCP onto that line;
+/// zero when EI is 0, the pull is under 0.1 N or along the axis.
+Eigen::Vector3d fingerBendShift(double EI_Nm2, const Eigen::Vector3d& f, const Eigen::Vector3d& axis_out);
+/// The part of fingerBendShift in the vertical plane through the pull (its
+/// component across the pull in that plane; continuous as the pull turns
+/// about the vertical): the fixture branch's, whose whole bend, its part in
+/// the board's plane too, moved the simulated fixtures' y the wrong way.
+/// Zero for a pull within 0.06 deg of the vertical.
+Eigen::Vector3d verticalFingerBendShift(double EI_Nm2, const Eigen::Vector3d& f, const Eigen::Vector3d& axis_out);
+
 }  // namespace capstan::engine

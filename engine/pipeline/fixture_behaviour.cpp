@@ -2,6 +2,7 @@
 
 #include "engine/model/dlo_graph.h"
 #include "engine/model/slack_span.h"
+#include "engine/model/tool_compensation.h"
 #include "engine/pipeline/contact_geometry.h"
 #include "engine/primitives/circle_fixture.h"
 #include "engine/primitives/single_arm_move.h"
@@ -144,7 +145,20 @@ FixtureBehaviour::Result FixtureBehaviour::stepCircle(const TickContext& ctx, Co
                                      : pipeline_.fixture_guess_m;
   const Eigen::Vector3d f_fix = ctx.force(leader_) + ctx.force(follower) +
                                 Eigen::Vector3d(0.0, 0.0, rho_g * (hang + dlo_length_m_ + 0.5 * d_fix));
-  const Eigen::Vector3d p_lead = ctx.pose(leader_).translation();
+  // The line from where the DLO's straight part passes the leader's TCP:
+  // the fingers hold it along their axis, the gripper line at the
+  // re-zeroing turned with the TCP since, pointing out towards the fixture.
+  // The bend in the vertical plane through the pull only
+  // (verticalFingerBendShift): the whole 3D bend moved y the wrong way
+  // (configurations 4 and 5: y 1.8 and 3.0 mm to 2.1 and 3.8), as the
+  // board-plane bend did on eq. (5)'s lines (docs/method.md "The
+  // fixture's line leaves the fingers' bend").
+  Eigen::Vector3d p_lead = ctx.pose(leader_).translation();
+  if (pipeline_.fixture_finger_bend && tare_) {
+    const Eigen::Vector3d out_at_tare = leader_ == Arm::kLeft ? tare_->u : Eigen::Vector3d(-tare_->u);
+    const Eigen::Vector3d axis_out = ctx.pose(leader_).linear() * tare_->pose(leader_).linear().transpose() * out_at_tare;
+    p_lead += verticalFingerBendShift(model_.bending_stiffness_Nm2, f_fix, axis_out);
+  }
   if (book.est.updateOneForce(f_fix, p_lead)) {  // eq. (3)
     if (!rec.converged && pipeline_.fixture_slack_tare && tare_ && samples_.size() < kMaxSamples) {
       samples_.push_back({f_fix, p_lead, ctx.pose(leader_).linear()});  // within the capacity reserved
@@ -220,15 +234,26 @@ FixtureBehaviour::Result FixtureBehaviour::stepCircle(const TickContext& ctx, Co
 
 void FixtureBehaviour::correctSlackTare(const TickContext& ctx, ContactBook& book, MotionPort& port,
                                         ContactRecord& rec) const {
-  const std::optional<SlackTare> st = slackTare(rec.estimate_B);
+  const std::optional<SlackTare> st = tare_ ? slackTare(rec.estimate_B) : std::nullopt;
   if (!st) return;
-  // A move this large is not the slack end's few tens of mN on lines that
-  // cross well (configurations 4 and 5: 2 to 5 mm): left as re-zeroed, said.
-  if ((st->estimate_B - rec.estimate_B).norm() > kSlackMoveMax_m) {
-    char buf[192];
+  // The scale of the slack end's error is its weight: the tare took all of
+  // it, the fixture carries part (and, above the grasp, pulls the end up and
+  // sideways, by about as much again at most while the end is slack). A
+  // line at the fixture's distance D tilts by that over the tension, and its
+  // crossing moves by about D W_end / T (configurations 4 and 5: moves of 3
+  // to 6 mm against about 11). A larger move is the lines' crossing ill
+  // conditioned, not the slack end: left as re-zeroed, said. (Stops 44 to 48
+  // bounded it at a fixed 10 mm, which withheld a 13 mm move of a fixture 9
+  // cm above the grippers whose bound is 15; generator seed 29, cell 14.)
+  const double hang = leader_ == Arm::kLeft ? hanging_left_m_ : hanging_right_m_;
+  const double reach_m = (rec.estimate_B - tare_->pose(leader_).translation()).norm();
+  const double move_max_m = reach_m * model_.weightPerLength_N_per_m() * hang / pipeline_.tension_N;
+  if ((st->estimate_B - rec.estimate_B).norm() > move_max_m) {
+    char buf[224];
     std::snprintf(buf, sizeof buf,
-                  "the slack end's re-zeroing would move the fixture's estimate %.0f mm (over %.0f): left as it is",
-                  1e3 * (st->estimate_B - rec.estimate_B).norm(), 1e3 * kSlackMoveMax_m);
+                  "the slack end's re-zeroing would move the fixture's estimate %.0f mm (over the %.0f its whole "
+                  "weight could): left as it is",
+                  1e3 * (st->estimate_B - rec.estimate_B).norm(), 1e3 * move_max_m);
     book.events.push(PipelineEvent::Kind::kRecovery, ctx.t_s, fixture_id_, buf);
     return;
   }

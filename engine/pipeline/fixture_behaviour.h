@@ -83,8 +83,6 @@ class FixtureBehaviour {
   /// first kMaxSamples: 16 s at 250 Hz, longer than both circles): the
   /// fixture span's pull, the leader's TCP and its orientation.
   static constexpr std::size_t kMaxSamples = 4096;
-  /// The slack end's correction moves the estimate at most this far [m].
-  static constexpr double kSlackMoveMax_m = 0.01;
   struct Sample {
     Eigen::Vector3d f_B, p_B;
     Eigen::Matrix3d R_BT;

@@ -77,6 +77,7 @@ pipeline:                           # motions of Algorithms 1 and 3 (Fig. 6)
   turn_back_retry: true             # a leg turning back on the tension with the DLO straight and no contact in hand backs off 10 mm and runs on again, once
   turn_back_rearm_per_leg: true     # each next search leg turns back on the tension only once the pull fell under the re-arm level on it (or rose halfway to the limit)
   fixture_slack_tare: true          # once the fixture converges, its end's slack hang at the tare is re-zeroed off the leader's wrist, the estimate moved
+  fixture_finger_bend: true         # ours: the fixture's line starts where the DLO clamped along the leader's fingers runs straight, 2 sqrt(EI/T) sin(psi/2) off the TCP, its bend in the pull's vertical plane (false: through the TCP)
   slot_pairing_m: 0.05              # forward and backward contacts this close are one slot (B) [m]
   release_ticks: 50                 # ticks both wrists line up again before a contact is released
   slack_release_s: 1.0              # a DLO slack this long in a search leg has left its contacts [s]

@@ -4,6 +4,9 @@
 // silent default).
 #include "sim/scenario.h"
 
+#include "engine/config/params.h"
+#include "sim/scenario_generator.h"
+
 #include "engine/io/config_error.h"
 
 #include <gtest/gtest.h>
@@ -370,6 +373,23 @@ TEST(Scenario, RejectsANegativeDelayAnUnknownArmsFieldAndANegativeDrift) {
               "arms.joint_lag_s", {"missing"});
   expectNames(parseError(edit(base, "  tool_com_m: [0.0, 0.0, 0.05]", "  tool_com_m: [0.0, 0.0, 0.05]\n  force_drift_N_per_sqrt_s: -0.1")),
               "sensor.force_drift_N_per_sqrt_s", {"-0.1"});
+}
+
+// A hook's slot the cable cannot be lowered into is no slot: the screen
+// drops the cell before any motion, saying why (generator seed 29's mixed
+// cell 67: 8.1 mm between the posts, turned 30 deg off the cable's line,
+// is 5.2 mm across its path; the cable is 6.7 mm thick and lay on the
+// posts' tops). Turned along the cable's line the same slot is 8.1 mm
+// wide: the cable goes in and the screen's motion touches both posts.
+TEST(GeneratedCells, TheScreenDropsAHookSlotNarrowerThanTheCableAcrossItsPath) {
+  Scenario sc = generateCell(CellFamily::kMixed, 29, 67);
+  ASSERT_EQ(sc.obstacles[0].type, Type::kHook);
+  ScreenResult r = screenCell(sc, engine::defaultParamsPath());
+  EXPECT_FALSE(r.passed);
+  EXPECT_EQ(r.why, "hook1: its slot is 5.2 mm wide across the cable's path, the cable 6.7 mm thick");
+  sc.obstacles[0].slot_yaw_rad = 0.5 * std::numbers::pi;
+  r = screenCell(sc, engine::defaultParamsPath());
+  EXPECT_TRUE(r.passed) << r.why;
 }
 
 }  // namespace

@@ -87,6 +87,7 @@ TEST(Params, ThePipelinesSwitchesAreOnRoundTripOffAndANonBooleanIsRejected) {
       {"turn_back_retry", &PipelineParams::turn_back_retry},
       {"turn_back_rearm_per_leg", &PipelineParams::turn_back_rearm_per_leg},
       {"fixture_slack_tare", &PipelineParams::fixture_slack_tare},
+      {"fixture_finger_bend", &PipelineParams::fixture_finger_bend},
       {"estimate_when_taut", &PipelineParams::estimate_when_taut}};
   for (const auto& [name, member] : switches) {
     Params p = loadParams(defaultParamsPath());

@@ -129,5 +129,63 @@ TEST(ElasticaLineShift, MovesTheStraightPartsLineOntoTheContact) {
   }
 }
 
+TEST(FingerBendShift, WithoutStiffnessPullOrBendThereIsNone) {
+  const Eigen::Vector3d a = Eigen::Vector3d::UnitX();
+  EXPECT_EQ(fingerBendShift(0.0, Eigen::Vector3d(1.5, -1.0, 0.0), a), Eigen::Vector3d::Zero());
+  EXPECT_EQ(fingerBendShift(1e-4, Eigen::Vector3d(0.05, -0.05, 0.0), a), Eigen::Vector3d::Zero());  // slack
+  EXPECT_LT(fingerBendShift(1e-4, Eigen::Vector3d(2.0, 0.0, 0.0), a).norm(), 1e-12);  // along the fingers
+}
+
+// A DLO clamped in the fingers along a = +x (the TCP at the origin) and
+// pulled with T along e at psi to them: integrated from the fingers with
+// the shift's moment as its curvature there, the tail straightens along e,
+// and its straight part's line passes through the TCP moved by the shift;
+// through the TCP itself (stops 29 to 48's fixture line) it misses by
+// 0.45 to 11.5 mm. The same in any orientation (the frame turned).
+TEST(FingerBendShift, PutsTheLineOnTheStraightPartOfTheClampedDlo) {
+  const Eigen::Matrix3d R =
+      (Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-0.4, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
+  for (double EI : {2e-5, 1e-4}) {
+    for (double T : {1.0, 3.0}) {
+      for (double psi_deg : {10.0, 35.0, 70.0}) {
+        SCOPED_TRACE("EI " + std::to_string(EI) + ", T " + std::to_string(T) + " N, psi " + std::to_string(psi_deg));
+        const double psi = psi_deg * std::numbers::pi / 180.0;
+        const Eigen::Vector3d e(std::cos(psi), std::sin(psi), 0.0);
+        const Eigen::Vector3d shift = fingerBendShift(EI, T * e, Eigen::Vector3d::UnitX());
+        EXPECT_NEAR(shift.norm(), 2.0 * std::sqrt(EI / T) * std::sin(0.5 * psi), 1e-12);
+        const Tail tail = integrateTail(EI, T, psi, shift.norm() * T / EI);
+        EXPECT_NEAR(tail.theta, psi, 1e-4);
+        ASSERT_GT(distanceToLine(Eigen::Vector3d::Zero(), tail.end, e), 0.4e-3);
+        EXPECT_LT(distanceToLine(shift, tail.end, e), 2e-6);
+        EXPECT_LT((fingerBendShift(EI, R * (T * e), R * Eigen::Vector3d::UnitX()) - R * shift).norm(), 1e-12);
+      }
+    }
+  }
+}
+
+// The fixture branch's part of it: a pull in the vertical plane of the
+// fingers' axis gets the whole shift (the axis level or tilted), a turn in
+// the board's plane none, and the part is continuous as the pull swings
+// about the vertical through square to the axis (the axis projected onto
+// the pull's plane flipped there); a vertical pull none.
+TEST(FingerBendShift, ItsVerticalPartIsTheBendInThePullsVerticalPlane) {
+  const double EI = 1e-4;
+  const Eigen::Vector3d a = Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d down(0.0, 1.6, -1.2), aside(1.2, 1.6, 0.0);
+  EXPECT_LT((verticalFingerBendShift(EI, down, a) - fingerBendShift(EI, down, a)).norm(), 1e-15);
+  const Eigen::Vector3d tilted(0.0, std::cos(0.2), std::sin(0.2));  // the fingers 11 deg up, the pull level
+  EXPECT_GT(fingerBendShift(EI, Eigen::Vector3d(0.0, 2.0, 0.0), tilted).norm(), 1e-3);
+  EXPECT_LT((verticalFingerBendShift(EI, Eigen::Vector3d(0.0, 2.0, 0.0), tilted) -
+             fingerBendShift(EI, Eigen::Vector3d(0.0, 2.0, 0.0), tilted)).norm(), 1e-15);
+  EXPECT_GT(fingerBendShift(EI, aside, a).norm(), 1e-3);
+  EXPECT_LT(verticalFingerBendShift(EI, aside, a).norm(), 1e-15);
+  for (double eps : {1e-3, 1e-6}) {
+    const Eigen::Vector3d before(2.0, -eps, -1.0), after(2.0, eps, -1.0);
+    EXPECT_LT((verticalFingerBendShift(EI, before, a) - verticalFingerBendShift(EI, after, a)).norm(), 1e-5) << eps;
+  }
+  EXPECT_EQ(verticalFingerBendShift(EI, Eigen::Vector3d(0.0, 0.0, -2.0), a), Eigen::Vector3d::Zero());
+}
+
 }  // namespace
 }  // namespace capstan::engine

@@ -5,6 +5,7 @@
 #include "engine/pipeline/fixture_behaviour.h"
 
 #include "engine/model/slack_span.h"
+#include "engine/model/tool_compensation.h"
 #include "engine/pipeline/contact_geometry.h"
 #include "engine/primitives/single_arm_move.h"
 #include "fake_port.h"
@@ -38,7 +39,16 @@ struct Rig {
     c.graph = &port.graph();
     const V fix = leader == Arm::kLeft ? p_F : V(scene.p_R - V(0.0, 0.30, 0.0));
     const V p_lead = c.pose(leader).translation();
-    const V pull = fixture_N * (fix - p_lead).normalized() - V(0.0, 0.0, 0.5 * rho_g() * (fix - p_lead).norm());
+    // A DLO stiff at the fingers (finger_EI) runs straight on the line
+    // from where its bend in the vertical plane through the pull leaves
+    // the TCP (verticalFingerBendShift, the elastica the unit test
+    // integrates); a string runs from the TCP.
+    V dir = (fix - p_lead).normalized();
+    for (int k = 0; k < 8 && finger_EI > 0.0; ++k) {
+      const V axis = c.pose(leader).linear() * fingers_axis_T;
+      dir = (fix - p_lead - verticalFingerBendShift(finger_EI, fixture_N * dir, axis)).normalized();
+    }
+    const V pull = fixture_N * dir - V(0.0, 0.0, 0.5 * rho_g() * (fix - p_lead).norm());
     V reads = pull + leader_error;
     for (const auto& t : port.tares) {
       if (t.arm == leader) reads -= t.force_B;  // re-zeroed since (the TCPs do not turn here)
@@ -81,6 +91,8 @@ struct Rig {
   FixtureBehaviour fixture;
   V p_F;
   V leader_error = V::Zero();  // what the leader's wrist reads beside its pull (a tare's error)
+  double finger_EI = 0.0;      // the DLO's bending stiffness at the leader's fingers (0: a string) [N m^2]
+  V fingers_axis_T = V::UnitY();  // the fingers' axis out of the leader's grasp, in its TCP frame
   ArmTwists last_twists;
 };
 
@@ -255,6 +267,7 @@ TEST(FixtureBehaviour, ASlackEndAtTheTareIsReZeroedAgainAndTheEstimateMovedBack)
   for (const int mode : {0, 1, 2, 3}) {  // corrected; the switch off; no tare taken; the TCP turned at the tare
     Rig r;
     r.params.pipeline.fixture_slack_tare = mode != 1;
+    r.params.pipeline.fixture_finger_bend = false;  // the rig's DLO is a string at the fingers here
     r.fixture = FixtureBehaviour(r.params.model, r.params.pipeline);
     r.fixture.setDlo(kBetween_m, 0.0, kHanging_m);
     WristTare::Taken taken;
@@ -299,6 +312,43 @@ TEST(FixtureBehaviour, ASlackEndAtTheTareIsReZeroedAgainAndTheEstimateMovedBack)
     EXPECT_LT((r.port.tares[0].force_B - R_tare.transpose() * delta).norm(), 1e-4) << mode;
     EXPECT_EQ(r.port.tares[0].torque_B, V::Zero());
   }
+}
+
+// Configuration 4's wire (EI 1e-4) clamped along the leader's fingers, the
+// fixture 12 cm below and off the gripper line: the fixture span leaves
+// the fingers level and bends towards the clamp, its straight part 3.4 mm
+// above the TCP's line at the start. The line from where it leaves the bend (the
+// fingers' axis the gripper line at the re-zeroing, turned with the TCP
+// since) puts the fixture within 1 mm (0.06 measured), the TCP turned at
+// the re-zeroing too; through the TCP (stops 29 to 48) the estimate misses
+// by 3.2 mm. With no re-zeroing there is no axis and the line runs through
+// the TCP.
+TEST(FixtureBehaviour, TheFixturesLineLeavesTheBendAtTheLeadersFingers) {
+  double miss_mm[4] = {0.0, 0.0, 0.0, 0.0};
+  for (const int mode : {0, 1, 2, 3}) {  // on; the switch off; no tare taken; on, the TCP turned at the tare
+    Rig r;
+    r.params.model.bending_stiffness_Nm2 = r.finger_EI = 1e-4;
+    r.params.pipeline.fixture_finger_bend = mode != 1;
+    r.fixture = FixtureBehaviour(r.params.model, r.params.pipeline);
+    r.fixture.setDlo(kBetween_m, 0.0, 0.0);
+    r.p_F = r.scene.p_L + V(0.08, 0.20, -0.12);
+    WristTare::Taken taken;
+    taken.X_R.translation() = r.scene.p_R;
+    taken.X_L.translation() = r.scene.p_L;
+    taken.u = V::UnitY();
+    taken.X_L.linear() = mode == 3 ? Eigen::AngleAxisd(0.5, V(1, 2, 0).normalized()).toRotationMatrix()
+                                   : r.scene.straight().X_L.linear();
+    r.fingers_axis_T = taken.X_L.linear().transpose() * V::UnitY();  // out of the left grasp, away from the right
+    if (mode != 2) r.fixture.setTare(taken);
+    circleToTheEnd(r);
+    ASSERT_EQ(r.book.contacts.size(), 1u);
+    ASSERT_TRUE(r.book.contacts[0].fixed) << mode;
+    miss_mm[mode] = 1e3 * (r.book.contacts[0].estimate_B - r.p_F).norm();
+  }
+  EXPECT_LT(miss_mm[0], 1.0);
+  EXPECT_GT(miss_mm[1], 2.0);
+  EXPECT_NEAR(miss_mm[2], miss_mm[1], 1e-9);
+  EXPECT_LT(miss_mm[3], 1.0);
 }
 
 }  // namespace
