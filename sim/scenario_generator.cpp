@@ -263,23 +263,27 @@ std::string scenarioYaml(const Scenario& s) {
 }
 
 ScreenResult screenCell(const Scenario& sc, const std::string& params_file) {
-  // A slot the cable cannot be lowered into is not a hook (stop 49): the
-  // posts' gap across the straight cable's path at the start, (2 r + gap)
-  // |cos| of the slot's yaw off the cable's line less the posts' 2 r, must
-  // exceed the cable's diameter. Narrower, the cable lies on the posts'
-  // tops (for example generator seed 29's mixed cells 65 and 67: 6.8 and
-  // 5.2 mm for 7.5 and 6.7 mm of cable), a contact from below, not a slot.
+  // A slot the cable cannot be lowered into is not a hook (stop 49): its two
+  // posts' axes (obstaclePosts: posts 2k+1 and 2k+2 make slot k) lie this
+  // far apart across the straight cable's path at the start; less a post's
+  // radius on either side, the room must exceed the cable's diameter.
+  // Narrower, the cable lies on the posts' tops (for example generator seed
+  // 29's mixed cells 65 and 67: 6.8 and 5.2 mm for 7.5 and 6.7 mm of
+  // cable), a contact from below, not a slot.
   Eigen::Vector2d line = (sc.start_left_tcp_B_m - sc.start_right_tcp_B_m).head<2>();
   line = line.norm() > 1e-9 ? Eigen::Vector2d(line.normalized()) : Eigen::Vector2d::UnitY();
+  const Eigen::Vector2d across_line(-line.y(), line.x());
   for (const auto& o : sc.obstacles) {
     if (o.type != ObstacleSpec::Type::kHook) continue;
-    const Eigen::Vector2d along(std::cos(o.slot_yaw_rad), std::sin(o.slot_yaw_rad));
-    const double across_path_m = (2.0 * o.radius_m + o.gap_m) * std::abs(along.dot(line)) - 2.0 * o.radius_m;
-    if (across_path_m <= sc.cable.diameter_m) {
-      char buf[224];
-      std::snprintf(buf, sizeof buf, "%s: its slot is %.1f mm wide across the cable's path, the cable %.1f mm thick",
-                    o.name.c_str(), 1e3 * across_path_m, 1e3 * sc.cable.diameter_m);
-      return {false, buf};
+    const std::vector<PostSpec> posts = obstaclePosts(o);
+    for (std::size_t k = 0; k + 1 < posts.size(); k += 2) {
+      const double room_m = std::abs((posts[k].xy_m - posts[k + 1].xy_m).dot(across_line)) - 2.0 * o.radius_m;
+      if (room_m <= sc.cable.diameter_m) {
+        char buf[224];
+        std::snprintf(buf, sizeof buf, "%s: its slot is %.1f mm wide across the cable's path, the cable %.1f mm thick",
+                      o.name.c_str(), 1e3 * room_m, 1e3 * sc.cable.diameter_m);
+        return {false, buf};
+      }
     }
   }
   const engine::RobotModel& robot = engine::RobotModel::defaultModel();

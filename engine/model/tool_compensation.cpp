@@ -30,8 +30,12 @@ void tareToolForce(ToolParams& tool, const Eigen::Isometry3d& X_BS, const Eigen:
   tool.force_bias_N += X_BS.rotation().transpose() * force_B;
 }
 
+namespace {
+// A pull under this is a slack span: no bend to model [N].
+constexpr double kMinPull_N = 0.1;
+}  // namespace
+
 Eigen::Vector3d elasticaLineShift(double EI_Nm2, const Eigen::Vector3d& f, const Eigen::Vector3d& f_other) {
-  constexpr double kMinPull_N = 0.1;
   if (!(EI_Nm2 > 0.0) || f.norm() < kMinPull_N || f_other.norm() < kMinPull_N) return Eigen::Vector3d::Zero();
   const Eigen::Vector3d u = f.normalized(), v = f_other.normalized();
   const double bend = std::numbers::pi - std::acos(std::clamp(u.dot(v), -1.0, 1.0));
@@ -45,7 +49,6 @@ Eigen::Vector3d elasticaLineShift(double EI_Nm2, const Eigen::Vector3d& f, const
 }
 
 Eigen::Vector3d fingerBendShift(double EI_Nm2, const Eigen::Vector3d& f, const Eigen::Vector3d& axis_out) {
-  constexpr double kMinPull_N = 0.1;
   const double tension = f.norm();
   if (!(EI_Nm2 > 0.0) || tension < kMinPull_N || axis_out.norm() < 1e-9) return Eigen::Vector3d::Zero();
   const Eigen::Vector3d u = f / tension, a = axis_out.normalized();

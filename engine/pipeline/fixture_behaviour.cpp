@@ -140,7 +140,7 @@ FixtureBehaviour::Result FixtureBehaviour::stepCircle(const TickContext& ctx, Co
   // line through the leader along the fixture span's chord, which takes half
   // of that span's weight back out: the tension at its ends tilts down by it.
   const double rho_g = model_.weightPerLength_N_per_m();
-  const double hang = follower == Arm::kRight ? hanging_right_m_ : hanging_left_m_;
+  const double hang = hangingBeyond(follower);
   const double d_fix = rec.converged ? (rec.estimate_B - ctx.pose(leader_).translation()).norm()
                                      : pipeline_.fixture_guess_m;
   const Eigen::Vector3d f_fix = ctx.force(leader_) + ctx.force(follower) +
@@ -155,9 +155,8 @@ FixtureBehaviour::Result FixtureBehaviour::stepCircle(const TickContext& ctx, Co
   // fixture's line leaves the fingers' bend").
   Eigen::Vector3d p_lead = ctx.pose(leader_).translation();
   if (pipeline_.fixture_finger_bend && tare_) {
-    const Eigen::Vector3d out_at_tare = leader_ == Arm::kLeft ? tare_->u : Eigen::Vector3d(-tare_->u);
-    const Eigen::Vector3d axis_out = ctx.pose(leader_).linear() * tare_->pose(leader_).linear().transpose() * out_at_tare;
-    p_lead += verticalFingerBendShift(model_.bending_stiffness_Nm2, f_fix, axis_out);
+    p_lead += verticalFingerBendShift(model_.bending_stiffness_Nm2, f_fix,
+                                      tare_->fingersAxisOut(leader_, ctx.pose(leader_).linear()));
   }
   if (book.est.updateOneForce(f_fix, p_lead)) {  // eq. (3)
     if (!rec.converged && pipeline_.fixture_slack_tare && tare_ && samples_.size() < kMaxSamples) {
@@ -234,7 +233,7 @@ FixtureBehaviour::Result FixtureBehaviour::stepCircle(const TickContext& ctx, Co
 
 void FixtureBehaviour::correctSlackTare(const TickContext& ctx, ContactBook& book, MotionPort& port,
                                         ContactRecord& rec) const {
-  const std::optional<SlackTare> st = tare_ ? slackTare(rec.estimate_B) : std::nullopt;
+  const std::optional<SlackTare> st = slackTare(rec.estimate_B);  // empty without a tare
   if (!st) return;
   // The scale of the slack end's error is its weight: the tare took all of
   // it, the fixture carries part (and, above the grasp, pulls the end up and
@@ -245,7 +244,7 @@ void FixtureBehaviour::correctSlackTare(const TickContext& ctx, ContactBook& boo
   // conditioned, not the slack end: left as re-zeroed, said. (Stops 44 to 48
   // bounded it at a fixed 10 mm, which withheld a 13 mm move of a fixture 9
   // cm above the grippers whose bound is 15; generator seed 29, cell 14.)
-  const double hang = leader_ == Arm::kLeft ? hanging_left_m_ : hanging_right_m_;
+  const double hang = hangingBeyond(leader_);
   const double reach_m = (rec.estimate_B - tare_->pose(leader_).translation()).norm();
   const double move_max_m = reach_m * model_.weightPerLength_N_per_m() * hang / pipeline_.tension_N;
   if ((st->estimate_B - rec.estimate_B).norm() > move_max_m) {
@@ -276,7 +275,7 @@ void FixtureBehaviour::correctSlackTare(const TickContext& ctx, ContactBook& boo
 }
 
 std::optional<FixtureBehaviour::SlackTare> FixtureBehaviour::slackTare(const Eigen::Vector3d& estimate_B) const {
-  const double hang = leader_ == Arm::kLeft ? hanging_left_m_ : hanging_right_m_;
+  const double hang = hangingBeyond(leader_);
   if (!pipeline_.fixture_slack_tare || !tare_ || !(hang > 0.0) || samples_.size() < 3) return std::nullopt;
   const Eigen::Isometry3d& X_tare = tare_->pose(leader_);
   const Eigen::Matrix3d R_TB_tare = X_tare.linear().transpose();

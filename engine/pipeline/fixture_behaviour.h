@@ -68,6 +68,10 @@ class FixtureBehaviour {
   /// estimate moved (slackTare), said.
   void correctSlackTare(const TickContext& ctx, ContactBook& book, MotionPort& port, ContactRecord& rec) const;
 
+  /// The DLO beyond an arm's grasp [m] (the leader's: the slack end to the
+  /// fixture; the follower's: its free end).
+  double hangingBeyond(Arm arm) const { return arm == Arm::kLeft ? hanging_left_m_ : hanging_right_m_; }
+
   ModelParams model_;
   PipelineParams pipeline_;
   double dlo_length_m_ = 0.0;

@@ -35,6 +35,14 @@ class WristTare {
     Eigen::Vector3d u = Eigen::Vector3d::UnitY();  ///< from the right TCP to the left
     Eigen::Vector3d hanging_R_N = Eigen::Vector3d::Zero(), hanging_L_N = Eigen::Vector3d::Zero();
     const Eigen::Isometry3d& pose(Arm arm) const { return arm == Arm::kLeft ? X_L : X_R; }
+    /// The axis of an arm's fingers pointing out of its grasp away from the
+    /// other gripper, in {B} with its TCP at orientation R_BT_now: the
+    /// gripper line here (the DLO straight through the fingers), turned with
+    /// the TCP since.
+    Eigen::Vector3d fingersAxisOut(Arm arm, const Eigen::Matrix3d& R_BT_now) const {
+      const Eigen::Vector3d out = arm == Arm::kLeft ? u : Eigen::Vector3d(-u);
+      return R_BT_now * pose(arm).linear().transpose() * out;
+    }
     /// What should also have been taken off a wrist, in {B} at the tare,
     /// had its end been known to pull `hanging_pull_B` [N]: the difference
     /// across the gripper line (along it nothing was taken off).
